@@ -1,0 +1,18 @@
+"""Shared fixtures for the catalog tests: the location of ``../shared/data`` (skip when absent)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+SHARED_DATA = REPO_ROOT.parent / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """Path of ``../shared/data``; skips the test when that folder is not present."""
+    if not (SHARED_DATA / "apc_per3").is_dir() or not (SHARED_DATA / "corpus").is_dir():
+        pytest.skip(f"source data folder {SHARED_DATA} not present (only needed to rebuild/verify)")
+    return SHARED_DATA
