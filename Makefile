@@ -1,0 +1,30 @@
+# Two commands: `make run` (set up + main job on the built-in default) and `make test` (set up + tests).
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PYTHON ?= python3
+
+.PHONY: setup run test bench catalog clean
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[all,dev]'
+	touch $@
+
+run: setup
+	$(VENV)/bin/aircraftverse demo
+
+test: setup
+	$(PY) -m pytest -q
+
+bench: setup
+	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
+
+# Rebuild the committed catalog files from ../shared/data (needs ../shared).
+catalog: setup
+	$(PY) tools/build_catalog.py
+
+clean:
+	rm -rf $(VENV) demo_out .pytest_cache
