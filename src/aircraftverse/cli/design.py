@@ -1,0 +1,136 @@
+"""``aircraftverse validate`` and ``aircraftverse convert``: check and translate design files."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .._io import read_json
+from ..errors import AircraftVerseError, DesignValidationError
+from ..design import (
+    DesignTree,
+    check,
+    compile_netlist,
+    dumps_sequence,
+    dumps_tree,
+    from_sequence,
+    tree_from_dict,
+    validate,
+)
+from .._io import write_atomic
+
+TREE, SEQ, SEQ_BF, LOW = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
+CONVERSIONS = {
+    # name: (input file name in a design folder, output file name)
+    "tree2seq": (TREE, SEQ),
+    "seq2tree": (SEQ, TREE),
+    "tree2lowlevel": (TREE, LOW),
+}
+
+
+def read_design(path, breadth_first: bool = False) -> DesignTree:
+    """Read a design from a tree JSON, a sequence JSON (list) or a design folder."""
+    path = Path(path)
+    if path.is_dir():
+        for name in (TREE, SEQ_BF if breadth_first else SEQ):
+            if (path / name).is_file():
+                return read_design(path / name, breadth_first or name == SEQ_BF)
+        raise AircraftVerseError(f"folder has neither {TREE} nor {SEQ}", file=str(path))
+    data = read_json(path)
+    try:
+        if isinstance(data, list):
+            return from_sequence(data, breadth_first=breadth_first or path.name == SEQ_BF, file=str(path))
+        return tree_from_dict(data)
+    except AircraftVerseError as err:
+        raise err.with_file(path)
+
+
+def _cmd_validate(args) -> int:
+    status = 0
+    from ..catalog import Catalog
+
+    catalog = Catalog.load()
+    for file in args.files:
+        try:
+            tree = read_design(file, args.bf)
+        except AircraftVerseError as err:
+            print(f"error: {err}", file=sys.stderr)
+            status = 2
+            continue
+        problems = validate(tree, catalog)
+        for p in problems:
+            print(f"{file}: {p}")
+        if problems:
+            status = max(status, 1)
+        elif not args.quiet:
+            print(f"{file}: ok")
+    return status
+
+
+def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) -> None:
+    tree = read_design(src, breadth_first if kind == "seq2tree" else False)
+    try:
+        check(tree, catalog)
+    except DesignValidationError as err:
+        raise err.with_file(src)
+    if kind == "tree2seq":
+        text = dumps_sequence(tree, breadth_first)
+    elif kind == "seq2tree":
+        text = dumps_tree(tree)
+    else:
+        try:
+            text = compile_netlist(tree).dumps()
+        except AircraftVerseError as err:
+            raise err.with_file(src)
+    write_atomic(dst, text)
+
+
+def _design_folders(root: Path, input_name: str) -> list[Path]:
+    if (root / input_name).is_file():
+        return [root]
+    return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=lambda p: p.name)
+
+
+def _cmd_convert(args) -> int:
+    from ..catalog import Catalog
+
+    catalog = Catalog.load()
+    src, dst = Path(args.input), Path(args.output)
+    input_name, output_name = CONVERSIONS[args.kind]
+    if args.bf:
+        input_name = SEQ_BF if args.kind == "seq2tree" else input_name
+        output_name = SEQ_BF if args.kind == "tree2seq" else output_name
+    if not src.exists():
+        raise AircraftVerseError("no such file or folder", file=str(src))
+    if not src.is_dir():
+        _convert_one(args.kind, src, dst, args.bf, catalog)
+        return 0
+    folders = _design_folders(src, input_name)
+    if not folders:
+        raise AircraftVerseError(f"no design folder with {input_name} found", file=str(src))
+    failed = 0
+    for folder in folders:
+        out = dst / output_name if folder == src else dst / folder.name / output_name
+        try:
+            _convert_one(args.kind, folder / input_name, out, args.bf, catalog)
+        except AircraftVerseError as err:
+            print(f"error: {err}", file=sys.stderr)
+            failed += 1
+    print(f"converted {len(folders) - failed} of {len(folders)} designs", file=sys.stderr)
+    return 2 if failed else 0
+
+
+def register(sub) -> None:
+    """Add the ``validate`` and ``convert`` subcommands."""
+    p = sub.add_parser("validate", help="check design trees or sequences (exit 1 if any problem)")
+    p.add_argument("files", nargs="+", metavar="FILE", help="design_tree.json, design_seq.json or a design folder")
+    p.add_argument("--bf", action="store_true", help="sequences are breadth-first")
+    p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("convert", help="translate between tree, sequence and low-level netlist")
+    p.add_argument("kind", choices=sorted(CONVERSIONS))
+    p.add_argument("input", metavar="IN", help="input file, design folder, or folder of design folders")
+    p.add_argument("output", metavar="OUT", help="output file (or folder when IN is a folder)")
+    p.add_argument("--bf", action="store_true", help="read/write the breadth-first sequence (design_seq_bf.json)")
+    p.set_defaults(func=_cmd_convert)
