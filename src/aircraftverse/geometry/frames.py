@@ -1,0 +1,76 @@
+"""Rigid frames and rotations in the AircraftVerse CAD frame (mm, z down).
+
+A :class:`Frame` is what a STEP ``AXIS2_PLACEMENT_3D`` holds: an origin and two unit axes (local z and
+local x); local y = z × x. ``Frame.matrix`` is the 3×3 matrix whose columns are the local x, y, z axes, so a
+point ``p_local`` maps to ``origin + matrix @ p_local``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+UP = np.array([0.0, 0.0, -1.0])
+"""Physical up in the CAD frame (z points down)."""
+
+
+def unit(v) -> np.ndarray:
+    """``v / |v|`` as a float array."""
+    v = np.asarray(v, dtype=float)
+    n = np.linalg.norm(v)
+    if n == 0.0:
+        raise ValueError("cannot normalise a zero vector")
+    return v / n
+
+
+def rot(axis, angle_deg: float) -> np.ndarray:
+    """Right-handed rotation matrix by ``angle_deg`` [deg] about the unit vector ``axis`` (Rodrigues)."""
+    k = unit(axis)
+    t = np.radians(angle_deg)
+    c, s = np.cos(t), np.sin(t)
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return c * np.eye(3) + s * kx + (1.0 - c) * np.outer(k, k)
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A placement: ``origin`` (3,) [mm], local ``z`` and ``x`` axes (3,) unit vectors, orthogonal."""
+
+    origin: np.ndarray
+    z: np.ndarray
+    x: np.ndarray
+
+    @classmethod
+    def make(cls, origin, z, x) -> "Frame":
+        """Build a frame, re-orthonormalising ``x`` against ``z``."""
+        z = unit(z)
+        x = np.asarray(x, dtype=float)
+        x = unit(x - np.dot(x, z) * z)
+        return cls(np.asarray(origin, dtype=float).copy(), z, x)
+
+    @classmethod
+    def identity(cls) -> "Frame":
+        """The CAD frame itself."""
+        return cls(np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
+
+    @property
+    def y(self) -> np.ndarray:
+        """Local y axis = z × x."""
+        return np.cross(self.z, self.x)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """(3, 3) float: columns are the local x, y, z axes in CAD coordinates."""
+        return np.column_stack([self.x, self.y, self.z])
+
+    def to_global(self, pts) -> np.ndarray:
+        """Map local points (n, 3) [mm] to CAD coordinates."""
+        return np.asarray(pts, dtype=float) @ self.matrix.T + self.origin
+
+    def homogeneous(self) -> np.ndarray:
+        """(4, 4) float transform local → CAD."""
+        m = np.eye(4)
+        m[:3, :3] = self.matrix
+        m[:3, 3] = self.origin
+        return m

@@ -1,0 +1,32 @@
+"""Shared fixtures of the geometry tests: reference designs and component specs from ../shared."""
+
+from __future__ import annotations
+
+import pytest
+
+from georef import CORPUS, DESIGNS, REFERENCE
+
+
+@pytest.fixture(scope="session")
+def specs():
+    if not CORPUS.is_dir():
+        pytest.skip(f"component corpus not found: {CORPUS}")
+    from aircraftverse.geometry.specs import ComponentSpecs
+
+    return ComponentSpecs.from_corpus(CORPUS)
+
+
+@pytest.fixture(scope="session")
+def ref_netlists():
+    if not REFERENCE.is_dir():
+        pytest.skip(f"reference designs not found: {REFERENCE}")
+    from aircraftverse.design.netlist import load_netlist
+
+    return {d: load_netlist(REFERENCE / d / "design_low_level.json") for d in DESIGNS}
+
+
+@pytest.fixture(scope="session")
+def ref_assemblies(ref_netlists, specs):
+    from aircraftverse.geometry import place
+
+    return {d: place(nl, specs) for d, nl in ref_netlists.items()}
