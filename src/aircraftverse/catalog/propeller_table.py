@@ -37,6 +37,8 @@ __all__ = [
     "PropellerTable",
     "TableCell",
     "read_per3",
+    "read_per3_blocks",
+    "table_from_blocks",
 ]
 
 #: Thrust-coefficient factor the SwRI FDM applies to every PER3 table [-].
@@ -482,6 +484,101 @@ def _parse_blocks(text: str, columns: str) -> list[tuple[float, list[tuple[float
     return [(rpm, rows) for rpm, rows, bad in blocks if rows and not bad]
 
 
+def _read_text(path_or_text: PathOrText) -> tuple[str, str | None]:
+    """Return (text, file name or None) of a PER3 path or text."""
+    if isinstance(path_or_text, os.PathLike) or (
+        isinstance(path_or_text, str) and "\n" not in path_or_text
+    ):
+        source = str(path_or_text)
+        try:
+            return Path(path_or_text).read_text(encoding="latin-1"), source
+        except OSError as err:
+            raise CatalogError(f"cannot read PER3 file: {err.strerror or err}", file=source) from err
+    return str(path_or_text), None
+
+
+def read_per3_blocks(
+    path_or_text: PathOrText, *, columns: Literal["fixed", "whitespace"] = "fixed"
+) -> list[tuple[float, np.ndarray]]:
+    """Read the valid RPM blocks of an APC PER3 file, without re-gridding them.
+
+    Parameters
+    ----------
+    path_or_text
+        A path (``str`` without a newline, or ``os.PathLike``) or the file's text (a ``str``
+        containing a newline).
+    columns
+        ``"fixed"`` or ``"whitespace"``; see :func:`read_per3`.
+
+    Returns
+    -------
+    list of (float, ndarray)
+        ``(rpm, rows)`` sorted by RPM [rpm], where ``rows`` is an (n, 3) float64 array of
+        J [-], Ct [-], Cp [-] in file order. Blocks with a NaN or without rows are left out.
+
+    Raises
+    ------
+    CatalogError
+        If the file cannot be read, a block header has no RPM, or no block is valid.
+    """
+    if columns not in ("fixed", "whitespace"):
+        raise ValueError(f"columns must be 'fixed' or 'whitespace', got {columns!r}")
+    text, source = _read_text(path_or_text)
+    try:
+        blocks = _parse_blocks(text, columns)
+        if not blocks:
+            raise CatalogError("no valid 'PROP RPM =' block (every block empty or containing NaN)")
+    except CatalogError as err:
+        raise err.with_file(source) if source else err
+    blocks.sort(key=lambda b: b[0])
+    return [(rpm, np.array(rows, dtype=np.float64).reshape(-1, 3)) for rpm, rows in blocks]
+
+
+def table_from_blocks(blocks) -> PropellerTable:
+    """Build the rectangular (J, ω) table from PER3 RPM blocks, as the FDM's ``propread`` does.
+
+    Parameters
+    ----------
+    blocks
+        Sequence of ``(rpm, rows)``: ``rpm`` [rpm] and ``rows`` an (n, 3) array of J [-],
+        Ct [-], Cp [-] (e.g. from :func:`read_per3_blocks`). Sorted by RPM here.
+
+    Returns
+    -------
+    PropellerTable
+        J axis = J column of the lowest-RPM block; every other block linearly re-interpolated
+        onto it with its end values held outside its own J range; ω = 2π·RPM/60 [rad/s].
+
+    Raises
+    ------
+    CatalogError
+        If there is no block, two blocks share an RPM, or the first J column is not strictly
+        increasing.
+    """
+    blocks = sorted(((float(rpm), np.asarray(rows, dtype=np.float64)) for rpm, rows in blocks),
+                    key=lambda b: b[0])
+    if not blocks:
+        raise CatalogError("no PER3 RPM block to tabulate")
+    rpms = [b[0] for b in blocks]
+    if len(set(rpms)) != len(rpms):
+        raise CatalogError(f"duplicate RPM blocks in PER3 data: {rpms!r}")
+    first = blocks[0][1]
+    j_axis = first[:, 0]
+    if j_axis.size > 1 and not np.all(np.diff(j_axis) > 0):
+        raise CatalogError("J column of the first RPM block is not strictly increasing")
+    ct = np.empty((len(blocks), j_axis.size))
+    cp = np.empty_like(ct)
+    ct[0], cp[0] = first[:, 1], first[:, 2]
+    for k in range(1, len(blocks)):
+        arr = blocks[k][1]
+        order = np.argsort(arr[:, 0], kind="stable")
+        jb = arr[order, 0]
+        ct[k] = np.interp(j_axis, jb, arr[order, 1])  # np.interp holds the end values
+        cp[k] = np.interp(j_axis, jb, arr[order, 2])
+    omega = np.array(rpms, dtype=np.float64) * _RPM_TO_RAD_S
+    return PropellerTable(j=j_axis, omega_rad_s=omega, ct=ct, cp=cp)
+
+
 def read_per3(
     path_or_text: PathOrText, *, columns: Literal["fixed", "whitespace"] = "fixed"
 ) -> PropellerTable:
@@ -508,46 +605,15 @@ def read_per3(
     ------
     CatalogError
         If the file cannot be read or holds no valid (NaN-free, non-empty) RPM block.
+
+    See Also
+    --------
+    read_per3_blocks, table_from_blocks : the two steps of this function.
     """
-    if columns not in ("fixed", "whitespace"):
-        raise ValueError(f"columns must be 'fixed' or 'whitespace', got {columns!r}")
-    source = None
-    if isinstance(path_or_text, os.PathLike) or (
-        isinstance(path_or_text, str) and "\n" not in path_or_text
-    ):
-        source = str(path_or_text)
-        try:
-            text = Path(path_or_text).read_text(encoding="latin-1")
-        except OSError as err:
-            raise CatalogError(f"cannot read PER3 file: {err.strerror or err}", file=source) from err
-    else:
-        text = str(path_or_text)
+    blocks = read_per3_blocks(path_or_text, columns=columns)
+    is_text = isinstance(path_or_text, str) and "\n" in path_or_text
+    source = None if is_text else str(path_or_text)
     try:
-        blocks = _parse_blocks(text, columns)
+        return table_from_blocks(blocks)
     except CatalogError as err:
         raise err.with_file(source) if source else err
-    if not blocks:
-        raise CatalogError(
-            "no valid 'PROP RPM =' block (every block empty or containing NaN)", file=source
-        )
-    blocks.sort(key=lambda b: b[0])
-    rpms = [b[0] for b in blocks]
-    if len(set(rpms)) != len(rpms):
-        raise CatalogError(f"duplicate RPM blocks in PER3 data: {rpms!r}", file=source)
-    first = np.array(blocks[0][1], dtype=np.float64)
-    j_axis = first[:, 0]
-    if j_axis.size > 1 and not np.all(np.diff(j_axis) > 0):
-        raise CatalogError("J column of the first RPM block is not strictly increasing", file=source)
-    ct = np.empty((len(blocks), j_axis.size))
-    cp = np.empty_like(ct)
-    for k, (_rpm, rows) in enumerate(blocks):
-        arr = np.array(rows, dtype=np.float64)
-        if k == 0:
-            ct[k], cp[k] = arr[:, 1], arr[:, 2]
-        else:
-            order = np.argsort(arr[:, 0], kind="stable")
-            jb = arr[order, 0]
-            ct[k] = np.interp(j_axis, jb, arr[order, 1])  # np.interp clamps at both ends
-            cp[k] = np.interp(j_axis, jb, arr[order, 2])
-    omega = np.array(rpms, dtype=np.float64) * _RPM_TO_RAD_S
-    return PropellerTable(j=j_axis, omega_rad_s=omega, ct=ct, cp=cp)
