@@ -41,5 +41,9 @@ def normalise(obj) -> dict:
         "parameters": params,
         "edges": Counter(first),
         "second_half_is_reverse": second == [(c, d, a, b) for a, b, c, d in first] and len(conns) % 2 == 0,
-        "first_half_sorted": [e[0] for e in first] == sorted(e[0] for e in first) or None,
+        "first_half_sorted": _sorted_by_from([c["from_ci"] for c in obj["connections"][:half]]),
     }
+
+
+def _sorted_by_from(names) -> bool:
+    return names == sorted(names)

@@ -46,7 +46,7 @@ def _object(cls: type[Node], obj, path: str) -> Node:
     for spec in cls.FIELDS:
         here = _join(path, spec.name)
         if spec.name not in obj:
-            what = _EXPECTED.get(spec.kind, f"a {spec.cls.__name__} object")
+            what = _EXPECTED[spec.kind] if spec.kind in _EXPECTED else f"a {spec.cls.__name__} object"
             raise GrammarError(f"missing field {spec.name!r} of {cls.__name__} (expected {what})", path=here)
         values[spec.name] = _value(spec, obj[spec.name], here)
     return cls(**values)
@@ -61,7 +61,7 @@ def _value(spec: FieldSpec, value, path: str):
     if not isinstance(value, dict):
         raise GrammarError(f"expected an object with a node_type, got {value!r}", path=path)
     node_type = value.get("node_type")
-    if node_type not in registry:
+    if not isinstance(node_type, str) or node_type not in registry:
         raise GrammarError(
             f"unknown node_type {node_type!r} (expected one of: {', '.join(registry)})",
             path=_join(path, "node_type"),
