@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-SHARED_DATA = REPO_ROOT.parent / "shared" / "data"
+#: ``../shared/data`` next to the repository (override with AIRCRAFTVERSE_SHARED_DATA).
+SHARED_DATA = Path(os.environ.get("AIRCRAFTVERSE_SHARED_DATA", REPO_ROOT.parent / "shared" / "data"))
 
 
 @pytest.fixture(scope="session")

@@ -190,3 +190,43 @@ def test_real_nan_blocks_are_dropped(shared_data):
     n_blocks = text.count("PROP RPM")
     t = read_per3(path)
     assert 0 < t.omega_rad_s.size < n_blocks
+
+
+# ---------------------------------------------------------------- properties
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_finite = st.floats(-5.0, 5.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(j=_finite, w=st.floats(0.0, 400.0, allow_nan=False))
+def test_lookup_bounded_by_cell_corners_and_consistent(grid_table, j, w):
+    t = grid_table
+    v = t.ct_at(j, w)
+    c = t.cell(j, w)
+    corners = t.ct[c.i_omega : c.i_omega + 2, c.i_j : c.i_j + 2]
+    assert corners.min() - 1e-15 <= v <= corners.max() + 1e-15
+    assert v == pytest.approx(float(t.ct_at(np.array(j), np.array(w))), abs=1e-15)
+    a, b, cc, d = t.bilinear_coefficients(j, w, "ct")
+    assert a + b * j + cc * w + d * j * w == pytest.approx(v, abs=1e-13)
+
+
+@pytest.fixture(scope="module")
+def grid_table():
+    rng = np.random.default_rng(0)
+    return PropellerTable(
+        j=np.cumsum(rng.uniform(0.05, 0.2, 7)) - 0.05,
+        omega_rad_s=np.cumsum(rng.uniform(10.0, 60.0, 5)) + 50.0,
+        ct=rng.uniform(-0.02, 0.15, (5, 7)),
+        cp=rng.uniform(0.0, 0.08, (5, 7)),
+    )
+
+
+def test_doctests():
+    import doctest
+
+    import aircraftverse.catalog.propeller_table as module
+
+    assert doctest.testmod(module).failed == 0
