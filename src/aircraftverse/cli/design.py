@@ -79,7 +79,7 @@ def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) 
         text = dumps_tree(tree)
     else:
         try:
-            text = compile_netlist(tree).dumps()
+            text = compile_netlist(tree, catalog).dumps()
         except AircraftVerseError as err:
             raise err.with_file(src)
     write_atomic(dst, text)

@@ -429,13 +429,27 @@ def _group_parameters(links) -> tuple[Parameter, ...]:
     return tuple(params)
 
 
-def compile_netlist(tree: n.DesignTree) -> Netlist:
+def compile_netlist(tree: n.DesignTree, catalog=None) -> Netlist:
     """Compile a design tree to its low-level netlist (``design_low_level.json``).
+
+    Parameters
+    ----------
+    tree
+        The design.
+    catalog
+        If given, every component type, choice, connector and property is checked against its
+        CAD component library (``components_v2.json`` plus ``Wing_horiz_hole``).
 
     Raises
     ------
     NetlistError
         For an illegal design (floor higher than half the fuselage height, bad NACA profile,
-        disconnected component graph).
+        disconnected component graph, a name unknown to the component library).
     """
-    return _Compiler(tree).run()
+    netlist = _Compiler(tree).run()
+    if catalog is not None:
+        problems = netlist.check(catalog)
+        if problems:
+            more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+            raise NetlistError(problems[0] + more)
+    return netlist

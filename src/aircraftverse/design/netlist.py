@@ -82,6 +82,30 @@ class Netlist:
         """Number of components of a type (e.g. ``"Propeller"``, ``"Wing"``)."""
         return sum(1 for c in self.components if c.type == component_type)
 
+    def check(self, catalog) -> list[str]:
+        """Names unknown to the CAD component library (type, choice, connector, property); empty if none."""
+        lib = catalog.cad_components
+        problems = []
+        for c in self.components:
+            if c.type not in lib:
+                problems.append(f"{c.instance}: unknown component type {c.type!r}")
+            elif c.choice not in lib[c.type].choices:
+                problems.append(f"{c.instance}: unknown {c.type} choice {c.choice!r}")
+        for e in self.connections:
+            comp = self.by_instance.get(e.from_ci)
+            if comp is None:
+                problems.append(f"connection from unknown component {e.from_ci!r}")
+            elif comp.type in lib and e.from_conn not in lib[comp.type].connectors:
+                problems.append(f"{e.from_ci}: {comp.type} has no connector {e.from_conn!r}")
+        for p in self.parameters:
+            for inst, prop in p.targets:
+                comp = self.by_instance.get(inst)
+                if comp is None:
+                    problems.append(f"parameter {p.name}: unknown component {inst!r}")
+                elif comp.type in lib and prop not in lib[comp.type].params:
+                    problems.append(f"parameter {p.name}: {comp.type} has no property {prop!r}")
+        return problems
+
     # ------------------------------------------------------------------ JSON
 
     def to_dict(self) -> dict:
