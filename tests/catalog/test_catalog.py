@@ -188,3 +188,11 @@ def test_missing_catalog_folder(tmp_path):
     (tmp_path / "catalog.json").write_text('{"format": "other"}')
     with pytest.raises(CatalogError, match="version"):
         Catalog.load(tmp_path / ".")
+
+
+def test_package_doctest():
+    import doctest
+
+    import aircraftverse.catalog as module
+
+    assert doctest.testmod(module).failed == 0
