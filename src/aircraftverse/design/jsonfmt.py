@@ -16,18 +16,16 @@ from decimal import Decimal
 def java_double(x: float) -> str:
     """Format a float as Java's ``Double.toString`` does (``45.0``, ``1.0E-4``, ``1.2345E7``)."""
     x = float(x)
+    ax = abs(x)
+    if 1e-3 <= ax < 1e7:  # the common case: Python's shortest repr is Java's text
+        s = repr(x)
+        return s if "." in s else s + ".0"
     if math.isnan(x):
         return "NaN"
     if math.isinf(x):
         return "Infinity" if x > 0 else "-Infinity"
     if x == 0.0:
         return "-0.0" if math.copysign(1.0, x) < 0 else "0.0"
-    ax = abs(x)
-    if 1e-3 <= ax < 1e7:
-        s = repr(x)
-        if "e" in s or "E" in s:  # cannot happen in this range, kept for safety
-            s = format(x, "f")
-        return s if "." in s else s + ".0"
     # scientific notation with the shortest round-trip digits, as Java writes it
     sign_, digits, exp = Decimal(repr(ax)).as_tuple()
     digits = list(digits)

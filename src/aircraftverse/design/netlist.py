@@ -5,14 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import NamedTuple
 
 from .._io import read_json, write_atomic
 from ..errors import AircraftVerseError, NetlistError
 from .jsonfmt import json4s_pretty
 
 
-@dataclass(frozen=True)
-class Component:
+class Component(NamedTuple):
     """One low-level component instance (e.g. ``Motor_3``, type ``Motor``, choice ``t_motor_AT3530KV580``)."""
 
     instance: str
@@ -20,8 +20,7 @@ class Component:
     choice: str
 
 
-@dataclass(frozen=True)
-class Connection:
+class Connection(NamedTuple):
     """A directed port-to-port edge; the file holds every edge in both directions."""
 
     from_ci: str
@@ -30,8 +29,7 @@ class Connection:
     to_conn: str
 
 
-@dataclass(frozen=True)
-class Parameter:
+class Parameter(NamedTuple):
     """A named parameter value (Scala ``toString`` text) linked to (component, property) targets."""
 
     name: str
