@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from georef import CORPUS, DESIGNS, REFERENCE
+from georef import DESIGNS, REFERENCE
 
 
 @pytest.fixture(scope="session")
 def specs():
-    if not CORPUS.is_dir():
-        pytest.skip(f"component corpus not found: {CORPUS}")
-    from aircraftverse.geometry.specs import ComponentSpecs
+    """Component specs from the project catalog (committed data; no ../shared needed)."""
+    from aircraftverse.geometry.specs import default_specs
 
-    return ComponentSpecs.from_corpus(CORPUS)
+    return default_specs()
 
 
 @pytest.fixture(scope="session")

@@ -163,6 +163,7 @@ class _Walker:
                 self.follow(other, oport, centre + K.HUB_CONNECTOR_RADIUS * dj, dj, axis.copy(), inst)
             elif p_name == "Top_Connector":
                 ref = direction(2) if n == 2 else direction(3)
+                self.placed[inst].info["has_top"] = True
                 self.follow(other, oport, centre + K.HUB_CONNECTOR_RADIUS * axis, axis.copy(), -ref, inst)
 
     # ---------------------------------------------------------------- propulsion

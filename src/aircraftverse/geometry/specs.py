@@ -92,26 +92,18 @@ class ComponentSpecs:
         return out
 
 
-_ALIASES = {"WEIGHT": ("mass_kg", "mass", "weight_kg", "weight")}
-
-
 def _lookup(entry, key: str):
+    """One corpus attribute (mm / kg) of a catalog record: ``raw`` corpus figures, else SI fields."""
     if isinstance(entry, dict):
-        if key in entry:
-            return entry[key]
-        attrs = entry.get("attributes") or entry.get("properties")
-        if isinstance(attrs, dict) and key in attrs:
-            return attrs[key]
-        return None
-    for name in (key, key.lower() + "_mm", key.lower(), *_ALIASES.get(key, ())):
-        val = getattr(entry, name, None)
-        if isinstance(val, (int, float)):
-            if name.endswith("_mm") or name == key or key == "WEIGHT":
-                return val
-            return val
-    attrs = getattr(entry, "attributes", None)
-    if isinstance(attrs, dict) and key in attrs:
-        return attrs[key]
+        return entry.get(key)
+    raw = getattr(entry, "raw", None)
+    if raw is not None and key in raw:
+        return raw[key]
+    if key == "WEIGHT":
+        return getattr(entry, "mass_kg", None)
+    val = getattr(entry, key.lower() + "_m", None)
+    if isinstance(val, (int, float)):
+        return float(val) * 1000.0
     return None
 
 
