@@ -268,7 +268,7 @@ class GrammarSegmentGenerator:
         sources = {}
         for (t, f), s in self.child_overrides:
             sources.setdefault(t, {})[f] = s
-        object.__setattr__(self, "_sources", MappingProxyType({t: MappingProxyType(d) for t, d in sources.items()}))
+        object.__setattr__(self, "_sources", MappingProxyType(sources))
 
     def effective_terminal_probabilities(self) -> dict[str, float]:
         """``node_type → P(type | terminal)`` after the last-takes-the-rest rule [-]."""
@@ -281,8 +281,10 @@ class GrammarSegmentGenerator:
             node_type = categorical_pick(s, self.terminals)
         else:
             node_type = s.pick(self.recursive)
-        return ctx.node(node_type, self._sources.get(node_type, self.children))
+        return ctx.node(node_type, self.children, **self._sources.get(node_type, _NO_OVERRIDES))
 
+
+_NO_OVERRIDES: Mapping[str, str] = MappingProxyType({})
 
 _RECURSIVE_GENERAL = (
     "BendSegment", "DoubleBendSegment", "SidewaysBendSegment", "SidewaysBendWithTopSegment",
@@ -371,7 +373,8 @@ class GeneratorConfig:
     max_depth, max_segments
         A draw deeper / with more distinct segments than this is abandoned and counts as a
         rejection (guards against configurations whose recursion does not terminate; with the
-        defaults the chance of reaching them is far below 1e-100).
+        defaults the chance of reaching them is below 1e-19: the expected number of segments at
+        depth d is at most 0.5**d).
     """
 
     hub_types: tuple[str, ...] = n.GENERATED_HUB_TYPES
@@ -389,7 +392,7 @@ class GeneratorConfig:
     mark_sized_name: bool = False
     sizing_rules: FuselageSizingRules = SIZING_RULES
     max_attempts: int = 10_000
-    max_depth: int = 200
+    max_depth: int = 64
     max_segments: int = 5_000
 
     def __post_init__(self):
@@ -562,7 +565,7 @@ class DrawContext:
         finally:
             self.depth -= 1
 
-    def node(self, node_type: str, children: str | Mapping[str, str] = "general") -> n.MainSegment:
+    def node(self, node_type: str, children: str = "general", **field_sources: str) -> n.MainSegment:
         """Build a segment of ``node_type`` with default parameter draws (in field order).
 
         Parameters
@@ -570,13 +573,19 @@ class DrawContext:
         node_type
             A segment type name (``"PropArm"``, ``"CrossSegment"``, …).
         children
-            Segment generator name for every child field, or ``{field: name}`` (fields not named
-            default to ``"general"``).
+            Name of the segment generator every child field is drawn from.
+        **field_sources
+            Exceptions for single child fields, e.g. ``sideSegment="center"``.
+
+        Examples
+        --------
+        The original centre generator's CrossSegment: ``ctx.node("CrossSegment", "center",
+        sideSegment="general")``.
         """
         cls = n.SEGMENT_TYPES.get(node_type)
         if cls is None:
             raise ValueError(f"unknown segment type {node_type!r}; expected one of: {', '.join(n.SEGMENT_TYPES)}")
-        return self._sampler.build(self, cls, children)
+        return self._sampler.build(self, cls, children, field_sources)
 
     def param(self, key: str) -> Any:
         """Draw the parameter ``key`` (e.g. ``"armLength"`` or ``"Wing.span"``)."""
@@ -660,21 +669,20 @@ class _Sampler:
         self._plans[cls] = plan
         return plan
 
-    def build(self, ctx: DrawContext, cls: type, children) -> n.Node:
+    def build(self, ctx: DrawContext, cls: type, children: str, overrides: Mapping[str, str] = _NO_OVERRIDES) -> n.Node:
         stream = ctx.stream
         values = {}
         for name, kind, what in self.plan(cls):
             if kind == 0:
                 values[name] = what.sample(stream)
             elif kind == 1:
-                values[name] = self.build(ctx, what, children)
+                values[name] = self.build(ctx, what, children, overrides)
             elif kind == 2:
                 prop, motor = self._pair.sample(stream)
                 values["motor"] = n.Motor(motor)
                 values["prop"] = n.Prop(prop)
             else:
-                source = children if isinstance(children, str) else children.get(name, "general")
-                values[name] = ctx.segment(source)
+                values[name] = ctx.segment(overrides.get(name, children))
         if "floorHeight" in values:  # fuselage: floorHeight = min(U(10, 100), vertDiameter / 2)
             values["floorHeight"] = min(values["floorHeight"], values["vertDiameter"] / 2)
         return cls(**values)
@@ -682,7 +690,7 @@ class _Sampler:
     def tree(self, stream: RandomStream, name: str) -> n.DesignTree:
         ctx = DrawContext(self, stream)
         hub_cls = stream.pick(self._hub_classes)
-        hub = self.build(ctx, hub_cls, self._hub_sources[hub_cls.__name__])
+        hub = self.build(ctx, hub_cls, "general", self._hub_sources[hub_cls.__name__])
         fwc_cls = stream.pick(self._fuselage_classes)
         fwc = self.build(ctx, fwc_cls, "general")
         return n.DesignTree(n.GENERATOR_VERSION, name, hub, fwc)
