@@ -1,0 +1,15 @@
+"""Evaluating designs and building datasets: ``evaluate`` → ``DesignRecord``, ``build``, ``Dataset``.
+
+Read in this order: ``record`` (the evaluated design), ``evaluate`` (the stages), ``stages``
+(geometry and physics adapters), ``store`` (atomic folders, per-design records), ``build``
+(parallel, resumable builds; local pool or Dask), ``index`` (``index.parquet``, splits),
+``finalize`` (data card, Croissant, figure), ``stats``, ``dataset`` (reading datasets).
+"""
+
+from .build import BuildResult, BuildSpec, build
+from .dataset import Dataset, DesignFiles
+from .evaluate import EvaluateOptions, evaluate
+from .record import DESIGN_FILES, DesignRecord
+
+__all__ = ["BuildResult", "BuildSpec", "DESIGN_FILES", "Dataset", "DesignFiles", "DesignRecord",
+           "EvaluateOptions", "build", "evaluate"]

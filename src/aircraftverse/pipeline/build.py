@@ -1,0 +1,250 @@
+"""Build an AircraftVerse-format dataset: generate, evaluate and write designs in parallel, resumably.
+
+Design ``k`` depends only on ``(seed, k)``, every design folder is written whole or not at all,
+and the index is made from the per-design records at the end, so any split of the work — one
+process, a spawn-based process pool, a Dask cluster, an interrupted run resumed — gives the same
+design files.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+from ..errors import AircraftVerseError
+from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
+from .record import DesignRecord
+from .store import clean_temporaries, finished_designs, store_record
+
+_WORKER_STATE: dict = {}
+
+
+@dataclass(frozen=True)
+class BuildSpec:
+    """What to build: ``n`` designs of ``seed`` (k = 1…n) with generator limits and evaluation options."""
+
+    n: int
+    seed: int = 0
+    points: int = DEFAULT_POINTS
+    turns: bool = True
+    geometry: bool = True
+    physics: bool = True
+    min_props: int = 1
+    max_props: int = 16
+    min_wings: int = 0
+    max_wings: int = 12
+    hubs: tuple[str, ...] = ()
+
+    def options(self) -> EvaluateOptions:
+        """The per-design evaluation options."""
+        return EvaluateOptions(points=self.points, geometry=self.geometry, physics=self.physics, turns=self.turns)
+
+
+@dataclass
+class BuildResult:
+    """Counts and timing of one build call."""
+
+    root: Path
+    built: int = 0
+    failed: int = 0
+    skipped: int = 0
+    wall_s: float = 0.0
+    failures: dict[int, str] = field(default_factory=dict)
+
+    def summary_line(self) -> str:
+        """One line for the terminal."""
+        rate = self.built / self.wall_s * 3600 if self.wall_s > 0 else 0.0
+        return (f"built {self.built}, failed {self.failed}, skipped {self.skipped} in {self.wall_s:.1f} s "
+                f"({rate:,.0f} designs/h) -> {self.root}")
+
+
+def _generator(spec: BuildSpec, catalog):
+    from ..design.generator import DEFAULT_CONFIG, Generator
+
+    cfg = DEFAULT_CONFIG.with_limits(min_props=spec.min_props, max_props=spec.max_props,
+                                     min_wings=spec.min_wings, max_wings=spec.max_wings)
+    if spec.hubs:
+        cfg = cfg.with_hub_types(*spec.hubs)
+    return Generator(cfg, catalog)
+
+
+def _state(spec: BuildSpec):
+    key = (spec.min_props, spec.max_props, spec.min_wings, spec.max_wings, spec.hubs)
+    if _WORKER_STATE.get("key") != key:
+        from ..catalog import Catalog
+
+        catalog = Catalog.load()
+        _WORKER_STATE.update(key=key, catalog=catalog, generator=_generator(spec, catalog))
+    return _WORKER_STATE["catalog"], _WORKER_STATE["generator"]
+
+
+def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
+    """Generate and evaluate design ``k`` of the build (no file I/O)."""
+    catalog, gen = _state(spec)
+    t0 = time.perf_counter()
+    try:
+        tree = gen.design(spec.seed, k)
+    except Exception as err:
+        rec = DesignRecord(name=f"design_{k}", k=k, status="failed:generate", error=f"{type(err).__name__}: {err}")
+        rec.timings_s["generate"] = time.perf_counter() - t0
+        return rec
+    t_gen = time.perf_counter() - t0
+    rec = evaluate(tree, catalog, spec.options(), k=k, seed=spec.seed)
+    rec.timings_s = {"generate": t_gen, **rec.timings_s}
+    rec.timings_s["total"] = rec.timings_s.get("total", 0.0) + t_gen
+    return rec
+
+
+def run_batch(spec: BuildSpec, ks: list[int], root: str) -> list[tuple[int, str]]:
+    """Worker task: evaluate and store designs ``ks``; return (k, status) for each."""
+    out = []
+    for k in ks:
+        rec = evaluate_design(spec, k)
+        store_record(rec, Path(root), spec.seed)
+        out.append((k, rec.status if rec.error is None else f"{rec.status}: {rec.error}"))
+    return out
+
+
+def _batches(ks: list[int], workers: int) -> list[list[int]]:
+    size = max(1, min(25, math.ceil(len(ks) / max(1, workers * 4))))
+    return [ks[i:i + size] for i in range(0, len(ks), size)]
+
+
+def _progress(total: int, quiet: bool):
+    if quiet:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return None
+    return tqdm(total=total, unit="design", dynamic_ncols=True, smoothing=0.1)
+
+
+def _run_local(spec, batches, root, workers, on_done):
+    if workers <= 1:
+        for batch in batches:
+            on_done(run_batch(spec, batch, str(root)))
+        return
+    ctx = get_context("spawn")  # OpenCascade deadlocks after fork
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        pending = set()
+        it = iter(batches)
+        for batch in it:
+            pending.add(pool.submit(run_batch, spec, batch, str(root)))
+            if len(pending) >= workers * 2:
+                break
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                on_done(fut.result())
+                nxt = next(it, None)
+                if nxt is not None:
+                    pending.add(pool.submit(run_batch, spec, nxt, str(root)))
+
+
+def _run_dask(spec, batches, root, workers, scheduler, on_done):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as err:  # pragma: no cover
+        raise AircraftVerseError("the Dask scheduler needs `pip install 'dask[distributed]'`") from err
+    cluster = None
+    if scheduler == "processes":
+        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout=30)
+        except OSError as err:
+            raise AircraftVerseError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
+    try:
+        futures = [client.submit(run_batch, spec, batch, str(root), pure=False) for batch in batches]
+        for fut in as_completed(futures):
+            on_done(fut.result())
+            fut.release()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", resume: bool = False,
+          quiet: bool = False, finalize: bool = True) -> BuildResult:
+    """Build designs 1…``spec.n`` under ``root``.
+
+    Parameters
+    ----------
+    spec
+        What to build (:class:`BuildSpec`).
+    root
+        Dataset folder; ``design_<k>/`` folders, ``records/``, ``index.parquet``, ``splits.json``,
+        ``DATACARD.md``, ``croissant.json`` and ``figures/`` are written there.
+    workers
+        Worker processes (``local``: spawn-based pool; ``processes``: a Dask LocalCluster).
+    scheduler
+        ``local``, ``processes`` or a Dask scheduler address ``tcp://HOST:PORT``.
+    resume
+        Skip designs already finished under ``root`` (redo failed and missing ones). Without it,
+        a non-empty ``root`` holding designs is refused.
+    finalize
+        Write the index, splits, data card, Croissant metadata and figures at the end.
+    """
+    if spec.n < 1:
+        raise AircraftVerseError(f"--n must be at least 1, got {spec.n}")
+    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
+        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    clean_temporaries(root)
+    done = finished_designs(root)
+    if done and not resume:
+        raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an empty folder",
+                                 file=str(root))
+    todo = [k for k in range(1, spec.n + 1) if k not in done]
+    result = BuildResult(root=root, skipped=spec.n - len(todo))
+    bar = _progress(len(todo), quiet)
+    t0 = time.perf_counter()
+
+    def on_done(rows):
+        for k, status in rows:
+            if status.startswith("failed"):
+                result.failed += 1
+                result.failures[k] = status
+            else:
+                result.built += 1
+        if bar is not None:
+            bar.update(len(rows))
+            bar.set_postfix(failed=result.failed, refresh=False)
+
+    batches = _batches(todo, workers)
+    try:
+        if scheduler == "local":
+            _run_local(spec, batches, root, workers, on_done)
+        else:
+            _run_dask(spec, batches, root, workers, scheduler, on_done)
+    finally:
+        if bar is not None:
+            bar.close()
+    result.wall_s = time.perf_counter() - t0
+    if finalize:
+        from .finalize import finalize_dataset
+
+        finalize_dataset(root, spec, result)
+    return result
+
+
+def spec_dict(spec: BuildSpec) -> dict:
+    """The build specification as plain JSON data."""
+    d = asdict(spec)
+    d["hubs"] = list(spec.hubs)
+    return d
+
+
+def default_workers() -> int:
+    """One worker per CPU core."""
+    return max(1, os.cpu_count() or 1)

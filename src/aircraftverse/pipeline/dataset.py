@@ -1,0 +1,139 @@
+"""``Dataset``: open a dataset folder — this project's or the original AircraftVerse layout — lazily."""
+
+from __future__ import annotations
+
+import json
+import re
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AircraftVerseError
+from .index import OUTPUT_KEYS, split_of
+
+_FOLDER = re.compile(r"design_(\d+)$")
+
+
+class DesignFiles:
+    """Lazy access to one design folder's files."""
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+
+    def __repr__(self) -> str:
+        return f"DesignFiles({str(self.folder)!r})"
+
+    def path(self, name: str) -> Path:
+        """Path of one of the design's files."""
+        return self.folder / name
+
+    @cached_property
+    def tree(self):
+        """The design tree (:class:`~aircraftverse.design.DesignTree`)."""
+        from ..design import load_tree
+
+        return load_tree(self.folder / "design_tree.json")
+
+    @cached_property
+    def sequence(self) -> list[dict]:
+        """The ``design_seq.json`` entries."""
+        return json.loads((self.folder / "design_seq.json").read_text())
+
+    @cached_property
+    def netlist(self):
+        """The low-level netlist (:class:`~aircraftverse.design.Netlist`)."""
+        from ..design import load_netlist
+
+        return load_netlist(self.folder / "design_low_level.json")
+
+    @cached_property
+    def output(self) -> dict | None:
+        """The ``output.json`` metrics, or None when absent."""
+        p = self.folder / "output.json"
+        return json.loads(p.read_text()) if p.exists() else None
+
+    @property
+    def trims(self) -> np.ndarray | None:
+        """``trims.npy`` (51 × 12), or None."""
+        p = self.folder / "trims.npy"
+        return np.load(p) if p.exists() else None
+
+    @property
+    def point_cloud(self) -> np.ndarray | None:
+        """``pointCloud.npy`` (N × 3 float32, mm), or None."""
+        p = self.folder / "pointCloud.npy"
+        return np.load(p) if p.exists() else None
+
+
+class Dataset:
+    """A folder of ``design_<k>/`` folders with an index as a pandas DataFrame.
+
+    Opens both this project's datasets (``index.parquet`` at the root) and the original AircraftVerse
+    layout (design folders only: the index is then built by reading each folder's low-level netlist,
+    tree and ``output.json``).
+
+    Examples
+    --------
+    >>> ds = Dataset("dataset")                       # doctest: +SKIP
+    >>> ds.index.groupby("hub_type").Hover_Time.mean()  # doctest: +SKIP
+    >>> ds["design_3"].trims[0]                       # doctest: +SKIP
+    """
+
+    def __init__(self, root):
+        self.root = Path(root)
+        if not self.root.is_dir():
+            raise AircraftVerseError("not a dataset folder", file=str(self.root))
+        self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)),
+                              key=lambda p: int(_FOLDER.match(p.name).group(1)))
+        self.is_native = (self.root / "index.parquet").exists()
+        if not self.folders and not self.is_native:
+            raise AircraftVerseError("no design_<k> folders and no index.parquet", file=str(self.root))
+
+    def __len__(self) -> int:
+        return len(self.folders)
+
+    def __iter__(self):
+        return (DesignFiles(p) for p in self.folders)
+
+    def __getitem__(self, key) -> DesignFiles:
+        name = key if isinstance(key, str) else f"design_{int(key)}"
+        path = self.root / name
+        if not path.is_dir():
+            raise KeyError(f"no design folder {name!r} in {self.root}")
+        return DesignFiles(path)
+
+    @cached_property
+    def index(self):
+        """One row per design (pandas DataFrame)."""
+        import pandas as pd
+
+        if self.is_native:
+            return pd.read_parquet(self.root / "index.parquet")
+        return pd.DataFrame([scan_folder(p) for p in self.folders])
+
+
+def scan_folder(folder: Path) -> dict:
+    """An index row read from a design folder's files (for datasets without ``index.parquet``)."""
+    folder = Path(folder)
+    row: dict = {"folder": folder.name, "k": int(_FOLDER.match(folder.name).group(1))}
+    try:
+        tree = json.loads((folder / "design_tree.json").read_text())
+        row["id"] = tree.get("name")
+        row["hub_type"] = tree.get("hub", {}).get("node_type")
+        row["n_batteries"] = 2 if "Dual" in tree.get("fuselageWithComponents", {}).get("node_type", "") else 1
+    except (OSError, ValueError):
+        row["id"] = folder.name
+    try:
+        low = json.loads((folder / "design_low_level.json").read_text())
+        types = [c["component_type"] for c in low["components"]]
+        row.update(n_propellers=types.count("Propeller"), n_wings=types.count("Wing"), n_components=len(types))
+    except (OSError, ValueError, KeyError):
+        pass
+    out_path = folder / "output.json"
+    out = json.loads(out_path.read_text()) if out_path.exists() else {}
+    for key in OUTPUT_KEYS:
+        row[key] = float(out[key]) if key in out else None
+    row["status"] = "ok" if out else "missing_output"
+    row["split"] = split_of(row["id"])
+    return row

@@ -1,0 +1,132 @@
+"""``evaluate(tree)``: run one design through every stage and collect its eight files.
+
+Stages run in order — ``design`` (sequence + netlist), ``geometry`` (placement, solids, STEP, STL,
+point cloud, mass properties, interferences, drag areas), ``physics`` (flight-dynamics model and
+trim sweep → ``trims.npy``, ``output.json``). A stage that raises marks the record
+``failed:<stage>`` with the error message and stops that design; it never stops a dataset build.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
+from ..design.nodes import DesignTree
+from .record import STATUS_NO_TRIM, DesignRecord
+
+DEFAULT_POINTS = 10_000
+
+
+@dataclass(frozen=True)
+class EvaluateOptions:
+    """What to compute for each design.
+
+    Attributes
+    ----------
+    points
+        Number of point-cloud samples (10,000 as in the paper; the released files hold 1000).
+    geometry, physics
+        Run those stages (turning one off leaves its files out).
+    turns
+        Also run the two turning trim passes (their metrics feed ``output.json`` as in the original).
+    stl_ascii
+        Write ``cadfile.stl`` as ASCII (the original's form) instead of binary.
+    """
+
+    points: int = DEFAULT_POINTS
+    geometry: bool = True
+    physics: bool = True
+    turns: bool = True
+    stl_ascii: bool = False
+
+
+def _npy_bytes(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, array, allow_pickle=False)
+    return buf.getvalue()
+
+
+def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
+    tree: DesignTree = ctx["tree"]
+    netlist = compile_netlist(tree, catalog)
+    ctx["netlist"] = netlist
+    rec.files["design_tree.json"] = dumps_tree(tree).encode()
+    rec.files["design_seq.json"] = dumps_sequence(tree).encode()
+    rec.files["design_low_level.json"] = netlist.dumps().encode()
+    counts = count_parts(tree)
+    fwc = tree.fuselageWithComponents
+    rec.summary.update(
+        hub_type=tree.hub.node_type,
+        n_propellers=counts.propellers,
+        n_wings=counts.wings,
+        n_batteries=fwc.N_BATTERIES,
+        battery=fwc.battery.batteryType,
+        n_components=len(netlist.components),
+        sequence_length=len(json.loads(rec.files["design_seq.json"])),
+    )
+
+
+def _stage_geometry(ctx: dict, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
+    from . import stages
+
+    stages.geometry(ctx, rec, catalog, options)
+
+
+def _stage_physics(ctx: dict, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
+    from . import stages
+
+    stages.physics(ctx, rec, catalog, options)
+
+
+STAGES = (("design", _stage_design), ("geometry", _stage_geometry), ("physics", _stage_physics))
+
+
+def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = EvaluateOptions(), *,
+             k: int | None = None, seed: int = 0) -> DesignRecord:
+    """Evaluate one design through every stage; never raises for a design's own failure.
+
+    Parameters
+    ----------
+    tree
+        The design.
+    catalog
+        The component catalog (default ``Catalog.load()``).
+    options
+        What to compute (:class:`EvaluateOptions`).
+    k, seed
+        The design's index and dataset seed; the point-cloud sampling is seeded from them.
+
+    Returns
+    -------
+    DesignRecord
+        Files, status (``ok``, ``no_trim`` or ``failed:<stage>``), error, timings, summary.
+    """
+    if catalog is None:
+        from ..catalog import Catalog
+
+        catalog = Catalog.load()
+    rec = DesignRecord(name=tree.name, k=k)
+    ctx = {"tree": tree, "seed": seed, "k": k if k is not None else 0}
+    for stage, fn in STAGES:
+        if (stage == "geometry" and not options.geometry) or (stage == "physics" and not (options.physics and options.geometry)):
+            continue
+        t0 = time.perf_counter()
+        try:
+            fn(ctx, rec, catalog, options)
+        except Exception as err:  # a design's failure is data, not a crash
+            rec.status = f"failed:{stage}"
+            rec.error = f"{type(err).__name__}: {err}"
+            rec.summary["traceback"] = traceback.format_exc(limit=6)
+            rec.timings_s[stage] = time.perf_counter() - t0
+            break
+        rec.timings_s[stage] = time.perf_counter() - t0
+    if rec.is_ok and ctx.get("trimmed_speeds") == 0:
+        rec.status = STATUS_NO_TRIM
+    rec.timings_s["total"] = sum(rec.timings_s.values())
+    return rec

@@ -1,0 +1,74 @@
+"""Dataset summaries: a text table and the paper's Figure 4 analogue (counts and metric scatters)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
+PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401, 81, 385, 78, 381)))
+PAPER_WING_COUNTS = dict(zip(range(0, 13, 2), (21371, 4253, 1271, 439, 238, 54, 88)))
+
+
+def _ok(df):
+    return df[~df["status"].astype(str).str.startswith("failed")] if "status" in df else df
+
+
+def summary_table(df) -> str:
+    """A readable summary of an index DataFrame: counts, statuses, distributions, metric ranges."""
+    lines = [f"designs: {len(df)}"]
+    if "status" in df:
+        for status, count in df["status"].astype(str).str.split(":").str[0].value_counts().items():
+            lines.append(f"  {status:<10} {count:>7} ({count / max(1, len(df)):.1%})")
+    ok = _ok(df)
+    for col, title in (("hub_type", "hub types"), ("n_propellers", "propellers per design"), ("n_wings", "wings per design")):
+        if col in ok and ok[col].notna().any():
+            counts = ok[col].value_counts().sort_index()
+            lines.append(f"{title}: " + ", ".join(f"{k}: {v}" for k, v in counts.items()))
+    metrics = [("Mass", "kg"), ("Hover_Time", "s"), ("Max_Speed", "m/s"), ("Max_Distance", "m"), ("Interferences", "")]
+    present = [(m, u) for m, u in metrics if m in ok and ok[m].notna().any()]
+    if present:
+        lines.append(f"{'metric':<14}{'unit':<6}{'min':>10}{'median':>10}{'max':>10}{'non-zero':>10}")
+        for m, u in present:
+            s = ok[m].dropna()
+            lines.append(f"{m:<14}{u:<6}{s.min():>10.3g}{s.median():>10.3g}{s.max():>10.3g}{(s > 0).mean():>10.1%}")
+    time_cols = [c for c in df.columns if c.startswith("time_") and c.endswith("_s") and c != "time_total_s"]
+    if time_cols:
+        lines.append("median seconds per stage: " + ", ".join(
+            f"{c[5:-2]} {df[c].median():.3f}" for c in time_cols if df[c].notna().any()))
+    return "\n".join(lines)
+
+
+def summary_figure(df, path) -> Path:
+    """Write the Figure 4 analogue (2 × 3 panels) as PNG and return its path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = _ok(df)
+    fig, axes = plt.subplots(2, 3, figsize=(18, 9))
+    for ax, col, title in ((axes[0, 0], "n_propellers", "Number of propellers"), (axes[0, 1], "n_wings", "Number of wings")):
+        counts = ok[col].dropna().astype(int).value_counts().sort_index() if col in ok else []
+        if len(counts):
+            bars = ax.bar(counts.index.astype(str), counts.values, color="#4c72b0")
+            ax.bar_label(bars, fontsize=8)
+        ax.set_title(title)
+        ax.set_ylabel("designs")
+    scatters = ((axes[0, 2], "Mass", "Hover_Time", "Mass (kg)", "Hover Time (s)"),
+                (axes[1, 0], "Mass", "Max_Speed", "Mass (kg)", "Max. Vel. (m/s)"),
+                (axes[1, 1], "Mass", "Max_Distance", "Mass (kg)", "Max. Dist. (m)"),
+                (axes[1, 2], "Hover_Time", "Max_Distance", "Hover Time (s)", "Max. Dist. (m)"))
+    for ax, x, y, xl, yl in scatters:
+        if x in ok and y in ok:
+            ax.scatter(ok[x], ok[y], s=4, alpha=0.4, marker=".", rasterized=True)
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+    fig.suptitle(f"{len(ok)} designs")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=80)
+    plt.close(fig)
+    tmp.replace(path)
+    return path

@@ -1,0 +1,112 @@
+"""Durable dataset writing: each design folder appears whole (temporary folder + rename) or not at all."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import uuid
+from pathlib import Path
+
+from .._io import write_atomic
+from .record import DESIGN_FILES, DesignRecord
+
+RECORDS_DIR = "records"
+
+
+def design_folder_name(k: int) -> str:
+    """Folder name of design ``k`` (``design_<k>``, as in AircraftVerse)."""
+    return f"design_{k}"
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_design_folder(record: DesignRecord, folder: Path) -> None:
+    """Write the record's files into ``folder`` atomically (replacing an older folder of that name)."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = folder.parent / f".{folder.name}.tmp-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    try:
+        for name in DESIGN_FILES:
+            if name in record.files:
+                with open(tmp / name, "wb") as f:
+                    f.write(record.files[name])
+                    f.flush()
+                    os.fsync(f.fileno())
+        if folder.exists():
+            trash = folder.parent / f".{folder.name}.old-{uuid.uuid4().hex[:8]}"
+            os.replace(folder, trash)
+            shutil.rmtree(trash, ignore_errors=True)
+        os.replace(tmp, folder)
+        _fsync_dir(folder.parent)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def record_meta(record: DesignRecord, seed: int) -> dict:
+    """The per-design metadata kept beside the folders (status, error, timings, summary)."""
+    meta = {"k": record.k, "name": record.name, "seed": seed, "status": record.status, "error": record.error,
+            "timings_s": {k: round(v, 6) for k, v in record.timings_s.items()}}
+    meta.update({k: v for k, v in record.summary.items() if k != "traceback"})
+    if "traceback" in record.summary:
+        meta["traceback"] = record.summary["traceback"]
+    return meta
+
+
+def store_record(record: DesignRecord, root: Path, seed: int) -> dict:
+    """Write design ``record.k`` under ``root``: its folder (if it got that far) then its metadata.
+
+    A failed design gets no folder (a stale folder of an earlier run is removed) but its metadata
+    is written, so the failure is recorded in the index.
+    """
+    root = Path(root)
+    folder = root / design_folder_name(record.k)
+    if record.is_ok:
+        write_design_folder(record, folder)
+    elif folder.exists():
+        shutil.rmtree(folder)
+    meta = record_meta(record, seed)
+    write_atomic(root / RECORDS_DIR / f"{design_folder_name(record.k)}.json", json.dumps(meta, indent=1, sort_keys=True))
+    return meta
+
+
+def finished_designs(root: Path) -> dict[int, dict]:
+    """Designs already finished under ``root``: ``{k: metadata}`` for ok/no_trim records whose folder exists."""
+    root = Path(root)
+    done = {}
+    rec_dir = root / RECORDS_DIR
+    if not rec_dir.is_dir():
+        return done
+    for path in rec_dir.glob("design_*.json"):
+        try:
+            meta = json.loads(path.read_text())
+            k = int(meta["k"])
+        except (ValueError, KeyError, TypeError, OSError):
+            continue
+        if not str(meta.get("status", "")).startswith("failed") and (root / design_folder_name(k)).is_dir():
+            done[k] = meta
+    return done
+
+
+def clean_temporaries(root: Path) -> int:
+    """Remove temporary folders left by an interrupted run; return how many."""
+    root = Path(root)
+    n = 0
+    if root.is_dir():
+        for p in root.glob(".design_*.*-*"):
+            shutil.rmtree(p, ignore_errors=True)
+            n += 1
+    return n
