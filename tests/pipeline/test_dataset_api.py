@@ -1,0 +1,47 @@
+"""Dataset API on the original AircraftVerse layout; index, splits and metadata of a small build."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from refdata import REFERENCE, require_shared
+
+from aircraftverse.errors import AircraftVerseError
+from aircraftverse.pipeline import Dataset
+from aircraftverse.pipeline.index import OUTPUT_KEYS, split_of
+
+
+def test_opens_original_layout():
+    ds = Dataset(require_shared(REFERENCE))
+    assert len(ds) == 7
+    df = ds.index
+    assert set(OUTPUT_KEYS) <= set(df.columns)
+    row = df.set_index("folder").loc["design_1"]
+    assert row["n_propellers"] == 4 and row["n_wings"] == 0 and row["hub_type"] == "ConnectedHub4_Sym"
+    assert row["Mass"] == pytest.approx(3.433, abs=1e-3)
+    d1 = ds["design_1"]
+    assert d1.trims.shape == (51, 12) and d1.point_cloud.shape == (1000, 3)
+    assert d1.tree.name == row["id"] and d1.netlist.count("Propeller") == 4
+    assert d1.output["Hover_Time"] == pytest.approx(d1.trims[0, 1], abs=0.01)
+    assert ds[12].sequence[0] == {"generator_version": "UAV2_gen12"}
+
+
+def test_bad_folder(tmp_path):
+    with pytest.raises(AircraftVerseError):
+        Dataset(tmp_path / "nope")
+    with pytest.raises(AircraftVerseError):
+        Dataset(tmp_path)
+
+
+def test_split_is_fixed_and_proportional():
+    ids = [f"design_{k}_{k:032x}" for k in range(20000)]
+    splits = [split_of(i) for i in ids]
+    assert splits == [split_of(i) for i in ids]
+    frac = {s: splits.count(s) / len(ids) for s in ("train", "val", "test")}
+    assert frac["train"] == pytest.approx(0.7, abs=0.015)
+    assert frac["val"] == pytest.approx(0.1, abs=0.01)
+    assert frac["test"] == pytest.approx(0.2, abs=0.015)
+    assert split_of("x", seed=1) in ("train", "val", "test")
+    assert np.mean([split_of(i) == split_of(i, seed=1) for i in ids[:2000]]) < 0.7
