@@ -1,0 +1,396 @@
+"""Trim sweeps and their products: the trims table, the FDM metrics and ``output.json``.
+
+:func:`sweep` runs the straight pass (V = 0…50 m/s) and optionally the two turning passes
+(V = 1…50 m/s, the hover row copied from the straight pass) and returns a :class:`FlightReport`.
+From it:
+
+* :meth:`FlightReport.trims_array` — the 51 × 12 ``trims.npy`` table (fdm-spec §2; rounded as the
+  FDM prints it, zero rows for speeds without a no-warning trim);
+* :meth:`FlightReport.output_json` — the 16 AircraftVerse keys (fdm-spec §1.10–1.11: the metrics of
+  the last pass that has a no-warning trim win, ``Hover_Time`` is always the straight hover);
+* :meth:`FlightReport.record` — the project's richer JSON record (per-motor speed, current and
+  power, controls, accelerations, warnings, per pass).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .trim import TrimProblem, solve_pass
+
+__all__ = [
+    "TrimPoint",
+    "TrimPass",
+    "FlightReport",
+    "sweep",
+    "TRIMS_COLUMNS",
+    "OUTPUT_KEYS",
+    "RECORD_SCHEMA_VERSION",
+]
+
+#: Column names of ``trims.npy`` (AircraftVerse ``DataDemo.ipynb``).
+TRIMS_COLUMNS = (
+    "distance", "flight_time", "pitch_angle", "max_uc", "thrust", "lift", "drag",
+    "current", "total_power", "frac_amp", "frac_pow", "frac_current",
+)
+#: Decimals of each ``trims.npy`` column (Fortran format (f11.2, 3f12.2, 6f11.2, 3f10.3)).
+TRIMS_DECIMALS = (2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 3, 3)
+#: The 16 keys of an AircraftVerse ``output.json``, in the dataset's order.
+OUTPUT_KEYS = (
+    "Interferences", "Mass", "Batt_amps_ratio_MFD", "Batt_amps_ratio_MxSpd", "Distance_MxSpd",
+    "Max_Distance", "Hover_Time", "Max_Speed", "Max_uc_at_MFD", "Mot_amps_ratio_MFD",
+    "Mot_amps_ratio_MxSpd", "Mot_power_ratio_MFD", "Mot_power_ratio_MxSpd", "Power_MFD",
+    "Power_MxSpd", "Speed_MFD",
+)
+RECORD_SCHEMA_VERSION = "aircraftverse.flight/1"
+
+
+@dataclass
+class TrimPoint:
+    """Everything about one speed of one pass.
+
+    Attributes (SI units; angles in the ``_deg`` fields in degrees)
+    ----------
+    speed_m_s, roll_deg, pitch_deg
+        Flight condition and attitude.
+    controls
+        (n_controls,) uc [-].
+    acc
+        (6,) U̇, V̇, Ẇ [m/s^2], Ṗ, Q̇, Ṙ [rad/s^2].
+    converged
+        max |acc| ≤ tolerance.
+    warnings, cautions
+        Lists of short codes: warnings exclude the speed (``not_trimmed``, ``motor_current``,
+        ``motor_power``, ``wing_load``); cautions do not (``control_saturated``,
+        ``battery_current``).
+    omega_rad_s, thrust_n, motor_current_a, motor_power_w
+        Per motor; the current excludes the ESC loss, the power is V_m·I/η.
+    battery_current_a
+        Per battery, with the ESC loss.
+    wing_load_n
+        Per wing, |(L, D)|.
+    thrust, lift, drag, current, total_power, flight_time, distance, max_uc, frac_amp,
+    frac_pow, frac_current
+        The summary-table quantities (fdm-spec §1.9), unrounded.
+    """
+
+    speed_m_s: float
+    roll_deg: float
+    pitch_deg: float
+    controls: np.ndarray
+    acc: np.ndarray
+    converged: bool
+    warnings: list
+    cautions: list
+    omega_rad_s: np.ndarray
+    thrust_n: np.ndarray
+    motor_current_a: np.ndarray
+    motor_power_w: np.ndarray
+    battery_current_a: np.ndarray
+    wing_load_n: np.ndarray
+    thrust: float
+    lift: float
+    drag: float
+    current: float
+    total_power: float
+    flight_time: float
+    distance: float
+    max_uc: float
+    frac_amp: float
+    frac_pow: float
+    frac_current: float
+
+    @property
+    def is_valid(self) -> bool:
+        """A no-warning trim (it appears in the summary table)."""
+        return not self.warnings
+
+    def summary_row(self) -> list:
+        """The 12 ``trims.npy`` values, unrounded."""
+        return [self.distance, self.flight_time, self.pitch_deg, self.max_uc, self.thrust, self.lift,
+                self.drag, self.current, self.total_power, self.frac_amp, self.frac_pow, self.frac_current]
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        out = {}
+        for k, v in self.__dict__.items():
+            if isinstance(v, np.ndarray):
+                out[k] = [_num(x) for x in v.tolist()]
+            elif isinstance(v, (float, np.floating)):
+                out[k] = _num(float(v))
+            elif isinstance(v, (bool, np.bool_)):
+                out[k] = bool(v)
+            else:
+                out[k] = v
+        return out
+
+
+def _num(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass
+class TrimPass:
+    """One pass: straight flight (``radius_m`` None) or a turn."""
+
+    radius_m: Optional[float]
+    points: list  # TrimPoint per speed (index = speed for the straight pass)
+    solver: str
+    evaluations: int = 0
+
+    @property
+    def valid_points(self) -> list:
+        """The no-warning trims."""
+        return [p for p in self.points if p.is_valid]
+
+    def metrics(self, hover: Optional[TrimPoint]) -> Optional[dict]:
+        """The FDM's ``#Metrics`` block of this pass (fdm-spec §1.10), or None without any trim.
+
+        Keys use the AircraftVerse names (``Hover_Time``, ``Max_Speed``, ``Max_Distance``, …).
+        """
+        valid = self.valid_points
+        if not valid:
+            return None
+        mfd = max(valid, key=lambda p: (p.distance, -p.speed_m_s))
+        mxs = max(valid, key=lambda p: p.speed_m_s)
+        return {
+            "Hover_Time": hover.flight_time if hover is not None and hover.is_valid else 0.0,
+            "Max_Speed": mxs.speed_m_s,
+            "Max_Distance": mfd.distance,
+            "Speed_MFD": mfd.speed_m_s,
+            "Max_uc_at_MFD": mfd.max_uc,
+            "Power_MFD": mfd.total_power,
+            "Mot_amps_ratio_MFD": mfd.frac_amp,
+            "Mot_power_ratio_MFD": mfd.frac_pow,
+            "Batt_amps_ratio_MFD": mfd.frac_current,
+            "Distance_MxSpd": mxs.distance,
+            "Power_MxSpd": mxs.total_power,
+            "Mot_amps_ratio_MxSpd": mxs.frac_amp,
+            "Mot_power_ratio_MxSpd": mxs.frac_pow,
+            "Batt_amps_ratio_MxSpd": mxs.frac_current,
+        }
+
+
+@dataclass
+class FlightReport:
+    """The result of :func:`sweep`: the straight pass and (optionally) two turning passes."""
+
+    model_name: str
+    mass_kg: float
+    passes: list
+    interferences: int = 0
+    timings_s: dict = field(default_factory=dict)
+
+    @property
+    def straight(self) -> TrimPass:
+        """The straight-flight pass."""
+        return self.passes[0]
+
+    @property
+    def hover(self) -> Optional[TrimPoint]:
+        """The V = 0 point of the straight pass."""
+        pts = [p for p in self.straight.points if p.speed_m_s == 0]
+        return pts[0] if pts else None
+
+    def trims_array(self) -> np.ndarray:
+        """(51, 12) float64 ``trims.npy``: straight-pass summary rows, rounded as printed."""
+        speeds = [p.speed_m_s for p in self.straight.points]
+        n_rows = int(max(speeds)) + 1 if speeds else 51
+        out = np.zeros((max(n_rows, 51), 12))
+        for p in self.straight.points:
+            if p.is_valid and float(p.speed_m_s).is_integer():
+                out[int(p.speed_m_s)] = [round(v, d) for v, d in zip(p.summary_row(), TRIMS_DECIMALS)]
+        return out
+
+    def metrics(self) -> list:
+        """The metrics block of each pass (None for a pass without any trim)."""
+        return [p.metrics(self.hover) for p in self.passes]
+
+    def output_json(self) -> dict:
+        """The 16 AircraftVerse ``output.json`` keys.
+
+        The SwRI driver overwrites the metric values block by block, so the last pass with a
+        ``#Metrics`` block wins (fdm-spec §1.11). With no trim in any pass every metric is the
+        integer 0 (the dataset's "no trim conditions" encoding); when only the hover fails,
+        ``Hover_Time`` is 0 and the other metrics come from the passes that trimmed.
+        """
+        merged = None
+        for block in self.metrics():
+            if block is not None:
+                merged = dict(block)
+        out = {"Interferences": int(self.interferences), "Mass": float(self.mass_kg)}
+        for key in OUTPUT_KEYS[2:]:
+            out[key] = 0 if merged is None else float(merged[key])
+        return out
+
+    def record(self) -> dict:
+        """The project's JSON record of the whole analysis (schema ``aircraftverse.flight/1``)."""
+        return {
+            "schema": RECORD_SCHEMA_VERSION,
+            "model": self.model_name,
+            "mass_kg": self.mass_kg,
+            "units": "SI (m, s, kg, N, W, A, rad/s); *_deg in degrees",
+            "trims_columns": list(TRIMS_COLUMNS),
+            "output": self.output_json(),
+            "timings_s": self.timings_s,
+            "passes": [
+                {
+                    "radius_m": p.radius_m,
+                    "solver": p.solver,
+                    "evaluations": p.evaluations,
+                    "metrics": p.metrics(self.hover),
+                    "points": [pt.to_dict() for pt in p.points],
+                }
+                for p in self.passes
+            ],
+        }
+
+    def table_text(self, pass_index: int = 0) -> str:
+        """A readable trims table of one pass (one line per speed; excluded speeds say why)."""
+        p = self.passes[pass_index]
+        turning = p.radius_m is not None
+        head = (f"{'V':>4} {'dist':>9} {'time':>8} {'pitch':>7}" + (f" {'roll':>7}" if turning else "")
+                + f" {'max_uc':>6} {'thrust':>7} {'lift':>7} {'drag':>7} {'current':>8} {'power':>8}"
+                f" {'f_amp':>6} {'f_pow':>6} {'f_cur':>6}")
+        title = "straight flight" if not turning else f"turn, radius {p.radius_m:g} m"
+        lines = [f"# {title} ({p.solver} solver)", head]
+        for pt in p.points:
+            if pt.is_valid:
+                lines.append(
+                    f"{pt.speed_m_s:4.0f} {pt.distance:9.2f} {pt.flight_time:8.2f} {pt.pitch_deg:7.2f}"
+                    + (f" {pt.roll_deg:7.2f}" if turning else "")
+                    + f" {pt.max_uc:6.2f} {pt.thrust:7.2f} {pt.lift:7.2f} {pt.drag:7.2f} {pt.current:8.2f}"
+                    f" {pt.total_power:8.2f} {pt.frac_amp:6.3f} {pt.frac_pow:6.3f} {pt.frac_current:6.3f}"
+                    + (f"  caution: {', '.join(pt.cautions)}" if pt.cautions else "")
+                )
+            else:
+                lines.append(f"{pt.speed_m_s:4.0f}  -- excluded: {', '.join(pt.warnings)} (max |acc| {np.abs(pt.acc).max():.3g})")
+        return "\n".join(lines)
+
+
+def _points(problem: TrimProblem, sol) -> list:
+    """Build :class:`TrimPoint` records (warnings, cautions, summary quantities) from a solution."""
+    model = problem.model
+    s = model.settings
+    out = problem.full(sol.y, sol.speeds)
+    dyn = problem.dyn
+    rs = dyn.rotors
+    uc, theta, phi = problem.split(sol.y)
+    cap = dyn.batt_capacity_mah
+    points = []
+    for i, v in enumerate(sol.speeds):
+        i_motor = out["current"][i]
+        i_batt = out["battery_current"][i]
+        with np.errstate(divide="ignore"):
+            t_b = np.where(i_batt > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt, 1e-300), np.inf)
+        t = float(t_b.min())
+        frac_amp = float(np.max(i_motor / rs.i_max))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            pw = np.where(rs.p_max > 0, i_motor * dyn.prop_voltage / rs.p_max, np.inf * (i_motor > 0))
+        frac_pow = float(np.nan_to_num(np.max(pw), nan=0.0))
+        frac_cur = float(np.max(i_batt / dyn.batt_cont_a))
+        wing_load = np.hypot(out["wing_lift"][i], out["wing_drag"][i])
+        acc = sol.acc[i]
+        converged = bool(np.abs(acc).max() <= s.acceleration_tolerance)
+        warnings = []
+        if not converged:
+            warnings.append("not_trimmed")
+        if np.any(i_motor / rs.i_max > 1):
+            warnings.append("motor_current")
+        if frac_pow > 1:
+            warnings.append("motor_power")
+        if dyn.n_wings and np.any(wing_load > dyn.w_max_load):
+            warnings.append("wing_load")
+        cautions = []
+        if np.any(uc[i] <= 0) or np.any(uc[i] >= 1):
+            cautions.append("control_saturated")
+        if frac_cur > 1:
+            cautions.append("battery_current")
+        points.append(
+            TrimPoint(
+                speed_m_s=float(v),
+                roll_deg=math.degrees(float(phi[i])),
+                pitch_deg=math.degrees(float(theta[i])),
+                controls=uc[i].copy(),
+                acc=acc.copy(),
+                converged=converged,
+                warnings=warnings,
+                cautions=cautions,
+                omega_rad_s=out["omega"][i].copy(),
+                thrust_n=out["thrust"][i].copy(),
+                motor_current_a=i_motor.copy(),
+                motor_power_w=out["power"][i].copy(),
+                battery_current_a=i_batt.copy(),
+                wing_load_n=wing_load.copy(),
+                thrust=float(np.linalg.norm(out["thrust_vec"][i])),
+                lift=float(np.linalg.norm(out["lift_vec"][i])),
+                drag=float(np.linalg.norm(out["drag_vec"][i])),
+                current=float(i_batt.sum()),
+                total_power=float(out["total_power"][i]),
+                flight_time=t,
+                distance=float(v) * t,
+                max_uc=float(uc[i].max()),
+                frac_amp=frac_amp,
+                frac_pow=frac_pow,
+                frac_current=frac_cur,
+            )
+        )
+    return points
+
+
+def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000) -> TrimPass:
+    """Solve one pass and build its :class:`TrimPass`."""
+    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter)
+    problem = TrimProblem(model, radius_m)
+    return TrimPass(radius_m=radius_m, points=_points(problem, sol), solver=solver, evaluations=sol.evaluations)
+
+
+def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None, interferences: int = 0, max_iter: int = 2000) -> FlightReport:
+    """Trim ``model`` over the speed sweep: straight flight and optionally two turning passes.
+
+    Parameters
+    ----------
+    model
+        :class:`~aircraftverse.physics.model.AircraftModel`.
+    turns
+        Also run the two turning passes (speeds 1…50; the hover row is copied from the straight
+        pass, as the FDM does).
+    solver
+        ``"fast"`` (batched Levenberg–Marquardt) or ``"reference"`` (the original Nelder–Mead).
+    radii
+        The two turn radii; default ``model.settings.turn_radii_m`` = (500, −300) [m].
+    speeds
+        Speeds of the sweep; default 0…50 [m/s].
+    interferences
+        Interference count to copy into ``output.json`` (not an FDM quantity) [-].
+    max_iter
+        Nelder–Mead iteration limit of the reference solver [-].
+
+    Returns
+    -------
+    FlightReport
+    """
+    import time
+
+    speeds = np.asarray(model.settings.speeds_m_s if speeds is None else speeds, dtype=float)
+    radii = model.settings.turn_radii_m if radii is None else tuple(radii)
+    timings = {}
+    t0 = time.perf_counter()
+    straight = run_pass(model, speeds, solver=solver, max_iter=max_iter)
+    timings["straight"] = time.perf_counter() - t0
+    passes = [straight]
+    if turns:
+        hover = [p for p in straight.points if p.speed_m_s == 0]
+        moving = speeds[speeds > 0]
+        for k, r in enumerate(radii):
+            t0 = time.perf_counter()
+            tp = run_pass(model, moving, radius_m=float(r), solver=solver, max_iter=max_iter)
+            tp.points = hover + tp.points
+            passes.append(tp)
+            timings[f"turn_{k + 1}"] = time.perf_counter() - t0
+    return FlightReport(model_name=model.name, mass_kg=model.mass_kg, passes=passes, interferences=interferences, timings_s=timings)

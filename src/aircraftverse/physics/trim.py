@@ -1,0 +1,440 @@
+"""Trim: find controls and attitude with zero body accelerations, for a sweep of speeds.
+
+A *trim pass* (fdm-spec §1.8) sweeps the forward speed V = 0…50 m/s. The unknowns are every
+control channel ``uc ∈ [0, 1]`` and the pitch θ (straight, level flight) or the roll φ and pitch θ
+(steady turn of radius R, world yaw rate V/R). The residual vector is
+
+``z = (w1·U̇, w1·V̇, w1·Ẇ, w2·Ṗ, w2·Q̇, w2·Ṙ, w3·√P_1, …, w3·√P_Np)``
+
+with the weights (1, 1, 1e-4) and P_i the electrical power of motor i, so that Σz² is the squared
+acceleration plus a tiny power penalty that picks one solution for over-actuated aircraft. A speed
+is *trimmed* when max |acceleration| ≤ 0.01.
+
+Two solvers:
+
+* ``"fast"`` (default): a batched, bounded Levenberg–Marquardt on all speeds at once, with
+  finite-difference Jacobians evaluated in one vectorised call per iteration, motor speeds
+  warm-started from the previous iterate, then warm starts from converged neighbouring speeds and
+  restarts from the original's start points for the speeds still open. For over-actuated
+  aircraft the force balance leaves a family of trims; the original's simplex stops anywhere in
+  it, in practice close to its start uc = 0.5 (its power penalty is far too weak to move it). The
+  fast solver therefore adds ``0.02·(uc − 0.5)`` for every channel to the residuals and solves to
+  convergence: the trim nearest the original's start. (A pure minimum-power trim uses the wing
+  flaps of the SwRI example as lift devices and needs 5–10 % less power than the original
+  between 20 and 30 m/s; see docs/physics.md.)
+* ``"reference"``: the original procedure — Nelder–Mead (reflection 1, contraction 0.5,
+  expansion 2, ≤ 2000 iterations, stop when 2|f_hi − f_lo|/(|f_hi| + |f_lo| + 1) ≤ 1e-10) with up
+  to 7 passes from scratch at each speed (uc = 0.5, θ = 0, steps +0.1; uc = 0.3, steps +0.4;
+  uc = 0.7, θ = 0.5, steps −0.4; then restarts from the best point with ±0.1 steps), and the
+  out-of-bounds cost 1e7 on every residual. The speeds are independent, so they are run in lock
+  step as one batch (this changes nothing in the algorithm).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Literal, Optional
+
+import numpy as np
+
+from .dynamics import dynamics_of
+
+__all__ = ["TrimProblem", "TrimSolution", "solve_pass", "SolverName"]
+
+logger = logging.getLogger(__name__)
+logger.addHandler(logging.NullHandler())
+
+SolverName = Literal["fast", "reference"]
+
+
+@dataclass
+class TrimSolution:
+    """Raw result of one trim pass (one row per speed).
+
+    Attributes
+    ----------
+    speeds
+        (S,) forward speeds [m/s].
+    y
+        (S, n) solution vectors ``[uc..., θ(, φ)]`` [-, rad].
+    acc
+        (S, 6) accelerations at the solution [m/s^2, rad/s^2].
+    cost
+        (S,) Σz² [-].
+    converged
+        (S,) bool, max |acc| ≤ tolerance.
+    evaluations
+        Number of single-case model evaluations spent [-].
+    """
+
+    speeds: np.ndarray
+    y: np.ndarray
+    acc: np.ndarray
+    cost: np.ndarray
+    converged: np.ndarray
+    evaluations: int
+
+
+class TrimProblem:
+    """The residual function of one pass (straight or turning) for a batch of speeds.
+
+    Parameters
+    ----------
+    model
+        :class:`~aircraftverse.physics.model.AircraftModel`.
+    radius_m
+        Turn radius (positive clockwise seen from above) or None for straight flight [m].
+    """
+
+    def __init__(self, model, radius_m: Optional[float] = None):
+        self.model = model
+        self.dyn = dynamics_of(model)
+        s = model.settings
+        self.settings = s
+        self.radius = radius_m
+        self.turning = radius_m is not None
+        self.n_ch = self.dyn.n_controls
+        self.n = self.n_ch + (2 if self.turning else 1)
+        self.n_prop = self.dyn.rotors.n
+        self.m = 6 + self.n_prop
+        lo = np.zeros(self.n)
+        hi = np.ones(self.n)
+        lo[self.n_ch], hi[self.n_ch] = -s.max_pitch_rad, s.max_pitch_rad
+        if self.turning:
+            lo[self.n_ch + 1], hi[self.n_ch + 1] = -s.max_roll_rad, s.max_roll_rad
+        self.lo, self.hi = lo, hi
+        w1, w2, w3 = s.residual_weights
+        self.weights = np.array([w1, w1, w1, w2, w2, w2])
+        self.w3 = w3
+        self.tol = s.acceleration_tolerance
+        self.evaluations = 0
+        #: channels pulled towards the original's start value 0.5 by the fast solver (all of them)
+        self.surface_channels = np.arange(self.n_ch, dtype=np.intp)
+        axis = self.dyn.rotors.axis.sum(axis=0)
+        #: pitch at which the summed thrust axis points up (0 for multirotors, π/2 for tail-sitters)
+        self.theta_hover = float(np.clip(np.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
+
+    def yaw_rate(self, speeds):
+        """World yaw rate V/R of each speed (0 in straight flight) [rad/s]."""
+        speeds = np.asarray(speeds, dtype=float)
+        return speeds / self.radius if self.turning else np.zeros_like(speeds)
+
+    def split(self, y):
+        """``(uc, θ, φ)`` of solution vectors (B, n)."""
+        uc = y[:, : self.n_ch]
+        theta = y[:, self.n_ch]
+        phi = y[:, self.n_ch + 1] if self.turning else np.zeros(y.shape[0])
+        return uc, theta, phi
+
+    def residuals(self, y, speeds, *, omega_guess=None, newton_iterations=8, power_offset_w=1.0, surface_weight=0.0):
+        """Residual vectors z (B, m [+ surfaces]), accelerations (B, 6) and motor speeds (B, Np).
+
+        ``power_offset_w`` adds a constant to every motor power under the square root (1 W in the
+        fast solver so that √P stays differentiable at 0; the minimiser of Σz² is unchanged).
+        ``surface_weight`` > 0 appends ``surface_weight·(uc − 0.5)`` for every channel (the fast
+        solver's preference for the trim nearest the original's start point uc = 0.5).
+        """
+        uc, theta, phi = self.split(y)
+        speeds = np.asarray(speeds, dtype=float)
+        acc, power, omega = self.dyn.evaluate(
+            uc, theta, phi, speeds, self.yaw_rate(speeds), omega_guess=omega_guess, newton_iterations=newton_iterations
+        )
+        self.evaluations += y.shape[0]
+        extra = self.surface_channels.size if surface_weight > 0 else 0
+        z = np.empty((y.shape[0], self.m + extra))
+        z[:, :6] = acc * self.weights
+        z[:, 6 : self.m] = self.w3 * np.sqrt(np.abs(power) + power_offset_w)
+        if extra:
+            z[:, self.m :] = surface_weight * (uc[:, self.surface_channels] - 0.5)
+        return z, acc, omega
+
+    def full(self, y, speeds):
+        """The full evaluation dict of :meth:`Dynamics.evaluate` at solutions y."""
+        uc, theta, phi = self.split(y)
+        return self.dyn.evaluate(uc, theta, phi, np.asarray(speeds, float), self.yaw_rate(speeds), full=True)
+
+    def start(self, count, uc=0.5, theta=0.0, phi=0.0):
+        """(count, n) start vectors."""
+        y = np.full((count, self.n), float(uc))
+        y[:, self.n_ch] = theta
+        if self.turning:
+            y[:, self.n_ch + 1] = phi
+        return y
+
+
+# ---------------------------------------------------------------------- fast solver
+
+
+#: weight of (uc − 0.5) of every channel in the fast solver's residuals [-]
+SURFACE_WEIGHT = 2e-2
+
+
+def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, step=1e-6):
+    """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost)."""
+    lo, hi = problem.lo, problem.hi
+    s_count, n = y0.shape
+    y = np.clip(y0, lo, hi)
+    eye = np.eye(n)
+
+    def eval_jac(y, spd, og):
+        b = y.shape[0]
+        h = np.where(y + step > hi, -step, step)
+        yb = np.repeat(y[:, None, :], n + 1, axis=1)
+        yb[:, 1:, :] += eye[None] * h[:, None, :]
+        spd_b = np.repeat(spd, n + 1)
+        og_b = None if og is None else np.repeat(og, n + 1, axis=0)
+        z, acc, om = problem.residuals(
+            yb.reshape(-1, n), spd_b, omega_guess=og_b, newton_iterations=8 if og is None else 3,
+            surface_weight=SURFACE_WEIGHT,
+        )
+        z = z.reshape(b, n + 1, -1)
+        jt = (z[:, 1:, :] - z[:, :1, :]) / h[:, :, None]  # (b, n, m) = Jᵀ
+        return z[:, 0], jt, acc.reshape(b, n + 1, 6)[:, 0], om.reshape(b, n + 1, -1)[:, 0]
+
+    z, jt, acc, om = eval_jac(y, speeds, None)
+    cost = np.einsum("bm,bm->b", z, z)
+    lam = np.full(s_count, 1e-3)
+    active = np.ones(s_count, dtype=bool)
+    tol_done = 0.05 * problem.tol
+    for _ in range(max_iter):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        a = jt[idx] @ np.swapaxes(jt[idx], 1, 2)
+        g = np.einsum("bnm,bm->bn", jt[idx], z[idx])
+        diag = np.einsum("bii->bi", a)
+        damped = a + (lam[idx, None] * (diag + 1e-9 * (1.0 + diag.max(axis=1, keepdims=True))))[:, :, None] * eye
+        try:
+            delta = -np.linalg.solve(damped, g[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:
+            delta = -g / (np.einsum("bii->bi", damped) + 1e-12)
+        yt = np.clip(y[idx] + delta, lo, hi)
+        zt, jtt, acct, omt = eval_jac(yt, speeds[idx], om[idx])
+        ct = np.einsum("bm,bm->b", zt, zt)
+        ok = ct < cost[idx]
+        gain = cost[idx] - ct
+        acc_idx = idx[ok]
+        y[acc_idx], z[acc_idx], jt[acc_idx], acc[acc_idx], om[acc_idx] = yt[ok], zt[ok], jtt[ok], acct[ok], omt[ok]
+        cost[acc_idx] = ct[ok]
+        lam[idx] = np.where(ok, np.maximum(lam[idx] * 0.2, 1e-12), lam[idx] * 10.0)
+        small_acc = np.abs(acc[idx]).max(axis=1) <= tol_done
+        settled = ok & small_acc & (gain <= 1e-4 * ct + 1e-16)
+        stalled = lam[idx] > 1e8
+        stuck = ~ok & small_acc & (lam[idx] > 1e3)
+        active[idx[settled | stalled | stuck]] = False
+    return y, acc, cost
+
+
+def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
+    speeds = np.asarray(speeds, dtype=float)
+    s_count = speeds.size
+    tol = problem.tol
+    best_y = problem.start(s_count)
+    best_acc = np.full((s_count, 6), np.inf)
+    best_cost = np.full(s_count, np.inf)
+
+    def absorb(idx, y, acc, cost):
+        conv_new = np.abs(acc).max(axis=1) <= tol
+        conv_old = np.abs(best_acc[idx]).max(axis=1) <= tol
+        better = (conv_new & ~conv_old) | ((conv_new == conv_old) & (cost < best_cost[idx]))
+        sel = idx[better]
+        best_y[sel], best_acc[sel], best_cost[sel] = y[better], acc[better], cost[better]
+
+    def converged():
+        return np.abs(best_acc).max(axis=1) <= tol
+
+    idx_all = np.arange(s_count)
+
+    def run(idx, y0):
+        y, acc, cost = _lm_batch(problem, y0, speeds[idx])
+        absorb_many(idx, y, acc, cost)
+
+    def absorb_many(idx, y, acc, cost):
+        # rows may repeat a speed: absorb them one start at a time
+        order = np.argsort(idx, kind="stable")
+        idx, y, acc, cost = idx[order], y[order], acc[order], cost[order]
+        first = np.r_[True, idx[1:] != idx[:-1]]
+        while idx.size:
+            absorb(idx[first], y[first], acc[first], cost[first])
+            idx, y, acc, cost = idx[~first], y[~first], acc[~first], cost[~first]
+            first = np.r_[True, idx[1:] != idx[:-1]] if idx.size else first[:0]
+
+    # round 1: every speed from a start with the thrust pointing up, and a nose-down variant
+    th0 = problem.theta_hover
+    starts = [(0.5, th0), (0.5, th0 - 0.6 * np.sign(th0 if th0 else 1.0))]
+    run(np.concatenate([idx_all] * len(starts)), np.concatenate([problem.start(s_count, u, t) for u, t in starts]))
+    # continuation: every open speed starts from the nearest converged speed(s), while that helps
+    for _ in range(8):
+        conv = converged()
+        open_idx = np.flatnonzero(~conv)
+        if open_idx.size == 0 or not conv.any():
+            break
+        conv_idx = np.flatnonzero(conv)
+        rows, y0 = [], []
+        for i in open_idx:
+            below = conv_idx[conv_idx < i]
+            above = conv_idx[conv_idx > i]
+            for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
+                rows.append(i)
+                y0.append(best_y[j])
+        before = conv.sum()
+        run(np.array(rows), np.array(y0))
+        if converged().sum() == before:
+            break
+    # restarts from the original's start points for whatever is still open
+    open_idx = np.flatnonzero(~converged())
+    if open_idx.size:
+        extra = [(0.3, 0.0), (0.7, 0.5), (0.7, -0.5), (0.9, 0.2)]
+        run(np.concatenate([open_idx] * len(extra)), np.concatenate([problem.start(open_idx.size, u, t) for u, t in extra]))
+    # smoothing: the cost has local minima (wing stall); every speed tries its neighbours' trims
+    for _ in range(2):
+        conv = converged()
+        rows, y0 = [], []
+        for i in range(s_count):
+            for j in (i - 1, i + 1):
+                if 0 <= j < s_count and conv[j]:
+                    rows.append(i)
+                    y0.append(best_y[j])
+        if not rows:
+            break
+        before = best_cost.copy()
+        run(np.array(rows), np.array(y0))
+        if np.all(best_cost >= before * (1 - 1e-3)):
+            break
+    return TrimSolution(speeds, best_y, best_acc, best_cost, converged(), problem.evaluations)
+
+
+# ---------------------------------------------------------------------- reference solver
+
+
+def _nm_cost(problem: TrimProblem, y, speeds):
+    """Σz² with the original's out-of-bounds rule (1e7 on every residual)."""
+    out = (y < problem.lo).any(axis=1) | (y > problem.hi).any(axis=1)
+    cost = np.full(y.shape[0], problem.m * problem.settings.out_of_bounds_cost**2)
+    acc = np.full((y.shape[0], 6), problem.settings.out_of_bounds_cost)
+    inside = ~out
+    if inside.any():
+        z, a, _ = problem.residuals(y[inside], speeds[inside], power_offset_w=0.0)
+        cost[inside] = np.einsum("bm,bm->b", z, z)
+        acc[inside] = a
+    return cost, acc
+
+
+def _nelder_mead_batch(problem: TrimProblem, simplex, speeds, *, max_iter=2000, ftol=1e-10):
+    """Numerical-Recipes style Nelder–Mead on many independent problems in lock step."""
+    s_count, n1, n = simplex.shape
+    p = simplex.copy()
+    y, _ = _nm_cost(problem, p.reshape(-1, n), np.repeat(speeds, n1))
+    y = y.reshape(s_count, n1)
+    it = np.zeros(s_count, dtype=int)
+    active = np.ones(s_count, dtype=bool)
+    rows = np.arange(s_count)
+
+    def amotry(idx, ihi, fac):
+        psum = p[idx].sum(axis=1)
+        fac1 = (1.0 - fac) / n
+        fac2 = fac1 - fac
+        ptry = psum * fac1 - p[idx, ihi] * fac2
+        ytry, _ = _nm_cost(problem, ptry, speeds[idx])
+        better = ytry < y[idx, ihi]
+        bi = idx[better]
+        p[bi, ihi[better]] = ptry[better]
+        y[bi, ihi[better]] = ytry[better]
+        return ytry
+
+    while True:
+        idx = rows[active]
+        if idx.size == 0:
+            break
+        order = np.argsort(y[idx], axis=1, kind="stable")
+        ilo, ihi, inhi = order[:, 0], order[:, -1], order[:, -2]
+        ylo, yhi = y[idx, ilo], y[idx, ihi]
+        rtol = 2.0 * np.abs(yhi - ylo) / (np.abs(yhi) + np.abs(ylo) + 1.0)
+        stop = (rtol <= ftol) | (it[idx] >= max_iter)
+        active[idx[stop]] = False
+        keep = ~stop
+        idx, ilo, ihi, inhi = idx[keep], ilo[keep], ihi[keep], inhi[keep]
+        if idx.size == 0:
+            break
+        it[idx] += 1
+        ylo = y[idx, ilo]
+        yinhi = y[idx, inhi]
+        ytry = amotry(idx, ihi, -1.0)
+        expand = ytry <= ylo
+        contract = ~expand & (ytry >= yinhi)
+        if expand.any():
+            amotry(idx[expand], ihi[expand], 2.0)
+        if contract.any():
+            ci = idx[contract]
+            ysave = y[ci, ihi[contract]]
+            yc = amotry(ci, ihi[contract], 0.5)
+            shrink = yc >= ysave
+            if shrink.any():
+                si = ci[shrink]
+                lo_pts = p[si, ilo[contract][shrink]]
+                p[si] = 0.5 * (p[si] + lo_pts[:, None, :])
+                yy, _ = _nm_cost(problem, p[si].reshape(-1, n), np.repeat(speeds[si], n1))
+                y[si] = yy.reshape(si.size, n1)
+    best = np.argmin(y, axis=1)
+    return p[rows, best], y[rows, best], it
+
+
+def _reference_pass(problem: TrimProblem, speeds, *, max_iter=2000, passes=7) -> TrimSolution:
+    speeds = np.asarray(speeds, dtype=float)
+    s_count, n = speeds.size, problem.n
+    best_y = problem.start(s_count)
+    best_cost = np.full(s_count, np.inf)
+    best_acc = np.full((s_count, 6), np.inf)
+    conv = np.zeros(s_count, dtype=bool)
+    eye = np.eye(n)
+    for k in range(passes):
+        idx = np.flatnonzero(~conv)
+        if idx.size == 0:
+            break
+        if k == 0:
+            x0, steps = problem.start(idx.size, 0.5, 0.0, 0.0), np.full((idx.size, n), 0.1)
+        elif k == 1:
+            x0, steps = problem.start(idx.size, 0.3, 0.0, 0.0), np.full((idx.size, n), 0.4)
+        elif k == 2:
+            x0, steps = problem.start(idx.size, 0.7, 0.5, 0.0), np.full((idx.size, n), -0.4)
+        else:
+            x0 = best_y[idx].copy()
+            steps = np.where(x0 > problem.hi - 0.1, -0.1, 0.1)
+        simplex = np.repeat(x0[:, None, :], n + 1, axis=1)
+        simplex[:, 1:, :] += eye[None] * steps[:, None, :]
+        y, cost, _ = _nelder_mead_batch(problem, simplex, speeds[idx], max_iter=max_iter)
+        _, acc = _nm_cost(problem, y, speeds[idx])
+        better = cost < best_cost[idx]
+        sel = idx[better]
+        best_y[sel], best_cost[sel], best_acc[sel] = y[better], cost[better], acc[better]
+        conv[idx] = np.abs(best_acc[idx]).max(axis=1) <= problem.tol
+    return TrimSolution(speeds, best_y, best_acc, best_cost, conv, problem.evaluations)
+
+
+def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: SolverName = "fast", max_iter: int = 2000) -> TrimSolution:
+    """Trim ``model`` at every speed of ``speeds`` for one pass.
+
+    Parameters
+    ----------
+    model
+        :class:`~aircraftverse.physics.model.AircraftModel`.
+    speeds
+        (S,) forward speeds [m/s].
+    radius_m
+        Turn radius for a turning pass, None for straight flight [m].
+    solver
+        ``"fast"`` or ``"reference"`` (see the module docstring).
+    max_iter
+        Nelder–Mead iteration limit per pass of the reference solver [-].
+
+    Returns
+    -------
+    TrimSolution
+    """
+    problem = TrimProblem(model, radius_m)
+    if solver == "fast":
+        return _fast_pass(problem, speeds)
+    if solver == "reference":
+        return _reference_pass(problem, speeds, max_iter=max_iter)
+    raise ValueError(f"solver must be 'fast' or 'reference', got {solver!r}")

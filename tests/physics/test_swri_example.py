@@ -1,0 +1,71 @@
+"""Validation against the original SwRI FDM output for the 8-propeller example."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from aircraftverse.physics.dynamics import dynamics_of
+
+
+def _trim_points(swri_output, k):
+    p = swri_output[k]
+    return p, [t for t in p["trims"] if not t["warning"]]
+
+
+def test_model_reproduces_the_printed_trim_states(swri_model, swri_output):
+    """At the original's own trim (controls, attitude) every printed quantity is reproduced."""
+    dyn = dynamics_of(swri_model)
+    p, trims = _trim_points(swri_output, 0)
+    for t in trims:
+        out = dyn.evaluate(np.array([t["controls"]]), np.array([math.radians(t["pitch_deg"])]), np.zeros(1),
+                           np.array([t["speed"]]), np.zeros(1), full=True)
+        case = f"straight V = {t['speed']:g} m/s"
+        rpm = out["omega"][0] * 60 / (2 * math.pi)
+        assert rpm == pytest.approx(np.array(t["rpm"]), rel=2e-5), case
+        assert out["thrust"][0] == pytest.approx(np.array(t["thrust"]), rel=1e-4, abs=1e-4), case
+        assert out["current"][0] / 0.95 == pytest.approx(np.array(t["motor_amps"]), rel=1e-4), case
+        assert out["battery_current"][0].sum() == pytest.approx(t["battery_current"], abs=2e-3), case
+        assert out["total_power"][0] == pytest.approx(t["motor_power"], abs=2e-3), case
+        wing_load = np.hypot(out["wing_lift"][0], out["wing_drag"][0])
+        assert wing_load == pytest.approx(np.array(t["wing_load"]), abs=1e-4), case
+        # accelerations at the printed (rounded) state agree to 2e-4 m/s^2 (and rad/s^2)
+        assert np.abs(out["acc"][0] - np.array(t["acc"])).max() < 2e-4, case
+
+
+def test_straight_sweep_matches_the_original_table(swri_report, swri_output):
+    """Straight flight: every speed the original trimmed is trimmed; current, power, thrust, time close."""
+    ref = swri_output[0]["summary"]
+    ours = {p.speed_m_s: p for p in swri_report.straight.points if p.is_valid}
+    assert set(ref) <= set(ours), f"speeds trimmed by the original but not by us: {sorted(set(ref) - set(ours))}"
+    errors = {}
+    for v, r in ref.items():
+        p = ours[v]
+        errors[v] = max(abs(p.current / r[7] - 1), abs(p.total_power / r[8] - 1), abs(p.thrust / r[4] - 1),
+                        abs(p.flight_time / r[1] - 1))
+    within_1pct = [v for v, e in errors.items() if e <= 0.01]
+    # measured: 41 of 43 speeds within 1 %; 31 m/s (near wing stall) and 36 m/s (an outlier
+    # of the original's own table, see its frac_amp) within 3 %
+    assert len(within_1pct) >= 40, {v: round(100 * e, 2) for v, e in errors.items() if e > 0.01}
+    assert max(errors.values()) < 0.03, {v: round(100 * e, 2) for v, e in errors.items() if e > 0.01}
+    hover = ours[0.0]
+    assert hover.flight_time == pytest.approx(731.932617, rel=1e-5)
+    assert hover.current == pytest.approx(90.50, abs=0.01) and hover.total_power == pytest.approx(1112.96, abs=0.01)
+
+
+def test_turning_passes_trim_what_the_original_trimmed(swri_report, swri_output):
+    for k in (1, 2):
+        ref = swri_output[k]["summary"]
+        ours = {p.speed_m_s for p in swri_report.passes[k].points if p.is_valid}
+        missing = set(ref) - ours
+        assert len(missing) <= 3, (k, sorted(missing))
+
+
+def test_output_json_follows_the_last_pass(swri_report):
+    out = swri_report.output_json()
+    assert len(out) == 16
+    assert out["Hover_Time"] == pytest.approx(731.932617, rel=1e-5)
+    last = swri_report.metrics()[-1]
+    assert out["Max_Speed"] == last["Max_Speed"] and out["Max_Distance"] == last["Max_Distance"]
