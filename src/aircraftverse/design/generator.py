@@ -494,7 +494,9 @@ def design_streams(seed: int, k: int) -> tuple[str, np.random.Generator]:
     version-4 UUID (32 hex digits), child 1 → a PCG64 generator.
     """
     _check_seed(seed, k)
-    name_ss, tree_ss = np.random.SeedSequence([seed, k]).spawn(2)
+    entropy = [int(seed), int(k)]  # the two children of SeedSequence([seed, k]).spawn(2), built directly
+    name_ss = np.random.SeedSequence(entropy, spawn_key=(0,))
+    tree_ss = np.random.SeedSequence(entropy, spawn_key=(1,))
     raw = name_ss.generate_state(4, np.uint32).tobytes()
     hex_digits = uuid.UUID(bytes=raw, version=4).hex
     return hex_digits, np.random.Generator(np.random.PCG64(tree_ss))
