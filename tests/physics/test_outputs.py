@@ -1,0 +1,85 @@
+"""trims.npy, output.json, the JSON record and the ``fly`` command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from aircraftverse.cli import main
+from aircraftverse.physics import OUTPUT_KEYS, sweep
+
+from conftest import SWRI, need
+from test_submodels import _pair
+
+
+def _quad(mass=2.0):
+    from aircraftverse.physics import AircraftModel, Battery, Propeller
+
+    prop, table, motor = _pair()
+    props = [Propeller(f"p{i}", [x, y, -0.05], [0, 0, -1], s, 0.3, table, motor, channel=i)
+             for i, (x, y, s) in enumerate([(0.3, 0.3, 1), (-0.3, 0.3, -1), (-0.3, -0.3, 1), (0.3, -0.3, -1)])]
+    return AircraftModel("quad", mass, [0, 0, 0], np.diag([0.05, 0.05, 0.09]), props,
+                         batteries=[Battery("b", 14.8, 5000, 25)], drag_areas_m2=[0.05, 0.05, 0.1])
+
+
+def test_trims_array_shape_rounding_and_columns():
+    rep = sweep(_quad(), speeds=np.arange(0.0, 6.0))
+    t = rep.trims_array()
+    assert t.shape == (51, 12) and t.dtype == np.float64
+    assert np.all(t[6:] == 0)
+    row = t[3]
+    assert row[0] == pytest.approx(3 * row[1], abs=0.02)          # distance = V·t
+    assert row[1] == pytest.approx(0.8 * 5000 * 3.6 / row[7], rel=2e-3)
+    assert np.all(np.round(t[:, :9], 2) == t[:, :9]) and np.all(np.round(t[:, 9:], 3) == t[:, 9:])
+    assert t[0, 4] == pytest.approx(2.0 * 9.8, abs=0.01)
+
+
+def test_output_json_keys_and_failure_encodings():
+    ok = sweep(_quad(), speeds=np.arange(0.0, 4.0))
+    out = ok.output_json()
+    assert tuple(out) == OUTPUT_KEYS and out["Hover_Time"] > 0 and out["Max_Speed"] == 3.0
+    heavy = sweep(_quad(mass=50.0), speeds=np.arange(0.0, 3.0))  # cannot lift itself
+    bad = heavy.output_json()
+    assert bad["Hover_Time"] == 0 and all(bad[k] == 0 and isinstance(bad[k], int) for k in OUTPUT_KEYS[2:])
+    assert heavy.trims_array().sum() == 0
+
+
+def test_record_is_json_and_complete():
+    rec = sweep(_quad(), speeds=[0.0, 1.0]).record()
+    text = json.dumps(rec, allow_nan=False)
+    back = json.loads(text)
+    pt = back["passes"][0]["points"][0]
+    assert back["schema"] == "aircraftverse.flight/1"
+    assert len(pt["omega_rad_s"]) == 4 and len(pt["motor_current_a"]) == 4 and len(pt["controls"]) == 4
+
+
+def test_reference_solver_trims_hover_like_fast():
+    m = _quad()
+    fast = sweep(m, speeds=[0.0, 2.0]).straight.points
+    ref = sweep(m, speeds=[0.0, 2.0], solver="reference").straight.points
+    for a, b in zip(fast, ref):
+        assert a.is_valid and b.is_valid
+        assert a.current == pytest.approx(b.current, rel=0.01)
+
+
+def test_fly_cli_on_namelist(tmp_path, capsys):
+    inp = need(SWRI / "fdm_input_8prop.inp")
+    code = main(["fly", str(inp), "--out", str(tmp_path / "o"), "--quiet"])
+    assert code == 0
+    t = np.load(tmp_path / "o" / "trims.npy")
+    assert t.shape == (51, 12) and t[0, 1] == pytest.approx(731.93, abs=0.01)
+    out = json.loads((tmp_path / "o" / "output.json").read_text())
+    assert tuple(out) == OUTPUT_KEYS
+    assert (tmp_path / "o" / "flight.json").is_file()
+
+
+def test_fly_cli_user_errors_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.inp"
+    bad.write_text("&aircraft_data\n aircraft%mass = heavy\n/\n")
+    assert main(["fly", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.inp" in err[0] and "line 2" in err[0]
+    assert main(["fly", str(tmp_path / "missing.inp"), "--out", str(tmp_path / "o")]) == 2
+    assert not (tmp_path / "o").exists()
