@@ -191,6 +191,20 @@ def test_custom_segment_generator(catalog):
     assert trees == [g.design(0, k) for k in range(1, 50)]  # custom generators stay deterministic
 
 
+def test_context_param(catalog):
+    def fixed_pair_arm(ctx):
+        prop, motor = ctx.param("prop_motor_pair")
+        length = ctx.param("armLength")
+        return n.AngledPropArm(length, n.Motor(motor), n.Prop(prop))
+
+    g = Generator(DEFAULT_CONFIG.with_segment_generators(general=fixed_pair_arm, center=fixed_pair_arm), catalog)
+    pairs = {(r.propeller, r.motor) for r in catalog.prop_motor_pairs}
+    for k in range(1, 30):
+        for seg in n.iter_segments(g.design(0, k)):
+            assert seg.node_type == "AngledPropArm" and 50 <= seg.armLength < 500
+            assert (seg.prop.propType, seg.motor.motorType) in pairs
+
+
 def test_extra_named_generator(catalog):
     def wing_only(ctx):
         return ctx.node("WingArm")

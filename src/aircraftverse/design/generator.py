@@ -78,6 +78,7 @@ __all__ = [
     "UniformChoice",
     "design_name",
     "design_streams",
+    "raw_trees",
 ]
 
 logger = logging.getLogger(__name__)
@@ -591,7 +592,10 @@ class DrawContext:
 
     def param(self, key: str) -> Any:
         """Draw the parameter ``key`` (e.g. ``"armLength"`` or ``"Wing.span"``)."""
-        return self._sampler.distribution(key, key.rpartition(".")[2], key.rpartition(".")[0]).sample(self.stream)
+        if key == "prop_motor_pair":
+            return self._sampler.pair.sample(self.stream)
+        cls_name, _, fname = key.rpartition(".")
+        return self._sampler.distribution(cls_name, fname).sample(self.stream)
 
 
 @dataclass(frozen=True)
@@ -628,7 +632,7 @@ class _Sampler:
         self._hub_sources = {h: config.sources_of(h) for h in config.hub_types}
         self._fuselage_classes = [n.FUSELAGE_TYPES[f] for f in config.fuselage_types]
         pairs = components.prop_motor_pairs
-        self._pair = config.parameters.get("prop_motor_pair") or UniformChoice(pairs)
+        self.pair = config.parameters.get("prop_motor_pair") or UniformChoice(pairs)
         self._catalog_defaults = {
             "Battery.batteryType": UniformChoice(components.batteries),
             "Servo.servoType": UniformChoice(components.servos),
@@ -636,7 +640,7 @@ class _Sampler:
             "Wing.nacaProfile": UniformChoice(components.naca_profiles),
         }
 
-    def distribution(self, key: str, fname: str, cls_name: str) -> Distribution:
+    def distribution(self, cls_name: str, fname: str) -> Distribution:
         params = self.config.parameters
         qualified = f"{cls_name}.{fname}" if cls_name else fname
         dist = params.get(qualified)
@@ -657,7 +661,7 @@ class _Sampler:
         plan = []
         for f in cls.FIELDS:
             if f.kind in ("float", "str", "bool"):
-                plan.append((f.name, 0, self.distribution(f.name, f.name, cls.__name__)))
+                plan.append((f.name, 0, self.distribution(cls.__name__, f.name)))
             elif f.kind == "leaf" and f.name == "motor" and "prop" in names:
                 plan.append((f.name, 2, None))  # draws the (propeller, motor) pair
             elif f.kind == "leaf" and f.name == "prop" and "motor" in names:
@@ -680,7 +684,7 @@ class _Sampler:
             elif kind == 1:
                 values[name] = self.build(ctx, what, children, overrides)
             elif kind == 2:
-                prop, motor = self._pair.sample(stream)
+                prop, motor = self.pair.sample(stream)
                 values["motor"] = n.Motor(motor)
                 values["prop"] = n.Prop(prop)
             else:
