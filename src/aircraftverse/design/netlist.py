@@ -4,12 +4,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+import json
 from pathlib import Path
 from typing import NamedTuple
 
 from .._io import read_json, write_atomic
 from ..errors import AircraftVerseError, NetlistError
 from .jsonfmt import json4s_pretty
+
+
+def _quote(text: str) -> str:
+    if text.isascii() and text.isprintable() and '"' not in text and "\\" not in text:
+        return f'"{text}"'
+    return json.dumps(text, ensure_ascii=False)
 
 
 class Component(NamedTuple):
@@ -136,7 +143,34 @@ class Netlist:
 
     def dumps(self) -> str:
         """The exact ``design_low_level.json`` text (json4s pretty format)."""
-        return json4s_pretty(self.to_dict())
+        if self.extra:
+            return json4s_pretty(self.to_dict())
+        # the layout is fixed and every value is a string: write json4s' text directly (fast)
+        q = _quote
+        out = ["{", '  "extra":{', "    ", "  },", f'  "name":{q(self.name)},', '  "parameters":[']
+        for i, p in enumerate(self.parameters):
+            out += ["    {", f'      "parameter_name":{q(p.name)},', f'      "value":{q(p.value)},',
+                    '      "component_properties":[']
+            for j, (comp, prop) in enumerate(p.targets):
+                out += ["        {", f'          "component_name":{q(comp)},',
+                        f'          "component_property":{q(prop)}',
+                        "        }," if j < len(p.targets) - 1 else "        }"]
+            if p.optimization is None:
+                out.append("      ]")
+            else:
+                out += ["      ],", f'      "optimization":{q(p.optimization)}']
+            out.append("    }," if i < len(self.parameters) - 1 else "    }")
+        out += ["  ],", '  "components":[']
+        for i, c in enumerate(self.components):
+            out += ["    {", f'      "component_instance":{q(c.instance)},', f'      "component_type":{q(c.type)},',
+                    f'      "component_choice":{q(c.choice)}', "    }," if i < len(self.components) - 1 else "    }"]
+        out += ["  ],", '  "connections":[']
+        for i, c in enumerate(self.connections):
+            out += ["    {", f'      "from_ci":{q(c.from_ci)},', f'      "from_conn":{q(c.from_conn)},',
+                    f'      "to_ci":{q(c.to_ci)},', f'      "to_conn":{q(c.to_conn)}',
+                    "    }," if i < len(self.connections) - 1 else "    }"]
+        out += ["  ]", "}"]
+        return "\n".join(out)
 
     @classmethod
     def from_dict(cls, obj, file: str | None = None) -> "Netlist":
