@@ -32,10 +32,12 @@ def _entities(text: str) -> dict[int, str]:
     return {int(m.group(1)): " ".join(m.group(2).split()) for m in _ENTITY.finditer(data)}
 
 
+_NUM = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
 def _floats(s: str) -> np.ndarray:
-    inner = s[s.index("(", s.index("(") + 1) + 1: s.rindex(")")]
-    inner = inner.strip("()")
-    return np.array([float(v) for v in inner.split(",")])
+    inner = s[s.index("(", s.index("(") + 1) + 1:]
+    return np.array([float(v) for v in _NUM.findall(inner)])
 
 
 def read_placements(path) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:

@@ -1,0 +1,129 @@
+"""The whole geometry stage in one call: place → solids → meshes → mass, interferences, drag (+ files)."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .._io import read_json, write_atomic
+from ..design.netlist import Netlist
+from ..errors import GeometryBuildError
+from .assembly import Assembly
+from .drag import DragAreas, drag_areas
+from .files import DEFAULT_POINTS, sample_points, write_points, write_stl
+from .interference import Interference, interferences
+from .massprops import DEFAULT_MATERIALS, MassProperties, Materials, mass_properties
+from .placement import place
+from .shapes import PartMesh, assembly_manifolds, manifold_arrays
+
+
+@dataclass(eq=False)
+class GeometryResult:
+    """Everything the geometry stage computes for one design (``timings_s`` per step [s])."""
+
+    assembly: Assembly
+    meshes: list[PartMesh]
+    mass: MassProperties
+    interferences: list[Interference]
+    drag: DragAreas
+    points: np.ndarray
+    timings_s: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-ready ``massprops.json`` content (SI plus the FDM mm / kg·mm² forms)."""
+        m, d = self.mass, self.drag
+        return {
+            "name": self.assembly.name,
+            "mass_kg": m.mass_kg,
+            "cg_m": m.cg_m.tolist(),
+            "inertia_kgm2": m.inertia_kgm2.tolist(),
+            "fdm": {**m.fdm_dict(), **d.fdm_dict()},
+            "drag_areas_m2": {"X_fuseuu": d.X_fuseuu, "Y_fusevv": d.Y_fusevv, "Z_fuseww": d.Z_fuseww},
+            "drag_center_m": d.center_m.tolist(),
+            "interferences": [{"part1": i.part1, "part2": i.part2, "volume_mm3": i.volume_mm3}
+                              for i in self.interferences],
+            "propellers": [{"motor": p.motor, "propeller": p.propeller, "position_mm": p.position_mm.tolist(),
+                            "thrust_axis": p.thrust_axis.tolist(), "direction": p.direction,
+                            "prop_type": p.prop_type, "diameter_mm": p.diameter_mm}
+                           for p in self.assembly.propulsors],
+            "wings": [{"name": w.name, "position_mm": w.position_mm.tolist(), "normal": w.normal.tolist(),
+                       "span_mm": w.span_mm, "chord1_mm": w.chord1_mm, "chord2_mm": w.chord2_mm,
+                       "naca": w.naca, "load": w.load} for w in self.assembly.wings],
+            "coordinate_frame": "AircraftVerse CAD frame: x aft (grammar Forward = -x), y right, z down",
+        }
+
+
+def build_geometry(design, catalog=None, n_points: int = DEFAULT_POINTS, seed: int = 0,
+                   materials: Materials = DEFAULT_MATERIALS, prop_blades: bool = False) -> GeometryResult:
+    """Run the geometry stage (no B-rep, no files): the fast path used for datasets."""
+    t = {}
+    t0 = time.perf_counter()
+    asm = design if isinstance(design, Assembly) else place(design, catalog)
+    t["place"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    manifolds = assembly_manifolds(asm, prop_blades)
+    t["solids"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    meshes = [PartMesh(n, *manifold_arrays(m)) for n, m in manifolds.items()]
+    t["meshes"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mass = mass_properties(asm, materials, manifolds)
+    t["mass"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    inter = interferences(asm, manifolds)
+    t["interferences"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    drag = drag_areas(asm)
+    t["drag"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    pts = sample_points(meshes, n_points, seed)
+    t["points"] = time.perf_counter() - t0
+    return GeometryResult(asm, meshes, mass, inter, drag, pts, t)
+
+
+def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bool = True,
+              prop_blades: bool = False) -> dict:
+    """Write ``Geom.stp``, ``cadfile.stl``, ``pointCloud.npy`` and ``massprops.json``; returns step timings [s]."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t = {}
+    if step:
+        from .brep import to_brep, write_step
+
+        t0 = time.perf_counter()
+        solids = to_brep(result.assembly, prop_blades)
+        t["brep"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        write_step(result.assembly, out / "Geom.stp", solids)
+        t["step"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    write_stl(result.meshes, out / "cadfile.stl", ascii=ascii_stl)
+    write_points(result.points, out / "pointCloud.npy")
+    write_atomic(out / "massprops.json", json.dumps(result.summary(), indent=2) + "\n")
+    t["files"] = time.perf_counter() - t0
+    return t
+
+
+def load_design(path):
+    """A netlist or a design tree from a design folder or a JSON file (``design_low_level.json`` preferred)."""
+    from ..design.netlist import load_netlist
+    from ..design.tree_io import load_tree
+
+    path = Path(path)
+    if path.is_dir():
+        if (path / "design_low_level.json").exists():
+            return load_netlist(path / "design_low_level.json")
+        if (path / "design_tree.json").exists():
+            return load_tree(path / "design_tree.json")
+        raise GeometryBuildError("folder has neither design_low_level.json nor design_tree.json", file=str(path))
+    obj = read_json(path)
+    if isinstance(obj, dict) and "components" in obj and "connections" in obj:
+        try:
+            return Netlist.from_dict(obj, file=str(path))
+        except Exception as err:  # noqa: BLE001 - re-raised as a project error with the file
+            raise GeometryBuildError(f"not a valid netlist: {err}", file=str(path)) from None
+    return load_tree(path)
