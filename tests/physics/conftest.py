@@ -2,20 +2,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared"
-SWRI = SHARED / "reference" / "swri_fdm_example"
-DESIGNS = SHARED / "reference" / "aircraftverse"
-
-
-def need(path: Path) -> Path:
-    """Skip the test when a ../shared reference file is missing."""
-    if not path.exists():
-        pytest.skip(f"reference data {path} not available (needs ../shared next to the repository)")
-    return path
+from physref import DESIGNS, SHARED, SWRI, need  # noqa: F401
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,7 @@ import pytest
 from aircraftverse.cli import main
 from aircraftverse.physics import OUTPUT_KEYS, sweep
 
-from conftest import SWRI, need
+from physref import SWRI, need
 from test_submodels import _pair
 
 

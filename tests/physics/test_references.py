@@ -12,7 +12,7 @@ import pytest
 
 from aircraftverse.physics import model_from_design, sweep
 
-from conftest import DESIGNS, need
+from physref import DESIGNS, need
 
 
 def _hover(name, **kw):

@@ -1,0 +1,18 @@
+"""Where the physics reference data lives (../shared), and a helper to skip when it is absent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+SHARED = Path(__file__).resolve().parents[2] / ".." / "shared"
+SWRI = SHARED / "reference" / "swri_fdm_example"
+DESIGNS = SHARED / "reference" / "aircraftverse"
+
+
+def need(path: Path) -> Path:
+    """Skip the test when a ../shared reference file is missing."""
+    if not path.exists():
+        pytest.skip(f"reference data {path} not available (needs ../shared next to the repository)")
+    return path
