@@ -17,7 +17,7 @@ TUBE_ID = 7.3152
 
 SIDE_FLANGE_BACK = 10.16
 """Side flange: axis point this far back from the tube end [mm]."""
-SIDE_FLANGE_ORIGIN_DROP = 27.093
+SIDE_FLANGE_ORIGIN_DROP = 27.0933333333
 """Side flange origin this far below the tube axis (−roll direction) [mm]."""
 SIDE_FLANGE_MOTOR_BASE = 16.7216666667
 """Motor base plane this far above the tube axis (along roll) [mm]."""
