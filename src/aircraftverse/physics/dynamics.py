@@ -99,9 +99,26 @@ class Dynamics:
         self.tau_a = s.wing_tau_a
         self.drag_areas = model.drag_areas_m2
         self.r_fuse = model.drag_center_m - self.cg
+        # constant pieces of the analytic control Jacobian
+        n_ch = self.n_controls
+        inv_t = self.inertia_inv.T
+        self.jac_thrust = np.concatenate([self.n_prop / self.mass, self.r_cross_n @ inv_t], axis=1)     # (Np, 6)
+        self.jac_torque = np.concatenate([np.zeros_like(self.n_prop), -(rs.spin[:, None] * self.n_prop) @ inv_t], axis=1)
+        self.rotor_channels = np.zeros((rs.n, n_ch))                                                    # (Np, n_ch)
+        self.rotor_channels[np.arange(rs.n), rs.channel] = 1.0
+        self.h_axis = (rs.rotor_inertia * rs.spin)[:, None] * self.n_prop                                # (Np, 3)
+        if self.n_wings:
+            wmat = np.zeros((self.n_wings, n_ch))   # dα_e/duc of each wing and channel
+            for k in range(self.n_wings):
+                if self.w_ch1[k] >= 0:
+                    wmat[k, self.w_ch1[k]] += self.tau_a * self.w_bias1[k] * self.d_range
+                if self.w_ch2[k] >= 0:
+                    wmat[k, self.w_ch2[k]] += self.tau_a * self.w_bias2[k] * self.d_range
+            self.wing_channels = wmat
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, uc, theta, phi, speed, yaw_rate, *, full: bool = False, omega_guess=None, newton_iterations: int = 8):
+    def evaluate(self, uc, theta, phi, speed, yaw_rate, *, full: bool = False, omega_guess=None, newton_iterations: int = 8,
+                 jacobian: bool = False):
         """Accelerations (and, with ``full``, all reported quantities) for a batch of cases.
 
         Parameters
@@ -120,6 +137,11 @@ class Dynamics:
             Optional (B, Np) motor speeds to start the steady-speed Newton iteration from [rad/s].
         newton_iterations
             Newton steps of the motor-speed solve (3 suffice with a close ``omega_guess``).
+        jacobian
+            (Not with ``full``.) Also return the analytic derivatives with respect to the control
+            channels: ``dacc`` (B, 6, n_controls) and ``dpower`` (B, Np, n_controls). Throttles
+            act through the implicit motor-speed derivative (each channel only on its own
+            rotors), wing channels through dα_e/duc; attitude derivatives are not included.
 
         Returns
         -------
@@ -146,7 +168,8 @@ class Dynamics:
         rs = self.rotors
         uc_p = uc[:, rs.channel]
         v_ax = v_b @ self.n_prop.T                            # (B, Np)
-        op = motor_operating_point(rs, uc_p, v_ax, self.prop_voltage, self.eta, omega_guess=omega_guess, iterations=newton_iterations)
+        op = motor_operating_point(rs, uc_p, v_ax, self.prop_voltage, self.eta, omega_guess=omega_guess, iterations=newton_iterations,
+                                   derivatives=jacobian)
         thrust = op["thrust"]
         force = thrust @ self.n_prop
         moment = thrust @ self.r_cross_n - (rs.spin * op["torque"]) @ self.n_prop
@@ -181,6 +204,14 @@ class Dynamics:
             f_w = np.stack([fx, fperp * self.w_ny, fperp * self.w_nz], axis=-1)  # (B, Nw, 3)
             force = force + f_w.sum(axis=1)
             moment = moment + _cross(r[None, :, :], f_w).sum(axis=1)
+            if jacobian:
+                h = 1e-7
+                cl2, cd2 = wing_coefficients(alpha_e + h, self.w_a, self.w_cl0, self.w_clmax, self.w_clmin, self.w_cd0, self.w_k, self.w_cdfp)
+                dl = qs * (cl2 - cl) / h
+                dd = qs * (cd2 - cd) / h
+                dfp = -dl * ca - dd * sa
+                df_w = np.stack([dl * sa - dd * ca, dfp * self.w_ny, dfp * self.w_nz], axis=-1)   # (B, Nw, 3)
+                dacc_w = np.concatenate([df_w / self.mass, _cross(r[None, :, :], df_w) @ self.inertia_inv.T], axis=-1)
             if full:
                 lv = np.stack([lift * sa, -lift * ca * self.w_ny, -lift * ca * self.w_nz], axis=-1)
                 dv = np.stack([-drag * ca, -drag * sa * self.w_ny, -drag * sa * self.w_nz], axis=-1)
@@ -197,6 +228,15 @@ class Dynamics:
             moment = moment - _cross(om, om @ self.inertia.T)
         ang = moment @ self.inertia_inv.T
         acc = np.concatenate([lin, ang], axis=-1)
+        if jacobian:
+            d_rot = op["d_thrust"][:, :, None] * self.jac_thrust + op["d_torque"][:, :, None] * self.jac_torque  # (B, Np, 6)
+            if rotating:
+                d_rot[:, :, 3:] -= (_cross(om[:, None, :], self.h_axis[None]) * op["d_omega"][:, :, None]) @ self.inertia_inv.T
+            dacc = np.einsum("bpk,pc->bkc", d_rot, self.rotor_channels)
+            if self.n_wings:
+                dacc += np.einsum("bwk,wc->bkc", dacc_w, self.wing_channels)
+            dpower = op["d_power"][:, :, None] * self.rotor_channels
+            return acc, op["power"], op["omega"], dacc, dpower
         if not full:
             return acc, op["power"], op["omega"]
         batt_current = (op["current"] / self.eta) @ self.prop_to_batt

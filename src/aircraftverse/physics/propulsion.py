@@ -127,7 +127,7 @@ class RotorSet:
         np.clip(t, 0.0, 1.0, out=t)
         return k, t, h, inside
 
-    def coefficients(self, j, omega, *, derivatives: bool = False):
+    def coefficients(self, j, omega, *, derivatives: bool = False, thrust_derivatives: bool = False):
         """Scaled Ct and Cp at (J, ω), bilinear with clamping.
 
         Parameters
@@ -138,11 +138,14 @@ class RotorSet:
             (B, Np) float shaft speed [rad/s].
         derivatives
             Also return ∂Cp/∂J and ∂Cp/∂ω (zero on a clamped side).
+        thrust_derivatives
+            With ``derivatives``, also return ∂Ct/∂J and ∂Ct/∂ω.
 
         Returns
         -------
         tuple
-            ``(ct, cp)`` or ``(ct, cp, dcp_dj, dcp_domega)``, each (B, Np).
+            ``(ct, cp)``, ``(ct, cp, dcp_dj, dcp_domega)`` or
+            ``(ct, cp, dcp_dj, dcp_domega, dct_dj, dct_domega)``, each (B, Np).
         """
         kj, tj, hj, in_j = self._locate(j, self._j_flat, self._j_raw, self._j_off, self._j_start, self.nj)
         kw, tw, hw, in_w = self._locate(omega, self._w_flat, self._w_raw, self._w_off, self._w_start, self.nw)
@@ -164,7 +167,11 @@ class RotorSet:
             return ctv, cpv
         dj = ((1.0 - tw) * (p01 - p00) + tw * (p11 - p10)) / hj * in_j
         dw = (a1 - a0) / hw * in_w
-        return ctv, cpv, dj, dw
+        if not thrust_derivatives:
+            return ctv, cpv, dj, dw
+        tdj = ((1.0 - tw) * (c01 - c00) + tw * (c11 - c10)) / hj * in_j
+        tdw = (b1 - b0) / hw * in_w
+        return ctv, cpv, dj, dw, tdj, tdw
 
 
 def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, omega_guess=None):
@@ -220,7 +227,8 @@ def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, om
     return np.where(on, omega, 0.0)
 
 
-def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_efficiency: float, *, omega_guess=None, iterations: int = 8):
+def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_efficiency: float, *, omega_guess=None, iterations: int = 8,
+                          derivatives: bool = False):
     """Everything about the rotors at given throttles and axial inflow.
 
     Parameters
@@ -237,6 +245,10 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
         η_ESC [-].
     omega_guess, iterations
         Passed to :func:`solve_motor_speed`.
+    derivatives
+        Also return the derivatives with respect to the throttle ``uc_prop`` (at fixed inflow),
+        from the implicit torque balance: ``d_omega``, ``d_thrust``, ``d_torque``, ``d_power``
+        (right-hand derivatives at uc = 0).
 
     Returns
     -------
@@ -253,7 +265,10 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
     omega = solve_motor_speed(rs, v_m, v_axial, iterations=iterations, omega_guess=omega_guess)
     w = np.maximum(omega, 1e-9)
     j = v_axial * _TWO_PI / (w * rs.diameter)
-    ct, cp = rs.coefficients(j, w)
+    if derivatives:
+        ct, cp, dcpj, dcpw, dctj, dctw = rs.coefficients(j, w, derivatives=True, thrust_derivatives=True)
+    else:
+        ct, cp = rs.coefficients(j, w)
     w2 = omega * omega
     thrust = np.maximum(ct, 0.0) * rs.k_thrust * w2
     shaft = np.maximum(cp, 0.0) * rs.k_power * w2 * omega
@@ -261,7 +276,7 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
     current = np.maximum((v_m - omega / rs.kv) / rs.rw, rs.i0)
     current = np.where(on, current, 0.0)
     power = v_m * current / esc_efficiency
-    return {
+    out = {
         "omega": omega,
         "thrust": thrust,
         "torque": torque,
@@ -271,3 +286,20 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
         "power": power,
         "j": j,
     }
+    if derivatives:
+        # implicit derivative of the torque balance F(ω, V_m) = a(V_m) − bω − Cp·kp·ω² = 0
+        b = rs.kt / (rs.rw * rs.kv)
+        kp = rs.k_power
+        wj = w * j
+        gq = 2.0 * w * cp - wj * dcpj + w2 * dcpw              # d(Cp·ω²)/dω
+        df = np.minimum(-b - kp * gq, -1e-3 * b)
+        dvm = battery_voltage - bc                              # dV_m/duc
+        d_omega = (rs.kt / rs.rw) * dvm / (-df)
+        gt = 2.0 * w * ct - wj * dctj + w2 * dctw               # d(Ct·ω²)/dω
+        d_thrust = np.where(ct > 0.0, rs.k_thrust * gt, 0.0) * d_omega
+        d_torque = np.where(cp > 0.0, kp * gq, 0.0) * d_omega
+        unclamped = (v_m - omega / rs.kv) / rs.rw > rs.i0
+        d_current = np.where(unclamped, (dvm - d_omega / rs.kv) / rs.rw, 0.0)
+        d_power = (dvm * current + v_m * d_current) / esc_efficiency
+        out.update(d_omega=d_omega, d_thrust=d_thrust, d_torque=d_torque, d_power=d_power)
+    return out

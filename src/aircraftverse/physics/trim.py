@@ -168,35 +168,74 @@ class TrimProblem:
 
 #: weight of (uc − 0.5) of every channel in the fast solver's residuals [-]
 SURFACE_WEIGHT = 2e-2
+#: a trimmed start stops when one step lowers its cost by less than this fraction [-]
+SETTLE_GAIN = 1e-4
 
 
-def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, step=1e-6):
+def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, surface_weight=SURFACE_WEIGHT, power_offset_w=1.0,
+                    acc_weight=None):
+    """Residuals z (B, M), Jacobian transposed Jᵀ (B, n, M), accelerations (B, 6) and ω (B, Np).
+
+    The control columns are analytic (:meth:`Dynamics.evaluate` with ``jacobian``); the attitude
+    columns (θ, and φ in a turn) are forward differences, evaluated in the same batched call.
+    """
+    b, n = y.shape
+    n_ch, n_att, m, n_prop = problem.n_ch, n - problem.n_ch, problem.m, problem.n_prop
+    h = np.where(y[:, n_ch:] + step > problem.hi[n_ch:], -step, step)       # (b, n_att)
+    yb = np.repeat(y[None], 1 + n_att, axis=0)                              # (1 + n_att, b, n)
+    for k in range(n_att):
+        yb[1 + k, :, n_ch + k] += h[:, k]
+    yb = yb.reshape(-1, n)
+    spd = np.tile(speeds, 1 + n_att)
+    og = None if omega_guess is None else np.tile(omega_guess, (1 + n_att, 1))
+    uc, theta, phi = problem.split(yb)
+    acc, power, omega, dacc, dpow = problem.dyn.evaluate(
+        uc, theta, phi, spd, problem.yaw_rate(spd), omega_guess=og, newton_iterations=8 if og is None else 3, jacobian=True
+    )
+    problem.evaluations += yb.shape[0]
+    sw = np.broadcast_to(np.asarray(surface_weight, dtype=float), (b,))     # per-row weight
+    aw = problem.weights if acc_weight is None else acc_weight * problem.weights  # (6,) or (b, 6)
+    extra = problem.surface_channels.size
+    root = np.sqrt(np.abs(power) + power_offset_w)
+    z = np.empty((yb.shape[0], m + extra))
+    z[:, :6] = acc * (aw if aw.ndim == 1 else np.tile(aw, (1 + n_att, 1)))
+    z[:, 6:m] = problem.w3 * root
+    if extra:
+        z[:, m:] = np.tile(sw, 1 + n_att)[:, None] * (uc[:, problem.surface_channels] - 0.5)
+    jt = np.zeros((b, n, m + extra))
+    jt[:, :n_ch, :6] = np.swapaxes(dacc[:b], 1, 2) * (aw if aw.ndim == 1 else aw[:, None, :])
+    jt[:, :n_ch, 6:m] = np.swapaxes(dpow[:b] * (problem.w3 * 0.5 * np.sign(power[:b]) / root[:b])[:, :, None], 1, 2)
+    if extra:
+        jt[:, problem.surface_channels, m + np.arange(extra)] = sw[:, None]
+    z3 = z.reshape(1 + n_att, b, -1)
+    jt[:, n_ch:, :] = np.swapaxes((z3[1:] - z3[:1]) / h.T[:, :, None], 0, 1)
+    return z3[0], jt, acc[:b], omega[:b]
+
+
+_DEBUG = None
+
+
+def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=0.5):
     """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost)."""
     lo, hi = problem.lo, problem.hi
     s_count, n = y0.shape
     y = np.clip(y0, lo, hi)
     eye = np.eye(n)
 
-    def eval_jac(y, spd, og):
-        b = y.shape[0]
-        h = np.where(y + step > hi, -step, step)
-        yb = np.repeat(y[:, None, :], n + 1, axis=1)
-        yb[:, 1:, :] += eye[None] * h[:, None, :]
-        spd_b = np.repeat(spd, n + 1)
-        og_b = None if og is None else np.repeat(og, n + 1, axis=0)
-        z, acc, om = problem.residuals(
-            yb.reshape(-1, n), spd_b, omega_guess=og_b, newton_iterations=8 if og is None else 3,
-            surface_weight=SURFACE_WEIGHT,
-        )
-        z = z.reshape(b, n + 1, -1)
-        jt = (z[:, 1:, :] - z[:, :1, :]) / h[:, :, None]  # (b, n, m) = Jᵀ
-        return z[:, 0], jt, acc.reshape(b, n + 1, 6)[:, 0], om.reshape(b, n + 1, -1)[:, 0]
+    sw = np.full(s_count, SURFACE_WEIGHT)
+    m = problem.m
 
-    z, jt, acc, om = eval_jac(y, speeds, None)
+    aw = np.ones((s_count, 6))   # extra weights of the accelerations (raised on a released start)
+
+    def eval_jac(y, spd, og, rows):
+        return _jacobian_batch(problem, y, spd, og, surface_weight=sw[rows], acc_weight=aw[rows])
+
+    z, jt, acc, om = eval_jac(y, speeds, None, slice(None))
     cost = np.einsum("bm,bm->b", z, z)
     lam = np.full(s_count, 1e-3)
     active = np.ones(s_count, dtype=bool)
     tol_done = 0.05 * problem.tol
+    slow = np.zeros(s_count, dtype=int)   # consecutive iterations without real progress
     for _ in range(max_iter):
         idx = np.flatnonzero(active)
         if idx.size == 0:
@@ -205,24 +244,79 @@ def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, step=1e-6):
         g = np.einsum("bnm,bm->bn", jt[idx], z[idx])
         diag = np.einsum("bii->bi", a)
         damped = a + (lam[idx, None] * (diag + 1e-9 * (1.0 + diag.max(axis=1, keepdims=True))))[:, :, None] * eye
+        # projected step: a variable on a bound that the gradient pushes outwards stays there
+        yi = y[idx]
+        fixed = ((yi <= lo + 1e-12) & (g > 0.0)) | ((yi >= hi - 1e-12) & (g < 0.0))
+        if fixed.any():
+            free = (~fixed).astype(float)
+            damped = damped * free[:, :, None] * free[:, None, :] + fixed[:, :, None] * eye
+            g = g * free
         try:
             delta = -np.linalg.solve(damped, g[:, :, None])[:, :, 0]
         except np.linalg.LinAlgError:
             delta = -g / (np.einsum("bii->bi", damped) + 1e-12)
         yt = np.clip(y[idx] + delta, lo, hi)
-        zt, jtt, acct, omt = eval_jac(yt, speeds[idx], om[idx])
+        # reduction of Σz² predicted by the linear model of the (clipped) step
+        zlin = z[idx] + np.einsum("bnm,bn->bm", jt[idx], yt - y[idx])
+        predicted = cost[idx] - np.einsum("bm,bm->b", zlin, zlin)
+        zt, jtt, acct, omt = eval_jac(yt, speeds[idx], om[idx], idx)
         ct = np.einsum("bm,bm->b", zt, zt)
+        # second-order correction: near a trim a rejected step usually left the curved trim
+        # manifold; pull it back with a minimum-norm Gauss-Newton step on the accelerations
+        # (Jacobian of the trial point) and try again
+        soc = (ct >= cost[idx]) & (np.abs(acc[idx]).max(axis=1) <= soc_acc)
+        if soc.any():
+            ks = np.flatnonzero(soc)
+            at = jtt[ks, :, :6]                                         # (k, n, 6) = Aᵀ
+            aat = np.swapaxes(at, 1, 2) @ at                            # (k, 6, 6)
+            mu = 1e-12 * (1.0 + np.einsum("bii->b", aat))
+            w = np.linalg.solve(aat + mu[:, None, None] * np.eye(6), zt[ks, :6, None])
+            yc = np.clip(yt[ks] - (at @ w)[:, :, 0], lo, hi)
+            zc, jc, accc, omc = eval_jac(yc, speeds[idx[ks]], omt[ks], idx[ks])
+            cc = np.einsum("bm,bm->b", zc, zc)
+            better = cc < ct[ks]
+            kb = ks[better]
+            yt[kb], zt[kb], jtt[kb], acct[kb], omt[kb], ct[kb] = yc[better], zc[better], jc[better], accc[better], omc[better], cc[better]
         ok = ct < cost[idx]
         gain = cost[idx] - ct
         acc_idx = idx[ok]
         y[acc_idx], z[acc_idx], jt[acc_idx], acc[acc_idx], om[acc_idx] = yt[ok], zt[ok], jtt[ok], acct[ok], omt[ok]
         cost[acc_idx] = ct[ok]
         lam[idx] = np.where(ok, np.maximum(lam[idx] * 0.2, 1e-12), lam[idx] * 10.0)
-        small_acc = np.abs(acc[idx]).max(axis=1) <= tol_done
-        settled = ok & small_acc & (gain <= 1e-4 * ct + 1e-16)
+        amax = np.abs(acc[idx]).max(axis=1)
+        small_acc = amax <= tol_done
+        # converged: a trim whose step gained (or, at the minimum, could gain) almost nothing,
+        # or any local minimum of Σz² (the linear model predicts no gain at all)
+        tiny = predicted <= settle_gain * cost[idx]
+        settled = ((amax <= problem.tol) & ((ok & (gain <= settle_gain * ct)) | tiny)) | (predicted <= 1e-12 * cost[idx])
         stalled = lam[idx] > 1e8
         stuck = ~ok & small_acc & (lam[idx] > 1e3)
-        active[idx[settled | stalled | stuck]] = False
+        # far from a trim and no longer making progress: give up on this start
+        far = np.abs(acc[idx]).max(axis=1) > problem.tol
+        slow[idx] = np.where(far & (np.maximum(gain, 0.0) < hopeless_gain * cost[idx]), slow[idx] + 1, 0)
+        hopeless = slow[idx] >= hopeless_after
+        done = settled | stalled | stuck | hopeless
+        # the pull towards uc = 0.5 must not prevent a trim: a start that stops close to one
+        # (typically with saturated controls) drops it and goes on
+        release = done & (amax > problem.tol) & (amax < release_acc) & (sw[idx] > 0)
+        if release.any():
+            ri = idx[release]
+            sw[ri] = 0.0
+            z[ri, m:] = 0.0
+            jt[ri, :, m:] = 0.0
+            # towards the max-norm criterion of a trim: weight up the accelerations over tolerance
+            f = np.where(np.abs(acc[ri]) > problem.tol, 4.0, 1.0)
+            aw[ri] *= f
+            z[ri, :6] *= f
+            jt[ri, :, :6] *= f[:, None, :]
+            cost[ri] = np.einsum("bm,bm->b", z[ri], z[ri])
+            lam[ri] = 1e-3
+            slow[ri] = 0
+            done &= ~release
+        active[idx[done]] = False
+    if _DEBUG is not None:
+        ia = np.flatnonzero(active)
+        _DEBUG.append([(float(speeds[i]), f"{cost[i]:.3e}", f"{np.abs(acc[i]).max():.2e}", f"{lam[i]:.0e}", int(slow[i])) for i in ia])
     return y, acc, cost
 
 
