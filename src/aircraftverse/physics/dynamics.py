@@ -142,6 +142,8 @@ class Dynamics:
             channels: ``dacc`` (B, 6, n_controls) and ``dpower`` (B, Np, n_controls). Throttles
             act through the implicit motor-speed derivative (each channel only on its own
             rotors), wing channels through dα_e/duc; attitude derivatives are not included.
+            ``jacobian="current"`` also returns the motor currents (B, Np) and their derivatives
+            ``dcurrent`` (B, Np, n_controls).
 
         Returns
         -------
@@ -236,6 +238,9 @@ class Dynamics:
             if self.n_wings:
                 dacc += np.einsum("bwk,wc->bkc", dacc_w, self.wing_channels)
             dpower = op["d_power"][:, :, None] * self.rotor_channels
+            if jacobian == "current":
+                dcurrent = op["d_current"][:, :, None] * self.rotor_channels
+                return acc, op["power"], op["omega"], dacc, dpower, op["current"], dcurrent
             return acc, op["power"], op["omega"], dacc, dpower
         if not full:
             return acc, op["power"], op["omega"]

@@ -247,7 +247,7 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
         Passed to :func:`solve_motor_speed`.
     derivatives
         Also return the derivatives with respect to the throttle ``uc_prop`` (at fixed inflow),
-        from the implicit torque balance: ``d_omega``, ``d_thrust``, ``d_torque``, ``d_power``
+        from the implicit torque balance: ``d_omega``, ``d_thrust``, ``d_torque``, ``d_power``, ``d_current``
         (right-hand derivatives at uc = 0).
 
     Returns
@@ -301,5 +301,5 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
         unclamped = (v_m - omega / rs.kv) / rs.rw > rs.i0
         d_current = np.where(unclamped, (dvm - d_omega / rs.kv) / rs.rw, 0.0)
         d_power = (dvm * current + v_m * d_current) / esc_efficiency
-        out.update(d_omega=d_omega, d_thrust=d_thrust, d_torque=d_torque, d_power=d_power)
+        out.update(d_omega=d_omega, d_thrust=d_thrust, d_torque=d_torque, d_power=d_power, d_current=d_current)
     return out

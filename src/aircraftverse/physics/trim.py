@@ -12,16 +12,25 @@ is *trimmed* when max |acceleration| ≤ 0.01.
 
 Two solvers:
 
-* ``"fast"`` (default): a batched, bounded Levenberg–Marquardt on all speeds at once, with
-  finite-difference Jacobians evaluated in one vectorised call per iteration, motor speeds
-  warm-started from the previous iterate, then warm starts from converged neighbouring speeds and
-  restarts from the original's start points for the speeds still open. For over-actuated
+* ``"fast"`` (default): a batched, bounded (projected) Levenberg–Marquardt on all speeds at once.
+  The Jacobian columns of the control channels are analytic (implicit derivative of the motor
+  torque balance; each throttle acts only on its own rotors, each wing channel through dα_e/duc),
+  the attitude columns are forward differences in the same vectorised call; motor speeds are
+  warm-started from the previous iterate. Rejected steps near a trim get a second-order
+  correction (a minimum-norm Gauss–Newton step back onto the curved trim manifold). A start
+  stops when converged, at a local minimum, or when it no longer makes progress far from a trim.
+  Then warm starts from converged neighbouring speeds, restarts from the original's start points
+  for the speeds still open, a smoothing round, and a limit round. For over-actuated
   aircraft the force balance leaves a family of trims; the original's simplex stops anywhere in
   it, in practice close to its start uc = 0.5 (its power penalty is far too weak to move it). The
   fast solver therefore adds ``0.02·(uc − 0.5)`` for every channel to the residuals and solves to
-  convergence: the trim nearest the original's start. (A pure minimum-power trim uses the wing
-  flaps of the SwRI example as lift devices and needs 5–10 % less power than the original
-  between 20 and 30 m/s; see docs/physics.md.)
+  convergence: the trim nearest the original's start. That pull is dropped for a start that
+  stops close to a trim without reaching it (saturated controls), and its accelerations over
+  tolerance are weighted up (towards the max-norm trim criterion). The limit round: a trim with
+  a motor over min(I_max, P_max/V_batt) is moved, by a hinge residual, to a member of its
+  family within the limits where there is one (and from there to its neighbours). (A pure
+  minimum-power trim uses the wing flaps of the SwRI example as lift devices and needs 5–10 %
+  less power than the original between 20 and 30 m/s; see docs/physics.md.)
 * ``"reference"``: the original procedure — Nelder–Mead (reflection 1, contraction 0.5,
   expansion 2, ≤ 2000 iterations, stop when 2|f_hi − f_lo|/(|f_hi| + |f_lo| + 1) ≤ 1e-10) with up
   to 7 passes from scratch at each speed (uc = 0.5, θ = 0, steps +0.1; uc = 0.3, steps +0.4;
@@ -111,6 +120,11 @@ class TrimProblem:
         self.evaluations = 0
         #: channels pulled towards the original's start value 0.5 by the fast solver (all of them)
         self.surface_channels = np.arange(self.n_ch, dtype=np.intp)
+        rs = self.dyn.rotors
+        with np.errstate(divide="ignore"):
+            p_lim = np.where(rs.p_max > 0, rs.p_max / self.dyn.prop_voltage, np.inf)
+        #: motor-current limit of the warning rules (fdm-spec §1.8), min(I_max, P_max/V_batt) [A]
+        self.current_limit = np.minimum(rs.i_max, p_lim)
         axis = self.dyn.rotors.axis.sum(axis=0)
         #: pitch at which the summed thrust axis points up (0 for multirotors, π/2 for tail-sitters)
         self.theta_hover = float(np.clip(np.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
@@ -170,10 +184,18 @@ class TrimProblem:
 SURFACE_WEIGHT = 2e-2
 #: a trimmed start stops when one step lowers its cost by less than this fraction [-]
 SETTLE_GAIN = 1e-4
+#: weight of the motor-current limit residual of the fast solver's limit round [-]
+LIMIT_WEIGHT = 1.0
+#: the limit residual starts at this fraction of the motor-current limit [-]
+LIMIT_MARGIN = 0.98
+#: LM iteration limit of the rounds after the first (starts from neighbouring trims, restarts) [-]
+LATER_ITERATIONS = 20
+#: Newton steps of the motor-speed solve from the previous iterate's speeds [-]
+NEWTON_WARM = 2
 
 
 def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, surface_weight=SURFACE_WEIGHT, power_offset_w=1.0,
-                    acc_weight=None):
+                    acc_weight=None, limit_weight=None):
     """Residuals z (B, M), Jacobian transposed Jᵀ (B, n, M), accelerations (B, 6) and ω (B, Np).
 
     The control columns are analytic (:meth:`Dynamics.evaluate` with ``jacobian``); the attitude
@@ -189,33 +211,43 @@ def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, 
     spd = np.tile(speeds, 1 + n_att)
     og = None if omega_guess is None else np.tile(omega_guess, (1 + n_att, 1))
     uc, theta, phi = problem.split(yb)
-    acc, power, omega, dacc, dpow = problem.dyn.evaluate(
-        uc, theta, phi, spd, problem.yaw_rate(spd), omega_guess=og, newton_iterations=8 if og is None else 3, jacobian=True
+    limits = limit_weight is not None
+    res = problem.dyn.evaluate(
+        uc, theta, phi, spd, problem.yaw_rate(spd), omega_guess=og, newton_iterations=8 if og is None else NEWTON_WARM,
+        jacobian="current" if limits else True,
     )
+    acc, power, omega, dacc, dpow = res[:5]
     problem.evaluations += yb.shape[0]
     sw = np.broadcast_to(np.asarray(surface_weight, dtype=float), (b,))     # per-row weight
     aw = problem.weights if acc_weight is None else acc_weight * problem.weights  # (6,) or (b, 6)
     extra = problem.surface_channels.size
+    n_lim = problem.n_prop if limits else 0
     root = np.sqrt(np.abs(power) + power_offset_w)
-    z = np.empty((yb.shape[0], m + extra))
+    z = np.empty((yb.shape[0], m + extra + n_lim))
     z[:, :6] = acc * (aw if aw.ndim == 1 else np.tile(aw, (1 + n_att, 1)))
     z[:, 6:m] = problem.w3 * root
     if extra:
-        z[:, m:] = np.tile(sw, 1 + n_att)[:, None] * (uc[:, problem.surface_channels] - 0.5)
-    jt = np.zeros((b, n, m + extra))
+        z[:, m : m + extra] = np.tile(sw, 1 + n_att)[:, None] * (uc[:, problem.surface_channels] - 0.5)
+    if limits:
+        # hinge on the motor-current limits of the warning rules: I ≤ min(I_max, P_max/V_batt)
+        lw = np.broadcast_to(np.asarray(limit_weight, dtype=float), (b,))
+        excess = res[5] / problem.current_limit - LIMIT_MARGIN
+        over = excess > 0.0
+        z[:, m + extra:] = np.tile(lw, 1 + n_att)[:, None] * np.where(over, excess, 0.0)
+    jt = np.zeros((b, n, m + extra + n_lim))
     jt[:, :n_ch, :6] = np.swapaxes(dacc[:b], 1, 2) * (aw if aw.ndim == 1 else aw[:, None, :])
     jt[:, :n_ch, 6:m] = np.swapaxes(dpow[:b] * (problem.w3 * 0.5 * np.sign(power[:b]) / root[:b])[:, :, None], 1, 2)
     if extra:
         jt[:, problem.surface_channels, m + np.arange(extra)] = sw[:, None]
+    if limits:
+        dl = res[6][:b] * (np.where(over[:b], lw[:, None], 0.0) / problem.current_limit)[:, :, None]
+        jt[:, :n_ch, m + extra:] = np.swapaxes(dl, 1, 2)
     z3 = z.reshape(1 + n_att, b, -1)
     jt[:, n_ch:, :] = np.swapaxes((z3[1:] - z3[:1]) / h.T[:, :, None], 0, 1)
     return z3[0], jt, acc[:b], omega[:b]
 
 
-_DEBUG = None
-
-
-def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=0.5):
+def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=0.5, limit_weight=None):
     """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost)."""
     lo, hi = problem.lo, problem.hi
     s_count, n = y0.shape
@@ -228,7 +260,7 @@ def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.
     aw = np.ones((s_count, 6))   # extra weights of the accelerations (raised on a released start)
 
     def eval_jac(y, spd, og, rows):
-        return _jacobian_batch(problem, y, spd, og, surface_weight=sw[rows], acc_weight=aw[rows])
+        return _jacobian_batch(problem, y, spd, og, surface_weight=sw[rows], acc_weight=aw[rows], limit_weight=limit_weight)
 
     z, jt, acc, om = eval_jac(y, speeds, None, slice(None))
     cost = np.einsum("bm,bm->b", z, z)
@@ -302,8 +334,8 @@ def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.
         if release.any():
             ri = idx[release]
             sw[ri] = 0.0
-            z[ri, m:] = 0.0
-            jt[ri, :, m:] = 0.0
+            z[ri, m : m + problem.n_ch] = 0.0
+            jt[ri, :, m : m + problem.n_ch] = 0.0
             # towards the max-norm criterion of a trim: weight up the accelerations over tolerance
             f = np.where(np.abs(acc[ri]) > problem.tol, 4.0, 1.0)
             aw[ri] *= f
@@ -314,9 +346,6 @@ def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.
             slow[ri] = 0
             done &= ~release
         active[idx[done]] = False
-    if _DEBUG is not None:
-        ia = np.flatnonzero(active)
-        _DEBUG.append([(float(speeds[i]), f"{cost[i]:.3e}", f"{np.abs(acc[i]).max():.2e}", f"{lam[i]:.0e}", int(slow[i])) for i in ia])
     return y, acc, cost
 
 
@@ -340,8 +369,8 @@ def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
 
     idx_all = np.arange(s_count)
 
-    def run(idx, y0):
-        y, acc, cost = _lm_batch(problem, y0, speeds[idx])
+    def run(idx, y0, max_iter=LATER_ITERATIONS):
+        y, acc, cost = _lm_batch(problem, y0, speeds[idx], max_iter=max_iter)
         absorb_many(idx, y, acc, cost)
 
     def absorb_many(idx, y, acc, cost):
@@ -357,7 +386,7 @@ def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
     # round 1: every speed from a start with the thrust pointing up, and a nose-down variant
     th0 = problem.theta_hover
     starts = [(0.5, th0), (0.5, th0 - 0.6 * np.sign(th0 if th0 else 1.0))]
-    run(np.concatenate([idx_all] * len(starts)), np.concatenate([problem.start(s_count, u, t) for u, t in starts]))
+    run(np.concatenate([idx_all] * len(starts)), np.concatenate([problem.start(s_count, u, t) for u, t in starts]), max_iter=40)
     # continuation: every open speed starts from the nearest converged speed(s), while that helps
     for _ in range(8):
         conv = converged()
@@ -396,7 +425,54 @@ def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
         run(np.array(rows), np.array(y0))
         if np.all(best_cost >= before * (1 - 1e-3)):
             break
+    _limit_round(problem, speeds, best_y, best_acc, best_cost, tol)
     return TrimSolution(speeds, best_y, best_acc, best_cost, converged(), problem.evaluations)
+
+
+def _over_limit(problem: TrimProblem, y, speeds):
+    """(B,) max over motors of I/min(I_max, P_max/V_batt) at solutions y."""
+    cur = problem.full(y, speeds)["current"]
+    return (cur / problem.current_limit).max(axis=1)
+
+
+def _limit_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
+    """Trims that break a motor limit: look for another trim of the family within the limits.
+
+    The trim of an over-actuated aircraft is a family; the fast solver's pick (nearest uc = 0.5)
+    can put one motor over its current or power limit where the family has members within them
+    (AircraftVerse design_10 hovers at frac_amp 0.82 in the reference; our first pick has one
+    motor at 1.22). A hinge residual on I/I_lim − 0.98 moves the trim inside; the new trim is
+    kept only if it is converged and within the limits. (In place on best_*.)
+    """
+    conv = np.abs(best_acc).max(axis=1) <= tol
+    idx = np.flatnonzero(conv)
+    if idx.size == 0:
+        return
+    ratio = _over_limit(problem, best_y[idx], speeds[idx])
+    idx = idx[ratio > 1.0]
+    if idx.size == 0:
+        return
+    over = np.zeros(speeds.size, dtype=bool)
+    over[idx] = True
+    rows, y0 = idx, best_y[idx].copy()
+    for _ in range(4):
+        y, acc, cost = _lm_batch(problem, y0, speeds[rows], max_iter=LATER_ITERATIONS, limit_weight=LIMIT_WEIGHT)
+        ok = (np.abs(acc).max(axis=1) <= tol) & (_over_limit(problem, y, speeds[rows]) <= 1.0) & over[rows]
+        for r, yy, aa, cc in zip(rows[ok], y[ok], acc[ok], cost[ok]):
+            if over[r]:
+                best_y[r], best_acc[r], best_cost[r] = yy, aa, cc
+                over[r] = False
+        # continuation: a speed still over its limits starts from its neighbours' new trims
+        fixed_now = set(rows[ok].tolist())
+        nxt, starts = [], []
+        for i in np.flatnonzero(over):
+            for j in (i - 1, i + 1):
+                if j in fixed_now:
+                    nxt.append(i)
+                    starts.append(best_y[j])
+        if not nxt:
+            break
+        rows, y0 = np.array(nxt), np.array(starts)
 
 
 # ---------------------------------------------------------------------- reference solver
