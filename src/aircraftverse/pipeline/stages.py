@@ -1,0 +1,96 @@
+"""The geometry and physics stages of :func:`~aircraftverse.pipeline.evaluate.evaluate`.
+
+Geometry: placement, closed part meshes, mass properties, interferences, drag areas and the point
+cloud (:func:`aircraftverse.geometry.stage.build_geometry`), then the B-rep assembly as
+``Geom.stp`` and the meshes as ``cadfile.stl``. Physics: the flight model of the placed design
+with the geometry's mass properties and drag areas, the trim sweep (straight flight and, by
+default, the two turning passes), ``trims.npy`` and ``output.json``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+_STEP_TIMESTAMP = re.compile(rb"(FILE_NAME\('[^']*',')([^']*)(')")
+_STEP_NAUO = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'(.*?\);)", re.S)
+_LINE_BREAK = re.compile(rb"\r?\n\s*")
+#: fixed STEP header time stamp, so that the same design always gives the same bytes
+STEP_TIMESTAMP = b"2023-01-01T00:00:00"
+
+
+def point_seed(seed: int, k: int) -> int:
+    """Seed of design ``k``'s point-cloud sampling, derived from the dataset seed."""
+    digest = hashlib.sha256(f"points:{seed}:{k}".encode()).digest()
+    return int.from_bytes(digest[:8], "big")
+
+
+def _npy(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, array, allow_pickle=False)
+    return buf.getvalue()
+
+
+def step_bytes(assembly) -> bytes:
+    """``Geom.stp`` of an assembly, with a fixed header time stamp (deterministic bytes)."""
+    from ..geometry.brep import to_brep, write_step
+
+    with tempfile.TemporaryDirectory(prefix="av-step-") as tmp:
+        path = Path(tmp) / "Geom.stp"
+        write_step(assembly, path, to_brep(assembly))
+        data = path.read_bytes()
+    data = _STEP_TIMESTAMP.sub(lambda m: m.group(1) + STEP_TIMESTAMP + m.group(3), data, count=1)
+    # OpenCascade numbers assembly usages with a process-wide counter (and wraps the line by its
+    # length): renumber them per file and write each usage on one line
+    counter = iter(range(1, 1 << 30))
+    return _STEP_NAUO.sub(
+        lambda m: b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('%d'" % next(counter) + _LINE_BREAK.sub(b"", m.group(1)), data)
+
+
+def geometry(ctx: dict, rec, catalog, options) -> None:
+    """Run the geometry stage: fills ``Geom.stp``, ``cadfile.stl``, ``pointCloud.npy`` and the summary."""
+    from ..geometry.files import stl_bytes
+    from ..geometry.stage import build_geometry
+
+    res = build_geometry(ctx["netlist"], catalog, n_points=options.points, seed=point_seed(ctx["seed"], ctx["k"]))
+    ctx["geometry"] = res
+    rec.files["Geom.stp"] = step_bytes(res.assembly)
+    rec.files["cadfile.stl"] = stl_bytes(res.meshes, ascii=options.stl_ascii)
+    rec.files["pointCloud.npy"] = _npy(np.asarray(res.points, dtype=np.float32))
+    d = res.drag
+    rec.summary.update(
+        mass_kg=float(res.mass.mass_kg),
+        interference_count=len(res.interferences),
+        drag_X_fuseuu_m2=float(d.X_fuseuu), drag_Y_fusevv_m2=float(d.Y_fusevv), drag_Z_fuseww_m2=float(d.Z_fuseww),
+    )
+    for step, seconds in res.timings_s.items():
+        rec.summary[f"time_geometry_{step}_s"] = float(seconds)
+
+
+def physics(ctx: dict, rec, catalog, options) -> None:
+    """Run the flight-dynamics stage: fills ``trims.npy``, ``output.json`` and the summary."""
+    from ..physics import sweep
+    from ..physics.designs import model_from_assembly
+
+    res = ctx["geometry"]
+    d = res.drag
+    model = model_from_assembly(
+        res.assembly, ctx["netlist"], catalog,
+        mass_kg=res.mass.mass_kg, cg_m=res.mass.cg_m, inertia_kg_m2=res.mass.inertia_kgm2,
+        drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m, source=rec.name,
+    )
+    report = sweep(model, turns=options.turns, interferences=len(res.interferences))
+    trims = np.asarray(report.trims_array(), dtype=np.float64)[:51]
+    output = report.output_json()
+    rec.files["output.json"] = json.dumps(output).encode()
+    rec.files["trims.npy"] = _npy(trims)
+    rec.summary["output"] = output
+    trimmed = int(np.count_nonzero(np.any(trims != 0.0, axis=1)))
+    rec.summary["trimmed_speed_count"] = trimmed
+    ctx["trimmed_speeds"] = trimmed

@@ -1,0 +1,131 @@
+"""Dataset builds: local pool vs Dask give identical files; SIGKILL + resume; failures are recorded."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aircraftverse.pipeline import DESIGN_FILES, Dataset, build
+from aircraftverse.pipeline.build import BuildSpec
+
+N = 20
+SPEC = BuildSpec(n=N, seed=11, points=1000, turns=False)
+
+
+def tree_hashes(root: Path) -> dict[str, str]:
+    """sha256 of every file of every design folder (the dataset content)."""
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.glob("design_*/*"))}
+
+
+@pytest.fixture(scope="module")
+def local_build(tmp_path_factory):
+    root = tmp_path_factory.mktemp("local")
+    result = build(SPEC, root, workers=2, scheduler="local", quiet=True)
+    return root, result
+
+
+def test_local_build_writes_the_eight_files(local_build):
+    root, result = local_build
+    assert result.built + result.failed == N and result.built >= N - 2
+    ds = Dataset(root)
+    df = ds.index
+    assert len(df) == N and set(df["split"]) <= {"train", "val", "test"}
+    ok = df[df.status != "failed"]
+    for folder in ok.folder.dropna():
+        names = sorted(p.name for p in (root / folder).iterdir())
+        assert names == sorted(DESIGN_FILES), folder
+        files = ds[folder]
+        assert files.trims.shape == (51, 12) and files.trims.dtype == np.float64
+        assert files.point_cloud.shape == (1000, 3) and files.point_cloud.dtype == np.float32
+        assert set(files.output) == set(df.columns) & set(files.output)
+        assert files.output["Mass"] == pytest.approx(df.set_index("folder").loc[folder, "Mass"])
+    for name in ("index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures/summary.png", "build.json"):
+        assert (root / name).exists(), name
+    splits = json.loads((root / "splits.json").read_text())
+    assert sorted(splits["train"] + splits["val"] + splits["test"]) == sorted(ok.id)
+    assert f"{N}" in (root / "DATACARD.md").read_text()
+    assert not list(root.glob(".design_*"))
+
+
+def test_croissant_metadata_loads(local_build):
+    mlc = pytest.importorskip("mlcroissant")
+    root, _ = local_build
+    ds = mlc.Dataset(jsonld=str(root / "croissant.json"))
+    records = list(ds.records(record_set="designs"))
+    assert len(records) == N
+
+
+def test_dask_local_cluster_gives_identical_files(local_build, tmp_path):
+    pytest.importorskip("dask.distributed")
+    root, _ = local_build
+    other = tmp_path / "dask"
+    result = build(SPEC, other, workers=2, scheduler="processes", quiet=True)
+    assert result.built + result.failed == N
+    assert tree_hashes(other) == tree_hashes(root)
+    cols = [c for c in pd.read_parquet(root / "index.parquet").columns if not c.startswith("time_")]
+    pd.testing.assert_frame_equal(pd.read_parquet(other / "index.parquet")[cols], pd.read_parquet(root / "index.parquet")[cols])
+
+
+def test_sigkill_then_resume_gives_the_same_dataset(local_build, tmp_path):
+    root, _ = local_build
+    killed = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "aircraftverse", "build", "--n", str(N), "--seed", str(SPEC.seed), "--points", "1000",
+           "--no-turns", "--workers", "2", "--out", str(killed), "-q"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((killed / "records").glob("*.json"))) < 4 if (killed / "records").exists() else time.time() < deadline:
+        time.sleep(0.2)
+        if proc.poll() is not None:
+            break
+    os.killpg(proc.pid, signal.SIGKILL)  # the whole process group, workers included
+    proc.wait()
+    done_before = len(list((killed / "records").glob("*.json")))
+    assert 0 < done_before < N, "the build must be interrupted part-way for this test to mean anything"
+    # no partial design folders: every design folder present has all its files
+    for folder in killed.glob("design_*"):
+        assert len(list(folder.iterdir())) in (0, len(DESIGN_FILES)) or folder.name.startswith(".")
+    r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "skipped" in r.stdout
+    assert tree_hashes(killed) == tree_hashes(root)
+
+
+def test_refuses_to_overwrite_without_resume(local_build):
+    from aircraftverse.errors import AircraftVerseError
+
+    root, _ = local_build
+    with pytest.raises(AircraftVerseError, match="--resume"):
+        build(SPEC, root, workers=1, quiet=True, finalize=False)
+
+
+def test_a_failing_design_is_recorded_and_the_rest_completes(tmp_path, monkeypatch):
+    import importlib
+
+    ev = importlib.import_module("aircraftverse.pipeline.evaluate")  # the module, not the function
+
+    original = ev.STAGES
+
+    def boom(ctx, rec, catalog, options):
+        if ctx["k"] == 3:
+            raise RuntimeError("simulated geometry failure")
+
+    monkeypatch.setattr(ev, "STAGES", (original[0], ("geometry", boom)))
+    spec = BuildSpec(n=5, seed=3, points=1000, physics=False)
+    result = build(spec, tmp_path / "ds", workers=1, quiet=True)
+    assert result.failed == 1 and result.built == 4
+    df = pd.read_parquet(tmp_path / "ds" / "index.parquet").set_index("k")
+    assert df.loc[3, "status"] == "failed:geometry" and "simulated geometry failure" in df.loc[3, "error"]
+    assert not (tmp_path / "ds" / "design_3").exists() and (tmp_path / "ds" / "design_4").is_dir()
+    r = build(spec, tmp_path / "ds", workers=1, quiet=True, resume=True)
+    assert r.skipped == 4 and r.failed == 1  # resume redoes only the failed design
