@@ -1,0 +1,88 @@
+"""The fast trim solver's building blocks: analytic control Jacobian, limit round, saturated trims."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aircraftverse.physics import model_from_design, sweep
+from aircraftverse.physics.dynamics import dynamics_of
+from aircraftverse.physics.trim import TrimProblem, _jacobian_batch
+
+from physref import DESIGNS, need
+
+
+def _fd_controls(dyn, uc, th, ph, v, r, h=1e-6):
+    """Central differences of (acc, power, current) in each control channel (converged motor solve)."""
+    out = []
+    for c in range(dyn.n_controls):
+        e = np.zeros(dyn.n_controls)
+        e[c] = h
+        hi = dyn.evaluate(uc + e, th, ph, v, r, full=True)
+        lo = dyn.evaluate(uc - e, th, ph, v, r, full=True)
+        out.append([(hi[k] - lo[k]) / (2 * h) for k in ("acc", "power", "current")])
+    return [np.stack([o[i] for o in out], axis=-1) for i in range(3)]
+
+
+def test_analytic_control_jacobian_matches_finite_differences(swri_model):
+    """Throttle (implicit motor-speed derivative) and wing-flap columns, straight and turning."""
+    dyn = dynamics_of(swri_model)
+    rng = np.random.default_rng(3)
+    b = 12
+    uc = rng.uniform(0.2, 0.9, (b, dyn.n_controls))
+    th = rng.uniform(-0.4, 1.5, b)
+    ph = rng.uniform(-0.3, 0.3, b)
+    v = rng.uniform(0.0, 40.0, b)
+    r = v / rng.choice([500.0, -300.0, np.inf], b)
+    acc, power, omega, dacc, dpow, cur, dcur = dyn.evaluate(uc, th, ph, v, r, jacobian="current", newton_iterations=30)
+    fd_acc, fd_pow, fd_cur = _fd_controls(dyn, uc, th, ph, v, r)
+    assert dacc == pytest.approx(fd_acc, abs=1e-5 * np.abs(fd_acc).max())
+    assert dpow == pytest.approx(fd_pow, abs=1e-6 * np.abs(fd_pow).max())
+    assert dcur == pytest.approx(fd_cur, abs=1e-6 * np.abs(fd_cur).max())
+    plain = dyn.evaluate(uc, th, ph, v, r, newton_iterations=30)
+    assert acc == pytest.approx(plain[0], abs=1e-9) and power == pytest.approx(plain[1], rel=1e-9)
+
+
+def test_residual_jacobian_matches_finite_differences(swri_model):
+    """The LM's residual Jacobian (analytic control columns + forward-difference attitude)."""
+    problem = TrimProblem(swri_model, radius_m=500.0)
+    rng = np.random.default_rng(4)
+    y = problem.start(6, 0.5, 1.2)
+    y[:, : problem.n_ch] = rng.uniform(0.3, 0.8, (6, problem.n_ch))
+    speeds = np.linspace(2.0, 30.0, 6)
+    z, jt, _, om = _jacobian_batch(problem, y, speeds, None)
+    for k in range(problem.n):
+        e = np.zeros(problem.n)
+        e[k] = 1e-6
+        zp = _jacobian_batch(problem, y + e, speeds, None)[0]
+        zm = _jacobian_batch(problem, y - e, speeds, None)[0]
+        fd = (zp - zm) / 2e-6
+        assert jt[:, k, :] == pytest.approx(fd, abs=2e-4 * (1 + np.abs(fd).max())), f"column {k}"
+
+
+def test_design_10_hovers_within_its_motor_limits():
+    """Reference: design_10 hovers (142.67 A, frac_amp 0.821, Hover_Time 100.93 s) and trims 2 m/s.
+
+    Our first pick of its trim family puts one motor at 1.22·I_max; the limit round finds a
+    member within the limits, as the reference's own trim is (frac_amp 0.821 < 1: no sign of a
+    current limiter being active).
+    """
+    model, extras = model_from_design(need(DESIGNS / "design_10"), fit_reference_drag=True)
+    rep = sweep(model, speeds=np.arange(0.0, 4.0))
+    t = rep.trims_array()
+    ref = extras["reference"]["trims"]
+    for v in (0, 2):
+        assert t[v].any(), f"design_10 trims {v} m/s in the reference"
+        assert t[v, 9] <= 1.0 and t[v, 10] <= 1.0
+        assert t[v, 7] == pytest.approx(ref[v, 7], rel=0.1)
+    assert rep.output_json()["Hover_Time"] > 0
+
+
+def test_design_2_saturated_trims_match_the_reference_set():
+    """design_2 trims 0–4 m/s in the reference with max uc = 1.0; 4 m/s only with the pull to uc = 0.5 released."""
+    model, extras = model_from_design(need(DESIGNS / "design_2"), fit_reference_drag=True)
+    t = sweep(model, speeds=np.arange(0.0, 8.0)).trims_array()
+    ref = extras["reference"]["trims"]
+    assert set(np.flatnonzero(t.any(axis=1))) == set(np.flatnonzero(ref[:8].any(axis=1))) == {0, 1, 2, 3, 4}
+    for v in range(5):
+        assert t[v, 7] == pytest.approx(ref[v, 7], rel=0.015)
