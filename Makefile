@@ -14,7 +14,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 run: setup
-	$(VENV)/bin/aircraftverse demo
+	$(VENV)/bin/aircraftverse build --n 200 --seed 0 --out dataset --resume
 
 test: setup
 	$(PY) -m pytest -q
@@ -27,4 +27,4 @@ catalog: setup
 	$(PY) tools/build_catalog.py
 
 clean:
-	rm -rf $(VENV) demo_out .pytest_cache
+	rm -rf $(VENV) demo_out dataset .pytest_cache
