@@ -77,6 +77,24 @@ def test_dask_local_cluster_gives_identical_files(local_build, tmp_path):
     pd.testing.assert_frame_equal(pd.read_parquet(other / "index.parquet")[cols], pd.read_parquet(root / "index.parquet")[cols])
 
 
+def test_existing_dask_scheduler_address(local_build, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    root, _ = local_build
+    spec = BuildSpec(n=4, seed=SPEC.seed, points=SPEC.points, turns=SPEC.turns)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        result = build(spec, tmp_path / "tcp", scheduler=cluster.scheduler_address, quiet=True)
+    assert cluster.scheduler_address.startswith("tcp://") and result.built + result.failed == 4
+    ours = tree_hashes(tmp_path / "tcp")
+    assert ours and ours == {k: v for k, v in tree_hashes(root).items() if k.split("/")[0] in {f"design_{i}" for i in range(1, 5)}}
+
+
+def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+    from aircraftverse.errors import AircraftVerseError
+
+    with pytest.raises(AircraftVerseError, match="cannot reach the Dask scheduler"):
+        build(BuildSpec(n=1, seed=1), tmp_path / "x", scheduler="tcp://127.0.0.1:9", quiet=True)
+
+
 def test_sigkill_then_resume_gives_the_same_dataset(local_build, tmp_path):
     root, _ = local_build
     killed = tmp_path / "killed"

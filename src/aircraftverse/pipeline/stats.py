@@ -60,7 +60,8 @@ def summary_figure(df, path) -> Path:
                 (axes[1, 2], "Hover_Time", "Max_Distance", "Hover Time (s)", "Max. Dist. (m)"))
     for ax, x, y, xl, yl in scatters:
         if x in ok and y in ok:
-            ax.scatter(ok[x], ok[y], s=4, alpha=0.4, marker=".", rasterized=True)
+            ax.scatter(ok[x], ok[y], s=4 if len(ok) > 2000 else 30, alpha=0.4 if len(ok) > 2000 else 0.7,
+                       marker=".", rasterized=True)
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
     fig.suptitle(f"{len(ok)} designs")
