@@ -9,8 +9,6 @@ import pytest
 
 from georef import DESIGNS, REFERENCE, needs_shared
 
-# designs whose reference Interferences we reproduce exactly (the others miss 2 pairs, docs/geometry.md)
-EXACT = ["design_3", "design_10", "design_12", "design_14"]
 
 
 @needs_shared
@@ -20,12 +18,11 @@ def test_interference_count(design, ref_assemblies):
 
     ref = json.loads((REFERENCE / design / "output.json").read_text())["Interferences"]
     found = interferences(ref_assemblies[design])
-    if design in EXACT:
-        assert len(found) == ref, [(i.part1, i.part2) for i in found]
-    else:
-        assert len(found) <= ref
+    assert len(found) == ref, [(i.part1, i.part2) for i in found]
+    asm = ref_assemblies[design]
     for i in found:
-        assert frozenset((i.part1, i.part2)) not in ref_assemblies[design].contacts or "Servo" in i.part1 + i.part2
+        if frozenset((i.part1, i.part2)) in asm.contacts:  # only bodies with their mount (servo–wing, sensor–shell)
+            assert {asm[i.part1].kind, asm[i.part2].kind} & {"servo", "sensor", "battery", "cargo"}
 
 
 def _fit_drag(design):
@@ -59,3 +56,17 @@ def test_drag_areas_near_trims_fit(design, ref_assemblies):
 def test_trims_fit_design_1():
     x, z = _fit_drag("design_1")
     assert x == pytest.approx(0.0569, abs=5e-4) and z == pytest.approx(0.0869, abs=5e-4)
+
+
+@needs_shared
+@pytest.mark.parametrize("design", ["design_1", "design_2", "design_11"])
+def test_small_fuselage_wall_cuts_the_outer_sensors(design, ref_assemblies):
+    """The two pairs found by intersecting the parts of the reference cadfile.stl: fuselage vs the sensors at |y| ≈ 100."""
+    from aircraftverse.geometry.interference import interferences
+
+    asm = ref_assemblies[design]
+    shell = {frozenset((i.part1, i.part2)): i.volume_mm3 for i in interferences(asm) if "Fuselage_1" in (i.part1, i.part2)}
+    assert set(shell) == {frozenset(("Fuselage_1", "Sensor_1")), frozenset(("Fuselage_1", "Sensor_4"))}
+    # Creo's overlaps (filleted sensors, exact ellipse): 25.0 and 5.9 mm³; ours are the same order
+    for v in shell.values():
+        assert 3.0 < v < 80.0

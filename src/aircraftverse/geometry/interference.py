@@ -2,8 +2,13 @@
 
 A pair counts when the volume of the intersection of the two solids exceeds ``volume_tol_mm3``, and the
 pair is not *meant* to touch: parts connected in the netlist, a part and the part it is mounted on
-(placement parent), and a propeller with its motor's flange (the shaft region) are excluded — except a
-servo and its wing: Creo's wing solid has no servo pocket, so it counts that pair, and so do we.
+(placement parent), and a propeller with its motor's flange (the shaft region) are excluded — except
+* a servo and its wing: Creo's wing solid has no servo pocket, so it counts that pair, and so do we;
+* a payload body and its container (battery or sensor in the fuselage, cargo in its case): they are only
+  placed on the floor, and Creo counts the pair when the container's wall cuts into the body. That is what
+  happens in the small capsule (VERT_DIAMETER 52.5): its elliptical inner wall dips below the floor plane
+  near |y| ≈ 100 mm, into the sensors standing there (design_1/2/11, found by intersecting the parts of
+  the reference ``cadfile.stl``; docs/geometry.md).
 """
 
 from __future__ import annotations
@@ -17,6 +22,8 @@ from .shapes import assembly_manifolds
 
 VOLUME_TOL_MM3 = 1.0
 """Intersections smaller than this [mm³] are contact noise, not interferences."""
+COUNTED_WITH_MOUNT = ("servo", "battery", "sensor", "cargo")
+"""Kinds whose overlap with the part they are mounted on counts (Creo has no pocket for them)."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +44,7 @@ def allowed_contacts(asm: Assembly) -> set[frozenset[str]]:
             if motor.mounted_on:
                 pairs.add(frozenset((p.name, motor.mounted_on)))
     for p in asm.parts:
-        if p.kind == "servo" and p.mounted_on is not None:
+        if p.kind in COUNTED_WITH_MOUNT and p.mounted_on is not None:
             pairs.discard(frozenset((p.name, p.mounted_on)))
     return pairs
 
