@@ -65,6 +65,12 @@ Generated {date.today().isoformat()} by aircraftverse {info['aircraftverse_versi
 re-implementation of AircraftVerse, Cobb et al. 2023) with
 `aircraftverse build --n {s.n} --seed {s.seed} --points {s.points}`.
 
+## Motivation
+
+A large, multimodal set of electric UAV designs with performance labels, for learning surrogate
+models of aircraft performance and for generative design — the purpose of AircraftVerse, rebuilt
+with open tools so that anyone can regenerate, extend or enlarge it.
+
 ## Summary
 
 {"```" + chr(10) + summary_table(df) + chr(10) + "```" if n else "(no designs)"}
@@ -102,12 +108,24 @@ compiled to a netlist, placed and meshed without CAD licences (OpenCascade/manif
 through an open flight-dynamics model reproducing the SwRI FDM's trim procedure. No people or
 personal data are involved.
 
+## Preprocessing
+
+None beyond the pipeline itself: every generated design within the propeller/wing limits is kept,
+including designs that cannot fly (all-zero `output.json`, status `no_trim`) and designs whose
+evaluation failed (status `failed:<stage>` in the index, no folder).
+
 ## Uses and limits
 
 For surrogate modelling of UAV performance, generative design and geometric learning. The physics
 is a steady-trim model (no transients, constant-voltage battery, analytic body drag); geometry is a
 re-derivation of the original CAD, not Creo output. Mass, drag and interference counts are
 estimates calibrated on the public reference designs.
+
+## Distribution and maintenance
+
+Rebuild or extend the dataset with the same command (`--resume` continues an interrupted build;
+design k depends only on (seed, k), so a larger `--n` adds designs without changing existing ones).
+Issues and updates: the aircraftverse project.
 
 ## Licences and provenance
 
