@@ -99,6 +99,10 @@ class Dynamics:
         self.tau_a = s.wing_tau_a
         self.drag_areas = model.drag_areas_m2
         self.r_fuse = model.drag_center_m - self.cg
+        # body drag under rotation: two half-area points at r_fuse ± k (k = radii of gyration
+        # sqrt(I_ii/m)); reproduces the original's turning trims (see docs/physics.md)
+        k_gyr = np.sqrt(np.clip(np.diag(self.inertia), 0.0, None) / self.mass)
+        self.r_drag_pts = np.stack([self.r_fuse + k_gyr, self.r_fuse - k_gyr])     # (2, 3)
         # constant pieces of the analytic control Jacobian
         n_ch = self.n_controls
         inv_t = self.inertia_inv.T
@@ -180,9 +184,17 @@ class Dynamics:
             h_rotor = (rs.rotor_inertia * rs.spin * op["omega"]) @ self.n_prop  # (B, 3) rotor momentum
             moment -= _cross(om, h_rotor)
         # body drag
-        f_body = body_drag(v_b, self.drag_areas, self.rho)
+        if rotating:
+            # the flow at two points r_fuse ± k, each with half the drag areas
+            rp = self.r_drag_pts
+            f_a = 0.5 * body_drag(v_b + _cross(om, rp[0][None, :]), self.drag_areas, self.rho)
+            f_b = 0.5 * body_drag(v_b + _cross(om, rp[1][None, :]), self.drag_areas, self.rho)
+            f_body = f_a + f_b
+            moment = moment + _cross(rp[0][None, :], f_a) + _cross(rp[1][None, :], f_b)
+        else:
+            f_body = body_drag(v_b, self.drag_areas, self.rho)
+            moment = moment + _cross(self.r_fuse, f_body)
         force = force + f_body
-        moment = moment + _cross(self.r_fuse, f_body)
         drag_vec = f_body
         lift_vec = np.zeros_like(force)
         wing_out = {}
