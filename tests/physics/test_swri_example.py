@@ -69,3 +69,43 @@ def test_output_json_follows_the_last_pass(swri_report):
     assert out["Hover_Time"] == pytest.approx(731.932617, rel=1e-5)
     last = swri_report.metrics()[-1]
     assert out["Max_Speed"] == last["Max_Speed"] and out["Max_Distance"] == last["Max_Distance"]
+
+
+def test_model_reproduces_the_printed_turning_trim_accelerations(swri_model, swri_output):
+    """Turning passes: at the original's printed turn trims (controls, roll, pitch, V, R) the six
+    accelerations are reproduced like in straight flight (measured 2e-6). This needs the body
+    drag under rotation at two half-area points r_fuse ± radii of gyration; with the drag at one
+    point the angular accelerations were off by up to 0.25 rad/s²."""
+    dyn = dynamics_of(swri_model)
+    for k in (1, 2):
+        p, trims = _trim_points(swri_output, k)
+        r = p["radius_m"]
+        uc = np.array([t["controls"] for t in trims])
+        theta = np.radians([t["pitch_deg"] for t in trims])
+        phi = np.radians([t["roll_deg"] for t in trims])
+        v = np.array([t["speed"] for t in trims])
+        out = dyn.evaluate(uc, theta, phi, v, v / r, full=True)
+        err = np.abs(out["acc"] - np.array([t["acc"] for t in trims]))
+        assert err.max() < 2e-5, (r, err.max(axis=0))
+        rpm = out["omega"] * 60 / (2 * math.pi)
+        assert rpm == pytest.approx(np.array([t["rpm"] for t in trims]), rel=2e-5)
+
+
+def test_turning_sweep_matches_the_original_tables(swri_report, swri_output):
+    """Turning passes (the summary has a roll column, so current/power/thrust sit one column on)."""
+    within, medians = [], []
+    for k in (1, 2):
+        ref = swri_output[k]["summary"]
+        ours = {p.speed_m_s: p for p in swri_report.passes[k].points if p.is_valid}
+        errs = []
+        for v, r in ref.items():
+            if v in ours:
+                p = ours[v]
+                errs.append(max(abs(p.current / r[8] - 1), abs(p.total_power / r[9] - 1), abs(p.thrust / r[5] - 1),
+                                abs(p.flight_time / r[1] - 1)))
+        within.append(sum(e <= 0.01 for e in errs) / len(ref))
+        medians.append(float(np.median(errs)))
+    # measured: R = +500 m 42/43 within 1 % (max 1.01 %); R = -300 m 29/40 (the original's own
+    # table jumps between roll branches, and from 34 m/s we are on the phi ~ -62 deg branch)
+    assert within[0] >= 0.95 and within[1] >= 0.65, within
+    assert max(medians) < 0.005, medians
