@@ -20,6 +20,7 @@ from typing import Optional
 
 import numpy as np
 
+from .dynamics import dynamics_of
 from .trim import TrimProblem, solve_pass
 
 __all__ = [
@@ -343,9 +344,10 @@ def _points(problem: TrimProblem, sol) -> list:
     return points
 
 
-def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000) -> TrimPass:
-    """Solve one pass and build its :class:`TrimPass`."""
-    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter)
+def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000, seeds=None) -> TrimPass:
+    """Solve one pass and build its :class:`TrimPass` (``seeds``: extra fast-solver starts, see
+    :func:`~aircraftverse.physics.trim.solve_pass`)."""
+    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter, seeds=seeds)
     problem = TrimProblem(model, radius_m)
     return TrimPass(radius_m=radius_m, points=_points(problem, sol), solver=solver, evaluations=sol.evaluations)
 
@@ -387,9 +389,14 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
     if turns:
         hover = [p for p in straight.points if p.speed_m_s == 0]
         moving = speeds[speeds > 0]
+        # the straight trims (φ = 0) of the same speeds are extra starts of the turning passes:
+        # a gentle turn is close to straight flight (design_2 trims its turns only from there)
+        by_speed = {p.speed_m_s: p for p in straight.points}
+        seeds = np.array([np.r_[by_speed[v].controls, math.radians(by_speed[v].pitch_deg), 0.0] if v in by_speed
+                          else np.full(dynamics_of(model).n_controls + 2, np.nan) for v in moving.tolist()])
         for k, r in enumerate(radii):
             t0 = time.perf_counter()
-            tp = run_pass(model, moving, radius_m=float(r), solver=solver, max_iter=max_iter)
+            tp = run_pass(model, moving, radius_m=float(r), solver=solver, max_iter=max_iter, seeds=seeds)
             tp.points = hover + tp.points
             passes.append(tp)
             timings[f"turn_{k + 1}"] = time.perf_counter() - t0

@@ -349,7 +349,7 @@ def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.
     return y, acc, cost
 
 
-def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
+def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     speeds = np.asarray(speeds, dtype=float)
     s_count = speeds.size
     tol = problem.tol
@@ -386,7 +386,15 @@ def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
     # round 1: every speed from a start with the thrust pointing up, and a nose-down variant
     th0 = problem.theta_hover
     starts = [(0.5, th0), (0.5, th0 - 0.6 * np.sign(th0 if th0 else 1.0))]
-    run(np.concatenate([idx_all] * len(starts)), np.concatenate([problem.start(s_count, u, t) for u, t in starts]), max_iter=40)
+    rows0 = [idx_all] * len(starts)
+    y_starts = [problem.start(s_count, u, t) for u, t in starts]
+    if seeds is not None:
+        # extra starts given per speed (a turning pass: the straight trims of the same speeds)
+        seeds = np.asarray(seeds, dtype=float)
+        ok = np.all(np.isfinite(seeds), axis=1)
+        rows0.append(idx_all[ok])
+        y_starts.append(np.clip(seeds[ok], problem.lo, problem.hi))
+    run(np.concatenate(rows0), np.concatenate(y_starts), max_iter=40)
     # continuation: every open speed starts from the nearest converged speed(s), while that helps
     for _ in range(8):
         conv = converged()
@@ -425,8 +433,67 @@ def _fast_pass(problem: TrimProblem, speeds) -> TrimSolution:
         run(np.array(rows), np.array(y0))
         if np.all(best_cost >= before * (1 - 1e-3)):
             break
+    _minimax_round(problem, speeds, best_y, best_acc, best_cost, tol)
     _limit_round(problem, speeds, best_y, best_acc, best_cost, tol)
     return TrimSolution(speeds, best_y, best_acc, best_cost, converged(), problem.evaluations)
+
+
+#: open speeds whose best max |acc| is below this get the minimax round [m/s^2, rad/s^2]
+MINIMAX_ACC = 0.25
+#: iterations of the minimax round [-]
+MINIMAX_ITERATIONS = 8
+
+
+def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
+    """Open speeds close to a trim: minimise max |acc| (the trim criterion) directly.
+
+    Least squares is the wrong criterion where the controls saturate: the trim test is
+    max |acc| ≤ tol, and a bounded least-squares minimum can miss it although a feasible point
+    exists (design_2 turning at 4 m/s: LM stops at 0.015–0.08, the minimax optimum is 0.004–0.006).
+    Sequential linear programming: minimise t subject to |acc + J·d| ≤ t, the bounds, and a
+    trust region |d| ≤ Δ (halved on a rejected step). In place on best_*.
+    """
+    amax = np.abs(best_acc).max(axis=1)
+    idx = np.flatnonzero((amax > tol) & (amax < MINIMAX_ACC))
+    if idx.size == 0:
+        return
+    from scipy.optimize import linprog
+
+    n = problem.n
+    y = best_y[idx].copy()
+    spd = speeds[idx]
+    cur = amax[idx].copy()
+    delta = np.full(idx.size, 0.05)
+    live = np.ones(idx.size, dtype=bool)
+    _, jt, acc, om = _jacobian_batch(problem, y, spd, None, surface_weight=0.0)
+    for _ in range(MINIMAX_ITERATIONS):
+        rows = np.flatnonzero(live)
+        if rows.size == 0:
+            break
+        trial = y[rows].copy()
+        for k, r in enumerate(rows):
+            a = acc[r]
+            jac = jt[r, :, :6].T / problem.weights[:, None]                   # (6, n)
+            # variables (d, t): minimise t;  jac d - t <= -a,  -jac d - t <= a
+            a_ub = np.block([[jac, -np.ones((6, 1))], [-jac, -np.ones((6, 1))]])
+            b_ub = np.r_[-a, a]
+            lo = np.maximum(problem.lo - y[r], -delta[r])
+            hi = np.minimum(problem.hi - y[r], delta[r])
+            res = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=b_ub, bounds=list(zip(lo, hi)) + [(0, None)], method="highs")
+            if res.status == 0:
+                trial[k] = np.clip(y[r] + res.x[:n], problem.lo, problem.hi)
+        _, jtt, acct, omt = _jacobian_batch(problem, trial, spd[rows], om[rows], surface_weight=0.0)
+        new = np.abs(acct).max(axis=1)
+        ok = new < cur[rows]
+        ri = rows[ok]
+        y[ri], jt[ri], acc[ri], om[ri], cur[ri] = trial[ok], jtt[ok], acct[ok], omt[ok], new[ok]
+        delta[rows[~ok]] *= 0.5
+        live &= (cur > 0.5 * tol) & (delta > 1e-4)
+    better = cur < amax[idx]
+    sel = idx[better]
+    if sel.size:
+        z, a, _ = problem.residuals(y[better], speeds[sel])
+        best_y[sel], best_acc[sel], best_cost[sel] = y[better], a, np.einsum("bm,bm->b", z, z)
 
 
 def _over_limit(problem: TrimProblem, y, speeds):
@@ -582,7 +649,8 @@ def _reference_pass(problem: TrimProblem, speeds, *, max_iter=2000, passes=7) ->
     return TrimSolution(speeds, best_y, best_acc, best_cost, conv, problem.evaluations)
 
 
-def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: SolverName = "fast", max_iter: int = 2000) -> TrimSolution:
+def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: SolverName = "fast", max_iter: int = 2000,
+               seeds=None) -> TrimSolution:
     """Trim ``model`` at every speed of ``speeds`` for one pass.
 
     Parameters
@@ -597,6 +665,10 @@ def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: Solve
         ``"fast"`` or ``"reference"`` (see the module docstring).
     max_iter
         Nelder–Mead iteration limit per pass of the reference solver [-].
+    seeds
+        Optional (S, n) extra start vectors of the fast solver, one per speed (rows with a NaN
+        are skipped); :func:`~aircraftverse.physics.sweep.sweep` passes the straight trims
+        (φ = 0) to the turning passes. The reference solver ignores them.
 
     Returns
     -------
@@ -604,7 +676,7 @@ def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: Solve
     """
     problem = TrimProblem(model, radius_m)
     if solver == "fast":
-        return _fast_pass(problem, speeds)
+        return _fast_pass(problem, speeds, seeds)
     if solver == "reference":
         return _reference_pass(problem, speeds, max_iter=max_iter)
     raise ValueError(f"solver must be 'fast' or 'reference', got {solver!r}")
