@@ -86,3 +86,37 @@ def test_design_2_saturated_trims_match_the_reference_set():
     assert set(np.flatnonzero(t.any(axis=1))) == set(np.flatnonzero(ref[:8].any(axis=1))) == {0, 1, 2, 3, 4}
     for v in range(5):
         assert t[v, 7] == pytest.approx(ref[v, 7], rel=0.015)
+
+
+def test_design_2_turning_passes_trim_from_the_straight_trims():
+    """design_2 (saturated, θ ≈ 26°) trims its turns only from the straight trims (seeds) and,
+    at 4 m/s, only with the minimax round (least squares stops at max|acc| 0.015–0.08 although
+    0.004–0.006 is reachable). Reference: Max_Speed 5 from the last turning pass; our model's
+    minimax optimum at 5 m/s is 0.027, so 4 is the most we trim."""
+    from aircraftverse.physics import model_from_design, sweep
+
+    model, _ = model_from_design(need(DESIGNS / "design_2"), fit_reference_drag=True)
+    report = sweep(model, turns=True, speeds=np.arange(0.0, 7.0))
+    for k in (1, 2):
+        valid = [p.speed_m_s for p in report.passes[k].points if p.is_valid]
+        assert valid == [0.0, 1.0, 2.0, 3.0, 4.0], (k, valid)
+    assert report.output_json()["Max_Speed"] == 4.0
+
+
+def test_single_point_rotating_drag_option(swri_model, swri_output):
+    """settings.rotating_drag_points=False restores the one-point body drag under rotation (the
+    printed turn trims then disagree by up to 0.25 rad/s², as before)."""
+    import dataclasses
+    import math
+
+    from aircraftverse.physics.dynamics import Dynamics
+
+    one = Dynamics(swri_model.with_changes(settings=dataclasses.replace(swri_model.settings, rotating_drag_points=False)))
+    t = [t for t in swri_output[2]["trims"] if not t["warning"] and t["speed"] == 40.0][0]
+    args = (np.array([t["controls"]]), np.radians([t["pitch_deg"]]), np.radians([t["roll_deg"]]), np.array([40.0]), np.array([40.0 / -300.0]))
+    err_one = np.abs(one.evaluate(*args)[0][0] - t["acc"]).max()
+    err_two = np.abs(Dynamics(swri_model).evaluate(*args)[0][0] - t["acc"]).max()
+    assert err_two < 2e-5 < 0.1 < err_one
+    straight = (args[0], args[1], np.zeros(1), args[3], np.zeros(1))
+    assert np.array_equal(one.evaluate(*straight)[0], Dynamics(swri_model).evaluate(*straight)[0])
+    assert math.isfinite(err_one)

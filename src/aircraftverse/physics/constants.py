@@ -54,6 +54,10 @@ class FDMSettings:
         The two turning-pass radii; positive is clockwise seen from above [m].
     max_pitch_rad, max_roll_rad
         Bounds of the pitch and roll unknowns [rad].
+    rotating_drag_points
+        Under body rates (turning passes) evaluate the body drag at two half-area points
+        r_fuse ± (radii of gyration √(I_ii/m)), as the SwRI example's printed turn trims show
+        (True, default); False: one point at r_fuse (the earlier model) [-].
     """
 
     gravity: float = 9.80
@@ -73,6 +77,7 @@ class FDMSettings:
     turn_radii_m: tuple = (500.0, -300.0)
     max_pitch_rad: float = math.pi / 2
     max_roll_rad: float = math.pi / 2
+    rotating_drag_points: bool = True
 
     def __post_init__(self):
         for name in ("gravity", "air_density", "ct_scale", "cp_scale", "acceleration_tolerance"):

@@ -102,6 +102,8 @@ class Dynamics:
         # body drag under rotation: two half-area points at r_fuse ± k (k = radii of gyration
         # sqrt(I_ii/m)); reproduces the original's turning trims (see docs/physics.md)
         k_gyr = np.sqrt(np.clip(np.diag(self.inertia), 0.0, None) / self.mass)
+        if not getattr(s, "rotating_drag_points", True):
+            k_gyr = np.zeros(3)
         self.r_drag_pts = np.stack([self.r_fuse + k_gyr, self.r_fuse - k_gyr])     # (2, 3)
         # constant pieces of the analytic control Jacobian
         n_ch = self.n_controls

@@ -439,9 +439,9 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
 
 
 #: open speeds whose best max |acc| is below this get the minimax round [m/s^2, rad/s^2]
-MINIMAX_ACC = 0.25
+MINIMAX_ACC = 0.1
 #: iterations of the minimax round [-]
-MINIMAX_ITERATIONS = 8
+MINIMAX_ITERATIONS = 6
 
 
 def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
@@ -454,7 +454,13 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
     trust region |d| ≤ Δ (halved on a rejected step). In place on best_*.
     """
     amax = np.abs(best_acc).max(axis=1)
-    idx = np.flatnonzero((amax > tol) & (amax < MINIMAX_ACC))
+    conv = amax <= tol
+    # only at the edge of the trimmed envelope (a converged neighbour): that is where the
+    # controls saturate, and one LP per speed and iteration is not cheap
+    edge = np.zeros_like(conv)
+    edge[1:] |= conv[:-1]
+    edge[:-1] |= conv[1:]
+    idx = np.flatnonzero(~conv & edge & (amax < MINIMAX_ACC))
     if idx.size == 0:
         return
     from scipy.optimize import linprog
@@ -479,7 +485,7 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
             b_ub = np.r_[-a, a]
             lo = np.maximum(problem.lo - y[r], -delta[r])
             hi = np.minimum(problem.hi - y[r], delta[r])
-            res = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=b_ub, bounds=list(zip(lo, hi)) + [(0, None)], method="highs")
+            res = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=b_ub, bounds=list(zip(lo, hi)) + [(0, None)], method="highs-ds")
             if res.status == 0:
                 trial[k] = np.clip(y[r] + res.x[:n], problem.lo, problem.hi)
         _, jtt, acct, omt = _jacobian_batch(problem, trial, spd[rows], om[rows], surface_weight=0.0)
@@ -488,7 +494,7 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
         ri = rows[ok]
         y[ri], jt[ri], acc[ri], om[ri], cur[ri] = trial[ok], jtt[ok], acct[ok], omt[ok], new[ok]
         delta[rows[~ok]] *= 0.5
-        live &= (cur > 0.5 * tol) & (delta > 1e-4)
+        live &= (cur > 0.8 * tol) & (delta > 1e-4)
     better = cur < amax[idx]
     sel = idx[better]
     if sel.size:
