@@ -88,3 +88,23 @@ def test_step_names_and_placements(ref_assemblies, tmp_path):
     assert labels == set(solids)
     wing = next(c for c in back.children if c.label.startswith("Wing_"))
     assert solid_volume_mm3(wing) == pytest.approx(solid_volume_mm3(solids[wing.label]), rel=1e-6)
+
+
+@needs_shared
+def test_brep_solid_cache_keeps_parts_distinct(ref_assemblies):
+    """Cached local solids are reused across calls; each part still gets its own shape and placement."""
+    from aircraftverse.geometry import brep
+
+    pytest.importorskip("build123d")
+    asm = ref_assemblies["design_1"]
+    brep.clear_solid_cache()
+    first = brep.to_brep(asm)
+    n_cached = len(brep._SOLID_CACHE)
+    second = brep.to_brep(asm)
+    assert len(brep._SOLID_CACHE) == n_cached  # nothing rebuilt
+    assert list(first) == list(second)
+    motors = [second[n].wrapped for n in ("Motor_1", "Motor_2", "Motor_3", "Motor_4")]
+    for i in range(4):  # one TShape per part, else XCAF merges them into one STEP product
+        assert not any(motors[i].IsPartner(motors[j]) for j in range(i + 1, 4))
+    for name in first:
+        assert brep.solid_volume_mm3(second[name]) == pytest.approx(brep.solid_volume_mm3(first[name]), rel=1e-9)

@@ -8,6 +8,7 @@ Creo placement. Identical local solids (symmetric arms) are built once per call 
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -56,21 +57,54 @@ def _scaled_sphere(bd, sx, sy, sz, center):
     return bd.Solid(BRepBuilderAPI_GTransform(sph.wrapped, g, True).Shape())
 
 
-def _round_capsule(bd, length, r, z_cut):
-    """Capsule of radius ``r`` along x (cylinder ``length`` + hemispheres), cut flat at local z ≤ ``z_cut``."""
+def _revolved_capsule(bd, length, r):
+    """Round capsule along x (cylinder ``length`` + hemispheres of radius ``r``): one revolved face, no boolean."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
+    from OCP.GC import GC_MakeArcOfCircle
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt
+
+    h, s = length / 2.0, math.sqrt(0.5)
+
+    def pt(x, z):
+        return gp_Pnt(x, 0.0, z)
+
+    wire = BRepBuilderAPI_MakeWire()
+    for e in (GC_MakeArcOfCircle(pt(-h - r, 0), pt(-h - r * s, r * s), pt(-h, r)).Value(),
+              (pt(-h, r), pt(h, r)),
+              GC_MakeArcOfCircle(pt(h, r), pt(h + r * s, r * s), pt(h + r, 0)).Value(),
+              (pt(h + r, 0), pt(-h - r, 0))):
+        wire.Add(BRepBuilderAPI_MakeEdge(*e).Edge() if isinstance(e, tuple) else BRepBuilderAPI_MakeEdge(e).Edge())
+    face = BRepBuilderAPI_MakeFace(wire.Wire()).Face()
+    return bd.Solid(BRepPrimAPI_MakeRevol(face, gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0)), 2 * math.pi).Shape())
+
+
+def _elliptic_capsule(bd, length, r, fy, z_cut):
+    """Capsule of section 2r·fy (y) × 2r (z) along x, cut flat at local z ≥ ``z_cut``.
+
+    Scaling the revolved capsule before the cut is ~20× cheaper than scaling the cut solid (the cut's
+    trimmed faces make OCC's GTransform slow); a z plane is unchanged by the y scale.
+    """
+    body = _scale_y(bd, _revolved_capsule(bd, length, r), fy)
     zc = min(z_cut, r - 1e-6)
-    half = length / 2.0
-    # half profile in the x–z plane (z = radius direction), revolved about the x axis
-    xs = math.sqrt(max(r * r - zc * zc, 0.0))
-    pts_arc_r = [(half, 0.0, r), (half + r * math.sin(math.radians(45)), 0.0, r * math.cos(math.radians(45)))]
-    _ = pts_arc_r
-    top = bd.Solid.make_cylinder(r, length, bd.Plane(origin=(-half, 0, 0), z_dir=(1, 0, 0)))
-    caps = [bd.Solid.make_sphere(r).moved(bd.Location((s * half, 0, 0))) for s in (-1.0, 1.0)]
-    body = top.fuse(*caps).clean()
-    big = 4 * (length + 2 * r)
+    big = 4 * (length + 2 * r * max(fy, 1.0))
     cut = bd.Solid.make_box(big, big, big, bd.Plane(origin=(-big / 2, -big / 2, zc)))
-    _ = xs
-    return body.cut(cut).clean()
+    return body.cut(cut)
+
+
+def _tube(bd, ro, ri, h):
+    """Hollow cylinder as the prism of an annulus (no boolean)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt, gp_Vec
+
+    ax = gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
+    outer = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(gp_Circ(ax, ro)).Edge()).Wire()
+    inner = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(gp_Circ(ax, ri)).Edge()).Wire()
+    inner.Reverse()
+    mk = BRepBuilderAPI_MakeFace(outer)
+    mk.Add(inner)
+    return bd.Solid(BRepPrimAPI_MakePrism(mk.Face(), gp_Vec(0, 0, h)).Shape())
 
 
 def _scale_y(bd, solid, fy):
@@ -101,7 +135,7 @@ def _hollow(bd, outer, inner):
 def _local_solid(bd, part: Part, blades: bool):
     d, k = part.dims, part.kind
     if k == "tube":
-        return _cyl(bd, d["od"] / 2, max(d["length"], 1e-3)) - _cyl(bd, d["id"] / 2, max(d["length"], 1e-3))
+        return _tube(bd, d["od"] / 2, d["id"] / 2, max(d["length"], 1e-3))
     if k == "hub":
         r = K.HUB_CONNECTOR_RADIUS
         body = _cyl(bd, r + 1.5, 2 * r, -r, (0.0, 1.0, 0.0))
@@ -155,9 +189,9 @@ def _local_solid(bd, part: Part, blades: bool):
     if k == "fuselage":
         length, vert, horz = max(d["length"], 1e-3), d["vert_diameter"], d["horz_diameter"]
         w = d.get("wall", K.FUSELAGE_WALL)
-        outer = _scale_y(bd, _round_capsule(bd, length, vert / 2, vert / 2 - K.FUSELAGE_BOTTOM_Z), horz / vert)
+        outer = _elliptic_capsule(bd, length, vert / 2, horz / vert, vert / 2 - K.FUSELAGE_BOTTOM_Z)
         ri = vert / 2 - w
-        inner = _scale_y(bd, _round_capsule(bd, length, ri, vert / 2 - d["floor_height"]), (horz / 2 - w) / ri)
+        inner = _elliptic_capsule(bd, length, ri, (horz / 2 - w) / ri, vert / 2 - d["floor_height"])
         return _hollow(bd, outer, inner)
     if k == "battery":
         return _box(bd, d["thickness"], d["width"], d["length"], 0, d["width"] / 2, 0)
@@ -198,18 +232,38 @@ def _key(part: Part, blades: bool):
     return (part.kind, blades, tuple(sorted((k, round(float(v), 9)) for k, v in part.dims.items())), extra)
 
 
+SOLID_CACHE_SIZE = 512
+"""Local solids kept per process (LRU), keyed by part kind + dimensions: hubs, flanges, motors, propellers,
+batteries … repeat across designs, so a dataset build constructs each only once."""
+_SOLID_CACHE: OrderedDict = OrderedDict()
+
+
+def clear_solid_cache() -> None:
+    """Forget the cached local solids (tests, memory)."""
+    _SOLID_CACHE.clear()
+
+
 def to_brep(asm: Assembly, prop_blades: bool = False):
-    """``{part name: build123d Solid}`` placed in the CAD frame (mm), labelled with the instance name."""
+    """``{part name: build123d Solid}`` placed in the CAD frame (mm), labelled with the instance name.
+
+    Local solids come from a process-wide LRU cache (``SOLID_CACHE_SIZE``); within one assembly the second
+    and later users of a cached solid get a topological copy (XCAF would otherwise merge the parts into one
+    STEP product).
+    """
     bd = _b3d()
-    cache: dict = {}
+    cache = _SOLID_CACHE
     used: set = set()
     out = {}
     for p in asm.parts:
         key = _key(p, prop_blades)
-        if key not in cache:
+        if key in cache:
+            cache.move_to_end(key)
+        else:
             try:
                 local = _local_solid(bd, p, prop_blades)
                 cache[key] = None if local is None else _bake(bd, local)
+                while len(cache) > SOLID_CACHE_SIZE:
+                    cache.popitem(last=False)
             except GeometryBuildError:
                 raise
             except Exception as err:  # OCC failures come as many exception types
