@@ -120,3 +120,36 @@ def test_single_point_rotating_drag_option(swri_model, swri_output):
     straight = (args[0], args[1], np.zeros(1), args[3], np.zeros(1))
     assert np.array_equal(one.evaluate(*straight)[0], Dynamics(swri_model).evaluate(*straight)[0])
     assert math.isfinite(err_one)
+
+
+def test_compiled_kernel_matches_the_numpy_path(swri_model):
+    """The optional numba kernel (physics._kernels) and the numpy evaluation agree to rounding:
+    accelerations, powers, motor speeds, currents and the analytic control Jacobian (the wing
+    columns are a 1e-7 forward difference, so ~1e-9 relative there)."""
+    from aircraftverse.physics import _kernels
+
+    if not _kernels.AVAILABLE:
+        pytest.skip("numba not installed (or AIRCRAFTVERSE_NO_NUMBA set)")
+    dyn = dynamics_of(swri_model)
+    rng = np.random.default_rng(5)
+    b = 30
+    uc = rng.uniform(0.0, 1.0, (b, dyn.n_controls))
+    uc[0, :4] = 0.0
+    th = rng.uniform(-0.4, 1.5, b)
+    ph = rng.uniform(-0.3, 0.3, b)
+    v = rng.uniform(0.0, 40.0, b)
+    r = v / rng.choice([500.0, -300.0, np.inf], b)
+    try:
+        for guess in (False, True):
+            dyn.use_kernel = False
+            plain = dyn.evaluate(uc, th, ph, v, r, jacobian="current")
+            og = plain[2] * 1.02 if guess else None
+            its = 2 if guess else 8
+            plain = dyn.evaluate(uc, th, ph, v, r, jacobian="current", omega_guess=og, newton_iterations=its)
+            dyn.use_kernel = True
+            fast = dyn.evaluate(uc, th, ph, v, r, jacobian="current", omega_guess=og, newton_iterations=its)
+            for k, (a, c) in enumerate(zip(plain, fast)):
+                assert c == pytest.approx(a, abs=1e-8 * (1 + np.abs(a).max())), k
+            assert np.array_equal(fast[2], plain[2])   # the motor-speed solve is the same arithmetic
+    finally:
+        dyn.use_kernel = True

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _kernels
 from .aero import body_drag, wing_coefficients
 from .constants import DEG
 from .propulsion import RotorSet, motor_operating_point
@@ -44,6 +45,10 @@ class Dynamics:
     model
         The :class:`~aircraftverse.physics.model.AircraftModel`.
     """
+
+    #: use the compiled kernel (:mod:`._kernels`, numba) for the non-``full`` evaluations when it is
+    #: available; False forces the numpy path (same results to rounding)
+    use_kernel = True
 
     def __init__(self, model):
         s = model.settings
@@ -160,6 +165,8 @@ class Dynamics:
             ``total_power``, ``thrust_vec``, ``lift_vec``, ``drag_vec`` (B, 3), ``wing_load``
             (B, Nw), ``wing_alpha``, ``wing_lift`` [SI units].
         """
+        if not full and self.use_kernel and _kernels.AVAILABLE:
+            return _kernels.evaluate_batch(self, uc, theta, phi, speed, yaw_rate, omega_guess, newton_iterations, jacobian)
         uc = np.asarray(uc, dtype=float)
         theta = np.asarray(theta, dtype=float)
         phi = np.asarray(phi, dtype=float)

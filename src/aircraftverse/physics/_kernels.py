@@ -1,0 +1,388 @@
+"""Optional compiled (numba) kernel of :meth:`Dynamics.evaluate` (accelerations, motor powers and
+speeds, and the analytic control Jacobian) — the inner loop of the fast trim solver.
+
+The kernel is the same arithmetic as the numpy code of :mod:`.dynamics` and :mod:`.propulsion`
+(same formulas, same motor-speed Newton iteration, same forward difference of the wing
+coefficients), one case at a time, so the two paths agree to rounding (≈1e-12 relative; tested).
+It is used when numba imports and ``AIRCRAFTVERSE_NO_NUMBA`` is not set; otherwise the numpy
+path runs. Compilation (a few seconds) happens on the first call and is cached on disk
+(``cache=True``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+__all__ = ["AVAILABLE", "evaluate_batch"]
+
+AVAILABLE = False
+if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
+    try:  # pragma: no cover - depends on the environment
+        import numba as _nb
+
+        AVAILABLE = True
+    except Exception:  # ImportError, or a numba/numpy version mismatch
+        AVAILABLE = False
+
+_TWO_PI = 2.0 * math.pi
+_HALF_PI = 0.5 * math.pi
+
+
+def _locate(q, axis, n):
+    """Lower node k, weight t (clamped to [0, 1]), spacing h and 'strictly inside' of q on axis[:n]."""
+    k = 0
+    # number of nodes <= q, minus 1 (searchsorted side='right'), clamped to [0, n-2]
+    while k < n and axis[k] <= q:
+        k += 1
+    k -= 1
+    if k < 0:
+        k = 0
+    if k > n - 2:
+        k = n - 2
+    x0 = axis[k]
+    h = axis[k + 1] - x0
+    t = (q - x0) / h
+    inside = 1.0 if (t > 0.0 and t < 1.0) else 0.0
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    return k, t, h, inside
+
+
+def _coeffs(i, j, w, j_axes, w_axes, ct_tab, cp_tab, nj, nw, out):
+    """Bilinear Ct, Cp and their J/ω derivatives of rotor i; out = (ct, cp, dcpj, dcpw, dctj, dctw)."""
+    kj, tj, hj, in_j = _locate(j, j_axes[i], nj)
+    kw, tw, hw, in_w = _locate(w, w_axes[i], nw)
+    i00 = (i * nw + kw) * nj + kj
+    i10 = i00 + nj
+    p00, p01, p10, p11 = cp_tab[i00], cp_tab[i00 + 1], cp_tab[i10], cp_tab[i10 + 1]
+    a0 = p00 + tj * (p01 - p00)
+    a1 = p10 + tj * (p11 - p10)
+    c00, c01, c10, c11 = ct_tab[i00], ct_tab[i00 + 1], ct_tab[i10], ct_tab[i10 + 1]
+    b0 = c00 + tj * (c01 - c00)
+    b1 = c10 + tj * (c11 - c10)
+    out[0] = b0 + tw * (b1 - b0)
+    out[1] = a0 + tw * (a1 - a0)
+    out[2] = ((1.0 - tw) * (p01 - p00) + tw * (p11 - p10)) / hj * in_j
+    out[3] = (a1 - a0) / hw * in_w
+    out[4] = ((1.0 - tw) * (c01 - c00) + tw * (c11 - c10)) / hj * in_j
+    out[5] = (b1 - b0) / hw * in_w
+
+
+def _wing_cl_cd(alpha, a, cl0, cl_max, cl_min, cd0, k, cd_fp):
+    al = math.atan2(math.sin(alpha), math.cos(alpha))
+    a_max = (cl_max - cl0) / a
+    a_min = (cl_min - cl0) / a
+    if abs(al) > _HALF_PI:
+        cl = cd_fp * math.sin(2.0 * al)
+        sep = cd_fp * 0.5 * (1.0 - math.cos(2.0 * al))
+    elif al > a_max:
+        cl = cl_max * (_HALF_PI - al) / (_HALF_PI - a_max)
+        sep = cd_fp * (al - a_max) / (_HALF_PI - a_max)
+    elif al < a_min:
+        cl = cl_min * (al + _HALF_PI) / (a_min + _HALF_PI)
+        sep = cd_fp * (a_min - al) / (a_min + _HALF_PI)
+    else:
+        cl = cl0 + a * al
+        sep = 0.0
+    return cl, cd0 + k * cl * cl + sep
+
+
+def _evaluate_batch(uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, iterations, jacobian,
+                    # rotors
+                    channel, axis, r_cross_n, spin, rot_inertia, diameter, kv, kt, rw, i0, k_thrust, k_power, cp00,
+                    volt, eta, j_axes, w_axes, ct_tab, cp_tab, nj, nw, jac_thrust, jac_torque, h_axis,
+                    # body
+                    mass, inertia, inv, g, rho, areas, r_fuse, r_pts,
+                    # wings
+                    r_wing, w_ny, w_nz, w_inc, w_area, w_a, w_cl0, w_clmax, w_clmin, w_cd0, w_k, w_cdfp,
+                    w_ch1, w_ch2, w_bias1, w_bias2, d_min, d_range, tau_a, wing_channels,
+                    # outputs
+                    acc_out, power_out, omega_out, dacc_out, dpow_out, cur_out, dcur_out):
+    nb = uc.shape[0]
+    n_p = channel.shape[0]
+    n_w = r_wing.shape[0]
+    n_ch = uc.shape[1]
+    co = np.empty(6)
+    force = np.empty(3)
+    mom = np.empty(3)
+    v_b = np.empty(3)
+    om = np.empty(3)
+    c_z = np.empty(3)
+    hrot = np.empty(3)
+    d_rot = np.empty(6)
+    fw = np.empty(3)
+    dfw = np.empty(3)
+    vl = np.empty(3)
+    thrust_p = np.empty(n_p)
+    torque_p = np.empty(n_p)
+    dth = np.empty(n_p)
+    dtq = np.empty(n_p)
+    dom = np.empty(n_p)
+    for b in range(nb):
+        st, ct_ = math.sin(theta[b]), math.cos(theta[b])
+        sp, cp_ = math.sin(phi[b]), math.cos(phi[b])
+        v = speed[b]
+        r_w = yaw_rate[b]
+        v_b[0], v_b[1], v_b[2] = v * ct_, v * (sp * st), v * (cp_ * st)
+        c_z[0], c_z[1], c_z[2] = -st, sp * ct_, cp_ * ct_
+        om[0], om[1], om[2] = r_w * c_z[0], r_w * c_z[1], r_w * c_z[2]
+        rotating = r_w != 0.0
+        # ---------------- rotors: steady motor speed (propulsion.solve_motor_speed)
+        for i in range(n_p):
+            u = uc[b, channel[i]]
+            v_ax = v_b[0] * axis[i, 0] + v_b[1] * axis[i, 1] + v_b[2] * axis[i, 2]
+            if v_ax < 0.0:
+                v_ax = 0.0
+            bc = rw[i] * i0[i]
+            on = u > 0.0
+            v_m = (volt[i] - bc) * u + bc if on else 0.0
+            a = kt[i] / rw[i] * (v_m - rw[i] * i0[i])
+            bb = kt[i] / (rw[i] * kv[i])
+            kp = k_power[i]
+            on_a = a > 0.0
+            if not on_a:
+                a = 0.0
+            c0 = max(cp00[i], 1e-6) * kp
+            if use_guess and omega_guess[b, i] > 0.0:
+                omega = omega_guess[b, i]
+            else:
+                omega = (-bb + math.sqrt(bb * bb + 4.0 * c0 * a)) / (2.0 * c0)
+            omega_free = a / bb
+            hi = 4.0 * omega_free + 1.0
+            lo = 0.0
+            vd = v_ax * _TWO_PI / diameter[i]
+            for _ in range(iterations):
+                w = max(omega, 1e-9)
+                jj = vd / w
+                _coeffs(i, jj, w, j_axes, w_axes, ct_tab, cp_tab, nj, nw, co)
+                f = a - bb * w - co[1] * kp * w * w
+                df = -bb - kp * (2.0 * w * co[1] - w * jj * co[2] + w * w * co[3])
+                if f > 0.0:
+                    lo = max(lo, w)
+                else:
+                    hi = min(hi, w)
+                df = min(df, -0.1 * bb)
+                step = w - f / df
+                if step < lo or step > hi:
+                    omega = 0.5 * (lo + hi)
+                else:
+                    omega = step
+            if not on_a:
+                omega = 0.0
+            # ---------------- operating point (propulsion.motor_operating_point)
+            w = max(omega, 1e-9)
+            jj = v_ax * _TWO_PI / (w * diameter[i])
+            _coeffs(i, jj, w, j_axes, w_axes, ct_tab, cp_tab, nj, nw, co)
+            w2 = omega * omega
+            thrust_p[i] = max(co[0], 0.0) * k_thrust[i] * w2
+            shaft = max(co[1], 0.0) * kp * w2 * omega
+            torque_p[i] = shaft / w if on else 0.0
+            cur = max((v_m - omega / kv[i]) / rw[i], i0[i]) if on else 0.0
+            power_out[b, i] = v_m * cur / eta
+            omega_out[b, i] = omega
+            cur_out[b, i] = cur
+            if jacobian:
+                wj = w * jj
+                gq = 2.0 * w * co[1] - wj * co[2] + w2 * co[3]
+                dfi = min(-bb - kp * gq, -1e-3 * bb)
+                dvm = volt[i] - bc
+                d_omega = (kt[i] / rw[i]) * dvm / (-dfi)
+                gt = 2.0 * w * co[0] - wj * co[4] + w2 * co[5]
+                dth[i] = (k_thrust[i] * gt if co[0] > 0.0 else 0.0) * d_omega
+                dtq[i] = (kp * gq if co[1] > 0.0 else 0.0) * d_omega
+                dom[i] = d_omega
+                d_cur = (dvm - d_omega / kv[i]) / rw[i] if (v_m - omega / kv[i]) / rw[i] > i0[i] else 0.0
+                d_pow = (dvm * cur + v_m * d_cur) / eta
+                for c in range(n_ch):
+                    dpow_out[b, i, c] = 0.0
+                    dcur_out[b, i, c] = 0.0
+                dpow_out[b, i, channel[i]] = d_pow
+                dcur_out[b, i, channel[i]] = d_cur
+        # forces and moments of the rotors
+        for k in range(3):
+            fs = 0.0
+            ms = 0.0
+            hs = 0.0
+            for i in range(n_p):
+                fs += thrust_p[i] * axis[i, k]
+                ms += thrust_p[i] * r_cross_n[i, k] - spin[i] * torque_p[i] * axis[i, k]
+                hs += rot_inertia[i] * spin[i] * omega_out[b, i] * axis[i, k]
+            force[k] = fs
+            mom[k] = ms
+            hrot[k] = hs
+        if rotating:
+            mom[0] -= om[1] * hrot[2] - om[2] * hrot[1]
+            mom[1] -= om[2] * hrot[0] - om[0] * hrot[2]
+            mom[2] -= om[0] * hrot[1] - om[1] * hrot[0]
+            # body drag at two half-area points r_fuse ± k
+            for pt in range(2):
+                rx, ry, rz = r_pts[pt, 0], r_pts[pt, 1], r_pts[pt, 2]
+                vl[0] = v_b[0] + (om[1] * rz - om[2] * ry)
+                vl[1] = v_b[1] + (om[2] * rx - om[0] * rz)
+                vl[2] = v_b[2] + (om[0] * ry - om[1] * rx)
+                for k in range(3):
+                    fw[k] = 0.5 * (-0.5 * rho * areas[k] * abs(vl[k]) * vl[k])
+                    force[k] += fw[k]
+                mom[0] += ry * fw[2] - rz * fw[1]
+                mom[1] += rz * fw[0] - rx * fw[2]
+                mom[2] += rx * fw[1] - ry * fw[0]
+        else:
+            for k in range(3):
+                fw[k] = -0.5 * rho * areas[k] * abs(v_b[k]) * v_b[k]
+                force[k] += fw[k]
+            rx, ry, rz = r_fuse[0], r_fuse[1], r_fuse[2]
+            mom[0] += ry * fw[2] - rz * fw[1]
+            mom[1] += rz * fw[0] - rx * fw[2]
+            mom[2] += rx * fw[1] - ry * fw[0]
+        if jacobian:
+            for k in range(6):
+                for c in range(n_ch):
+                    dacc_out[b, k, c] = 0.0
+        # ---------------- wings
+        for wi in range(n_w):
+            rx, ry, rz = r_wing[wi, 0], r_wing[wi, 1], r_wing[wi, 2]
+            if rotating:
+                u_w = v_b[0] + (om[1] * rz - om[2] * ry)
+                v_w = v_b[1] + (om[2] * rx - om[0] * rz)
+                w_w = v_b[2] + (om[0] * ry - om[1] * rx)
+            else:
+                u_w, v_w, w_w = v_b[0], v_b[1], v_b[2]
+            vn = w_w * w_nz[wi] + v_w * w_ny[wi]
+            alpha = math.atan2(vn, u_w)
+            d1 = w_bias1[wi] * (d_min + d_range * uc[b, w_ch1[wi]]) if w_ch1[wi] >= 0 else 0.0
+            d2 = w_bias2[wi] * (d_min + d_range * uc[b, w_ch2[wi]]) if w_ch2[wi] >= 0 else 0.0
+            alpha_e = alpha + tau_a * (d1 + d2) + w_inc[wi]
+            cl, cd = _wing_cl_cd(alpha_e, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
+            qs = 0.5 * rho * (u_w * u_w + vn * vn) * w_area[wi]
+            lift = qs * cl
+            drag = qs * cd
+            sa, ca = math.sin(alpha), math.cos(alpha)
+            fperp = -lift * ca - drag * sa
+            fw[0], fw[1], fw[2] = lift * sa - drag * ca, fperp * w_ny[wi], fperp * w_nz[wi]
+            for k in range(3):
+                force[k] += fw[k]
+            mom[0] += ry * fw[2] - rz * fw[1]
+            mom[1] += rz * fw[0] - rx * fw[2]
+            mom[2] += rx * fw[1] - ry * fw[0]
+            if jacobian:
+                hh = 1e-7
+                cl2, cd2 = _wing_cl_cd(alpha_e + hh, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
+                dl = qs * (cl2 - cl) / hh
+                dd = qs * (cd2 - cd) / hh
+                dfp = -dl * ca - dd * sa
+                dfw[0], dfw[1], dfw[2] = dl * sa - dd * ca, dfp * w_ny[wi], dfp * w_nz[wi]
+                mx = ry * dfw[2] - rz * dfw[1]
+                my = rz * dfw[0] - rx * dfw[2]
+                mz = rx * dfw[1] - ry * dfw[0]
+                for k in range(3):
+                    d_rot[k] = dfw[k] / mass
+                    d_rot[3 + k] = mx * inv[k, 0] + my * inv[k, 1] + mz * inv[k, 2]
+                for c in range(n_ch):
+                    wc = wing_channels[wi, c]
+                    if wc != 0.0:
+                        for k in range(6):
+                            dacc_out[b, k, c] += d_rot[k] * wc
+        # ---------------- rigid body
+        for k in range(3):
+            acc_out[b, k] = g * c_z[k] + force[k] / mass
+        if rotating:
+            p, q, r = om[0], om[1], om[2]
+            acc_out[b, 0] += r * v_b[1] - q * v_b[2]
+            acc_out[b, 1] += p * v_b[2] - r * v_b[0]
+            acc_out[b, 2] += q * v_b[0] - p * v_b[1]
+            iw0 = inertia[0, 0] * p + inertia[0, 1] * q + inertia[0, 2] * r
+            iw1 = inertia[1, 0] * p + inertia[1, 1] * q + inertia[1, 2] * r
+            iw2 = inertia[2, 0] * p + inertia[2, 1] * q + inertia[2, 2] * r
+            mom[0] -= q * iw2 - r * iw1
+            mom[1] -= r * iw0 - p * iw2
+            mom[2] -= p * iw1 - q * iw0
+        for k in range(3):
+            acc_out[b, 3 + k] = mom[0] * inv[k, 0] + mom[1] * inv[k, 1] + mom[2] * inv[k, 2]
+        if jacobian:
+            for i in range(n_p):
+                for k in range(6):
+                    d_rot[k] = dth[i] * jac_thrust[i, k] + dtq[i] * jac_torque[i, k]
+                if rotating:
+                    hx = h_axis[i, 0] * dom[i]
+                    hy = h_axis[i, 1] * dom[i]
+                    hz = h_axis[i, 2] * dom[i]
+                    cx = om[1] * hz - om[2] * hy
+                    cy = om[2] * hx - om[0] * hz
+                    cz = om[0] * hy - om[1] * hx
+                    for k in range(3):
+                        d_rot[3 + k] -= cx * inv[k, 0] + cy * inv[k, 1] + cz * inv[k, 2]
+                c = channel[i]
+                for k in range(6):
+                    dacc_out[b, k, c] += d_rot[k]
+
+
+if AVAILABLE:  # pragma: no cover - depends on the environment
+    _jit = _nb.njit(cache=True, fastmath=False, nogil=True)
+    _locate = _jit(_locate)
+    _coeffs = _jit(_coeffs)
+    _wing_cl_cd = _jit(_wing_cl_cd)
+    _evaluate_batch = _jit(_evaluate_batch)
+
+
+def _constants(dyn):
+    """The flat argument tuple of the kernel for one :class:`Dynamics` (cached on it)."""
+    c = getattr(dyn, "_kernel_args", None)
+    if c is not None:
+        return c
+    rs = dyn.rotors
+    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    if dyn.n_wings:
+        wings = (f(dyn.r_wing), f(dyn.w_ny), f(dyn.w_nz), f(dyn.w_incidence), f(dyn.w_area), f(dyn.w_a), f(dyn.w_cl0),
+                 f(dyn.w_clmax), f(dyn.w_clmin), f(dyn.w_cd0), f(dyn.w_k), f(dyn.w_cdfp),
+                 np.ascontiguousarray(dyn.w_ch1, dtype=np.int64), np.ascontiguousarray(dyn.w_ch2, dtype=np.int64),
+                 f(dyn.w_bias1), f(dyn.w_bias2), float(dyn.d_min), float(dyn.d_range), float(dyn.tau_a), f(dyn.wing_channels))
+    else:
+        z = np.zeros(0)
+        zi = np.zeros(0, dtype=np.int64)
+        wings = (np.zeros((0, 3)), z, z, z, z, z, z, z, z, z, z, z, zi, zi, z, z, float(dyn.d_min), float(dyn.d_range),
+                 float(dyn.tau_a), np.zeros((0, dyn.n_controls)))
+    c = (
+        np.ascontiguousarray(rs.channel, dtype=np.int64), f(rs.axis), f(dyn.r_cross_n), f(rs.spin), f(rs.rotor_inertia),
+        f(rs.diameter), f(rs.kv), f(rs.kt), f(rs.rw), f(rs.i0), f(rs.k_thrust), f(rs.k_power), f(rs.cp00),
+        f(dyn.prop_voltage), float(dyn.eta), f(rs.j_axes), f(rs.w_axes), f(rs.ct), f(rs.cp), int(rs.nj), int(rs.nw),
+        f(dyn.jac_thrust), f(dyn.jac_torque), f(dyn.h_axis),
+        float(dyn.mass), f(dyn.inertia), f(dyn.inertia_inv), float(dyn.g), float(dyn.rho), f(dyn.drag_areas),
+        f(dyn.r_fuse), f(dyn.r_drag_pts),
+    ) + wings
+    dyn._kernel_args = c
+    return c
+
+
+def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian):
+    """The compiled counterpart of ``Dynamics.evaluate(..., jacobian=...)`` (not ``full``).
+
+    Returns ``(acc, power, omega)``, ``(acc, power, omega, dacc, dpower)`` or with
+    ``jacobian="current"`` also ``(current, dcurrent)``, like :meth:`Dynamics.evaluate`.
+    """
+    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    uc = f(uc)
+    b, n_ch = uc.shape
+    n_p = dyn.rotors.n
+    jac = bool(jacobian)
+    acc = np.empty((b, 6))
+    power = np.empty((b, n_p))
+    omega = np.empty((b, n_p))
+    cur = np.empty((b, n_p))
+    shape3 = (b, n_p, n_ch) if jac else (0, n_p, n_ch)
+    dacc = np.empty((b, 6, n_ch) if jac else (0, 6, n_ch))
+    dpow = np.empty(shape3)
+    dcur = np.empty(shape3)
+    use_guess = omega_guess is not None
+    og = f(omega_guess) if use_guess else omega
+    _evaluate_batch(uc, f(theta), f(phi), f(speed), f(yaw_rate), og, use_guess, int(iterations), jac,
+                    *_constants(dyn), acc, power, omega, dacc, dpow, cur, dcur)
+    if not jac:
+        return acc, power, omega
+    if jacobian == "current":
+        return acc, power, omega, dacc, dpow, cur, dcur
+    return acc, power, omega, dacc, dpow
