@@ -153,3 +153,26 @@ def test_compiled_kernel_matches_the_numpy_path(swri_model):
             assert np.array_equal(fast[2], plain[2])   # the motor-speed solve is the same arithmetic
     finally:
         dyn.use_kernel = True
+
+
+def test_compiled_solver_matches_the_numpy_solver(swri_model):
+    """The compiled Levenberg–Marquardt (one start at a time) and the batched numpy one trim the
+    same speeds to the same trims (to the solver's own precision), straight and turning."""
+    from aircraftverse.physics import _kernels
+    from aircraftverse.physics.trim import solve_pass
+
+    if not _kernels.AVAILABLE:
+        pytest.skip("numba not installed (or AIRCRAFTVERSE_NO_NUMBA set)")
+    dyn = dynamics_of(swri_model)
+    speeds = np.array([0.0, 5.0, 17.0, 30.0, 44.0])
+    try:
+        for radius in (None, -300.0):
+            spd = speeds[speeds > 0] if radius else speeds
+            dyn.use_kernel = False
+            plain = solve_pass(swri_model, spd, radius_m=radius)
+            dyn.use_kernel = True
+            fast = solve_pass(swri_model, spd, radius_m=radius)
+            assert np.array_equal(plain.converged, fast.converged), radius
+            assert fast.y == pytest.approx(plain.y, abs=1e-4), radius
+    finally:
+        dyn.use_kernel = True

@@ -47,6 +47,7 @@ from typing import Literal, Optional
 
 import numpy as np
 
+from . import _kernels
 from .dynamics import dynamics_of
 
 __all__ = ["TrimProblem", "TrimSolution", "solve_pass", "SolverName"]
@@ -248,7 +249,14 @@ def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, 
 
 
 def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=0.5, limit_weight=None):
-    """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost)."""
+    """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost).
+
+    With the compiled kernel available (:mod:`._kernels`, numba) the same algorithm runs one
+    start at a time in compiled code (same results to rounding)."""
+    if problem.dyn.use_kernel and _kernels.AVAILABLE and problem.surface_channels.size == problem.n_ch:
+        return _kernels.lm_batch(problem, y0, speeds, max_iter=max_iter, hopeless_gain=hopeless_gain, hopeless_after=hopeless_after,
+                                 settle_gain=settle_gain, soc_acc=soc_acc, release_acc=release_acc, limit_weight=limit_weight,
+                                 surface_weight=SURFACE_WEIGHT)
     lo, hi = problem.lo, problem.hi
     s_count, n = y0.shape
     y = np.clip(y0, lo, hi)
