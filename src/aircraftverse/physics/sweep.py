@@ -283,40 +283,55 @@ def _points(problem: TrimProblem, sol) -> list:
     rs = dyn.rotors
     uc, theta, phi = problem.split(sol.y)
     cap = dyn.batt_capacity_mah
+    # per-speed quantities, vectorised over the speeds (row-wise the same arithmetic as per point)
+    i_motor_all = out["current"]
+    i_batt_all = out["battery_current"]
+    with np.errstate(divide="ignore"):
+        t_b_all = np.where(i_batt_all > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt_all, 1e-300), np.inf)
+    t_all = t_b_all.min(axis=1)
+    frac_amp_all = np.max(i_motor_all / rs.i_max, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pw_all = np.where(rs.p_max > 0, i_motor_all * dyn.prop_voltage / rs.p_max, np.inf * (i_motor_all > 0))
+    frac_pow_all = np.nan_to_num(np.max(pw_all, axis=1), nan=0.0)
+    frac_cur_all = np.max(i_batt_all / dyn.batt_cont_a, axis=1)
+    wing_load_all = np.hypot(out["wing_lift"], out["wing_drag"])
+    conv_all = np.abs(sol.acc).max(axis=1) <= s.acceleration_tolerance
+    over_i_all = np.any(i_motor_all / rs.i_max > 1, axis=1)
+    over_w_all = np.any(wing_load_all > dyn.w_max_load, axis=1) if dyn.n_wings else np.zeros(len(sol.speeds), dtype=bool)
+    sat_all = np.any(uc <= 0, axis=1) | np.any(uc >= 1, axis=1)
+    norms = {k: np.sqrt(np.einsum("bi,bi->b", out[k], out[k])) for k in ("thrust_vec", "lift_vec", "drag_vec")}
+    current_all = i_batt_all.sum(axis=1)
+    max_uc_all = uc.max(axis=1) if uc.shape[1] else np.zeros(len(sol.speeds))
+    roll_all = np.degrees(phi)
+    pitch_all = np.degrees(theta)
     points = []
-    for i, v in enumerate(sol.speeds):
-        i_motor = out["current"][i]
-        i_batt = out["battery_current"][i]
-        with np.errstate(divide="ignore"):
-            t_b = np.where(i_batt > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt, 1e-300), np.inf)
-        t = float(t_b.min())
-        frac_amp = float(np.max(i_motor / rs.i_max))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            pw = np.where(rs.p_max > 0, i_motor * dyn.prop_voltage / rs.p_max, np.inf * (i_motor > 0))
-        frac_pow = float(np.nan_to_num(np.max(pw), nan=0.0))
-        frac_cur = float(np.max(i_batt / dyn.batt_cont_a))
-        wing_load = np.hypot(out["wing_lift"][i], out["wing_drag"][i])
+    for i, v in enumerate(sol.speeds.tolist()):
+        i_motor = i_motor_all[i]
+        i_batt = i_batt_all[i]
+        t = float(t_all[i])
+        frac_pow = float(frac_pow_all[i])
+        frac_cur = float(frac_cur_all[i])
         acc = sol.acc[i]
-        converged = bool(np.abs(acc).max() <= s.acceleration_tolerance)
+        converged = bool(conv_all[i])
         warnings = []
         if not converged:
             warnings.append("not_trimmed")
-        if np.any(i_motor / rs.i_max > 1):
+        if over_i_all[i]:
             warnings.append("motor_current")
         if frac_pow > 1:
             warnings.append("motor_power")
-        if dyn.n_wings and np.any(wing_load > dyn.w_max_load):
+        if over_w_all[i]:
             warnings.append("wing_load")
         cautions = []
-        if np.any(uc[i] <= 0) or np.any(uc[i] >= 1):
+        if sat_all[i]:
             cautions.append("control_saturated")
         if frac_cur > 1:
             cautions.append("battery_current")
         points.append(
             TrimPoint(
                 speed_m_s=float(v),
-                roll_deg=math.degrees(float(phi[i])),
-                pitch_deg=math.degrees(float(theta[i])),
+                roll_deg=float(roll_all[i]),
+                pitch_deg=float(pitch_all[i]),
                 controls=uc[i].copy(),
                 acc=acc.copy(),
                 converged=converged,
@@ -327,16 +342,16 @@ def _points(problem: TrimProblem, sol) -> list:
                 motor_current_a=i_motor.copy(),
                 motor_power_w=out["power"][i].copy(),
                 battery_current_a=i_batt.copy(),
-                wing_load_n=wing_load.copy(),
-                thrust=float(np.linalg.norm(out["thrust_vec"][i])),
-                lift=float(np.linalg.norm(out["lift_vec"][i])),
-                drag=float(np.linalg.norm(out["drag_vec"][i])),
-                current=float(i_batt.sum()),
+                wing_load_n=wing_load_all[i].copy(),
+                thrust=float(norms["thrust_vec"][i]),
+                lift=float(norms["lift_vec"][i]),
+                drag=float(norms["drag_vec"][i]),
+                current=float(current_all[i]),
                 total_power=float(out["total_power"][i]),
                 flight_time=t,
                 distance=float(v) * t,
-                max_uc=float(uc[i].max()),
-                frac_amp=frac_amp,
+                max_uc=float(max_uc_all[i]),
+                frac_amp=float(frac_amp_all[i]),
                 frac_pow=frac_pow,
                 frac_current=frac_cur,
             )
