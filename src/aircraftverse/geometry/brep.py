@@ -133,7 +133,9 @@ def _hollow(bd, outer, inner):
 
 
 def _local_solid(bd, part: Part, blades: bool):
-    d, k = part.dims, part.kind
+    # build from exactly the values of the cache key, so that a cached solid is bit-identical to a
+    # fresh one whatever part created it (deterministic STEP files whatever the build order)
+    d, k = {name: round(float(v), 9) for name, v in part.dims.items()}, part.kind
     if k == "tube":
         return _tube(bd, d["od"] / 2, d["id"] / 2, max(d["length"], 1e-3))
     if k == "hub":
@@ -165,7 +167,7 @@ def _local_solid(bd, part: Part, blades: bool):
         if shaft > 0.5 and d.get("shaft_diameter", 0) > 0:
             pieces.append(_cyl(bd, d["shaft_diameter"] / 2, shaft, -0.01))
         solid = pieces[0].fuse(*pieces[1:]).clean() if len(pieces) > 1 else pieces[0]
-        local_thrust = part.frame.matrix.T @ part.info["thrust_axis"]
+        local_thrust = np.round(part.frame.matrix.T @ part.info["thrust_axis"], 9) + 0.0  # as in _key; no -0.0
         return solid.moved(_axis_loc(bd, local_thrust))
     if k == "propeller":
         r, t = d["diameter"] / 2, d["hub_thickness"]

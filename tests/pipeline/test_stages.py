@@ -1,0 +1,36 @@
+"""The geometry/physics stage glue: deterministic STEP bytes and evaluate() on generated designs."""
+
+from __future__ import annotations
+
+import hashlib
+
+from aircraftverse.catalog import Catalog
+from aircraftverse.design import Generator, compile_netlist
+from aircraftverse.geometry import place
+from aircraftverse.geometry.brep import clear_solid_cache
+from aircraftverse.pipeline import EvaluateOptions, evaluate
+from aircraftverse.pipeline.stages import STEP_TIMESTAMP, step_bytes
+
+CAT = Catalog.load()
+GEN = Generator(catalog=CAT)
+
+
+def _asm(k):
+    return place(compile_netlist(GEN.design(11, k), CAT), CAT)
+
+
+def test_step_bytes_do_not_depend_on_what_was_built_before():
+    clear_solid_cache()
+    fresh = hashlib.sha256(step_bytes(_asm(10))).hexdigest()
+    for k in (1, 2, 3, 13, 14, 19):  # fill the solid cache and the writer's counters
+        step_bytes(_asm(k))
+    data = step_bytes(_asm(10))
+    assert hashlib.sha256(data).hexdigest() == fresh
+    assert STEP_TIMESTAMP in data and b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('1'" in data
+
+
+def test_evaluate_gives_the_eight_files_and_a_status():
+    rec = evaluate(GEN.design(11, 2), CAT, EvaluateOptions(points=500, turns=False), k=2, seed=11)
+    assert rec.is_ok and rec.status in ("ok", "no_trim")
+    assert len(rec.files) == 8
+    assert rec.summary["output"]["Mass"] > 0 and set(rec.timings_s) >= {"design", "geometry", "physics"}
