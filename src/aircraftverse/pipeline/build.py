@@ -221,6 +221,11 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
             bar.update(len(rows))
             bar.set_postfix(failed=result.failed, refresh=False)
 
+    if todo and (workers > 1 or scheduler != "local"):
+        # the first design runs here: it fills the on-disk caches (numba kernels, catalog tables)
+        # before the workers start, so they do not all compile the same code at once
+        on_done(run_batch(spec, todo[:1], str(root)))
+        todo = todo[1:]
     batches = _batches(todo, workers)
     try:
         if scheduler == "local":
