@@ -41,6 +41,18 @@ class Node:
         return type(self).__name__
 
 
+SCALAR_EXPECTED = {"float": "a number", "str": "a string", "bool": "true or false"}
+
+
+def scalar_value(kind: FieldKind, value):
+    """The value of a scalar field of ``kind`` (ints accepted for numbers), or None if it has the wrong type."""
+    if kind == "float":
+        return None if isinstance(value, bool) or not isinstance(value, (int, float)) else float(value)
+    if kind == "bool":
+        return value if isinstance(value, bool) else None
+    return value if isinstance(value, str) else None
+
+
 def _field_kind(tp) -> tuple[FieldKind, type | None]:
     if tp is float:
         return "float", None

@@ -15,7 +15,7 @@ from pathlib import Path
 from .._io import parse_json_text, read_json, write_atomic
 from ..errors import AircraftVerseError, SequenceError
 from .jsonfmt import python_json
-from .nodes import GENERATOR_VERSION, DesignTree, FieldSpec, Node, base_of
+from .nodes import GENERATOR_VERSION, SCALAR_EXPECTED, DesignTree, FieldSpec, Node, base_of, scalar_value
 
 Entry = dict  # a one-entry {key: value} mapping
 _SCALARS = ("float", "str", "bool")
@@ -24,7 +24,8 @@ _SCALARS = ("float", "str", "bool")
 # --------------------------------------------------------------------------- writing
 
 
-def _emit_depth_first(node: Node, out: list) -> None:
+def _emit(node: Node, out: list, visit_child) -> None:
+    """Emit a node's header (node_type, scalar fields) and hand each object field to ``visit_child``."""
     if node.POLYMORPHIC:
         out.append({"node_type": node.node_type})
     for spec in node.FIELDS:
@@ -32,26 +33,21 @@ def _emit_depth_first(node: Node, out: list) -> None:
         if spec.kind in _SCALARS:
             out.append({spec.name: value})
         else:
-            _emit_depth_first(value, out)
+            visit_child(value)
 
 
 def to_sequence(tree: DesignTree, breadth_first: bool = False) -> list[Entry]:
     """Flatten a tree to its sequence of ``{key: value}`` entries (pre-order unless ``breadth_first``)."""
     out: list[Entry] = []
     if not breadth_first:
-        _emit_depth_first(tree, out)
+        def depth_first(node):
+            _emit(node, out, depth_first)
+
+        depth_first(tree)
         return out
     queue = deque([tree])
     while queue:
-        node = queue.popleft()
-        if node.POLYMORPHIC:
-            out.append({"node_type": node.node_type})
-        for spec in node.FIELDS:
-            value = getattr(node, spec.name)
-            if spec.kind in _SCALARS:
-                out.append({spec.name: value})
-            else:
-                queue.append(value)
+        _emit(queue.popleft(), out, queue.append)
     return out
 
 
@@ -98,18 +94,10 @@ class _Cursor:
 
 
 def _check_scalar(kind: str, value, key: str, i: int):
-    where = f"entry {i}"
-    if kind == "float":
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SequenceError(f"{key!r} must be a number, got {value!r}", path=where)
-        return float(value)
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise SequenceError(f"{key!r} must be true or false, got {value!r}", path=where)
-        return value
-    if not isinstance(value, str):
-        raise SequenceError(f"{key!r} must be a string, got {value!r}", path=where)
-    return value
+    checked = scalar_value(kind, value)
+    if checked is None:
+        raise SequenceError(f"{key!r} must be {SCALAR_EXPECTED[kind]}, got {value!r}", path=f"entry {i}")
+    return checked
 
 
 def _resolve(cursor: _Cursor, spec_kind: str) -> type[Node]:

@@ -7,9 +7,9 @@ from pathlib import Path
 from .._io import parse_json_text, read_json, write_atomic
 from ..errors import AircraftVerseError, GrammarError
 from .jsonfmt import json4s_pretty
-from .nodes import DesignTree, FieldSpec, Node, base_of
+from .nodes import SCALAR_EXPECTED, DesignTree, FieldSpec, Node, base_of, scalar_value
 
-_EXPECTED = {"float": "a number", "str": "a string", "bool": "true or false"}
+_EXPECTED = SCALAR_EXPECTED
 
 
 def _join(path: str, name: str) -> str:
@@ -17,17 +17,10 @@ def _join(path: str, name: str) -> str:
 
 
 def _scalar(spec: FieldSpec, value, path: str):
-    if spec.kind == "float":
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise GrammarError(f"expected a number, got {value!r}", path=path)
-        return float(value)
-    if spec.kind == "str":
-        if not isinstance(value, str):
-            raise GrammarError(f"expected a string, got {value!r}", path=path)
-        return value
-    if not isinstance(value, bool):
-        raise GrammarError(f"expected true or false, got {value!r}", path=path)
-    return value
+    checked = scalar_value(spec.kind, value)
+    if checked is None:
+        raise GrammarError(f"expected {SCALAR_EXPECTED[spec.kind]}, got {value!r}", path=path)
+    return checked
 
 
 def _object(cls: type[Node], obj, path: str) -> Node:
