@@ -9,7 +9,6 @@ from ..errors import AircraftVerseError, GrammarError
 from .jsonfmt import json4s_pretty
 from .nodes import SCALAR_EXPECTED, DesignTree, FieldSpec, Node, base_of, scalar_value
 
-_EXPECTED = SCALAR_EXPECTED
 
 
 def _join(path: str, name: str) -> str:
@@ -39,14 +38,14 @@ def _object(cls: type[Node], obj, path: str) -> Node:
     for spec in cls.FIELDS:
         here = _join(path, spec.name)
         if spec.name not in obj:
-            what = _EXPECTED[spec.kind] if spec.kind in _EXPECTED else f"a {spec.cls.__name__} object"
+            what = SCALAR_EXPECTED[spec.kind] if spec.kind in SCALAR_EXPECTED else f"a {spec.cls.__name__} object"
             raise GrammarError(f"missing field {spec.name!r} of {cls.__name__} (expected {what})", path=here)
         values[spec.name] = _value(spec, obj[spec.name], here)
     return cls(**values)
 
 
 def _value(spec: FieldSpec, value, path: str):
-    if spec.kind in _EXPECTED:
+    if spec.kind in SCALAR_EXPECTED:
         return _scalar(spec, value, path)
     if spec.kind == "leaf":
         return _object(spec.cls, value, path)
