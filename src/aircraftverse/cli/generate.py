@@ -25,7 +25,8 @@ MANIFEST = "generator.json"
 _PROGRESS_FROM = 50  # show a progress bar from this many designs on
 
 
-def _hub_name(text: str) -> str:
+def hub_name(text: str) -> str:
+    """Full hub type name from ``4_Sym`` or ``ConnectedHub4_Sym``; unknown names are a user error."""
     from ..design.nodes import HUB_TYPES
 
     name = text if text.startswith("ConnectedHub") else f"ConnectedHub{text}"
@@ -47,7 +48,7 @@ def _config(args):
             min_props=args.min_props, max_props=args.max_props, min_wings=args.min_wings, max_wings=args.max_wings
         )
         if args.hubs:
-            cfg = cfg.with_hub_types(*(_hub_name(h) for h in args.hubs))
+            cfg = cfg.with_hub_types(*(hub_name(h) for h in args.hubs))
         return dataclasses.replace(cfg, size_fuselage=not args.no_sizing, mark_sized_name=args.mark_sized_name)
     except ValueError as err:
         raise AircraftVerseError(str(err)) from None

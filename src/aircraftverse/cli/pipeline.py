@@ -32,10 +32,11 @@ def _cmd_evaluate(args) -> int:
 
 def _cmd_build(args) -> int:
     from ..pipeline.build import BuildSpec, build
+    from .generate import hub_name
 
     spec = BuildSpec(n=args.n, seed=args.seed, points=args.points, turns=not args.no_turns,
                      min_props=args.min_props, max_props=args.max_props, max_wings=args.max_wings,
-                     hubs=tuple(args.hubs or ()))
+                     hubs=tuple(hub_name(h) for h in args.hubs or ()))
     result = build(spec, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet)
     print(result.summary_line())
     root = Path(args.out).resolve()
@@ -84,7 +85,7 @@ def register(sub) -> None:
     p.add_argument("--min-props", type=int, default=1)
     p.add_argument("--max-props", type=int, default=16)
     p.add_argument("--max-wings", type=int, default=12)
-    p.add_argument("--hubs", nargs="+", metavar="HUB", help="restrict the hub types")
+    p.add_argument("--hubs", nargs="+", metavar="HUB", help="restrict the hub types, e.g. 4_Sym 6_Sym")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_build)
 

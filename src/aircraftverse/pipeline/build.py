@@ -198,6 +198,12 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         raise AircraftVerseError(f"--n must be at least 1, got {spec.n}")
     if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
         raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
+    if workers < 1:
+        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
+    try:  # a bad limit or hub type is the user's error: say so before any work starts
+        _generator(spec, None)
+    except ValueError as err:
+        raise AircraftVerseError(str(err)) from None
     root = Path(root)
     root.mkdir(parents=True, exist_ok=True)
     clean_temporaries(root)
