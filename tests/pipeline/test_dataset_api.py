@@ -45,3 +45,20 @@ def test_split_is_fixed_and_proportional():
     assert frac["test"] == pytest.approx(0.2, abs=0.015)
     assert split_of("x", seed=1) in ("train", "val", "test")
     assert np.mean([split_of(i) == split_of(i, seed=1) for i in ids[:2000]]) < 0.7
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--hubs", "NoSuchHub"], "unknown hub type 'NoSuchHub'"),
+    (["--max-props", "0"], "max_props"),
+    (["--workers", "0"], "--workers"),
+    (["--n", "0"], "--n must be at least 1"),
+    (["--scheduler", "udp://x"], "--scheduler"),
+])
+def test_build_cli_rejects_bad_options_before_any_work(tmp_path, capsys, argv, words):
+    from aircraftverse.cli import main
+
+    out = tmp_path / "ds"
+    assert main(["build", "--out", str(out), "-q", *argv]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
