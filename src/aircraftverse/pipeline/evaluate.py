@@ -8,13 +8,10 @@ trim sweep → ``trims.npy``, ``output.json``). A stage that raises marks the re
 
 from __future__ import annotations
 
-import io
 import json
 import time
 import traceback
 from dataclasses import dataclass
-
-import numpy as np
 
 from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
 from ..design.nodes import DesignTree
@@ -44,12 +41,6 @@ class EvaluateOptions:
     physics: bool = True
     turns: bool = True
     stl_ascii: bool = False
-
-
-def _npy_bytes(array: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    np.save(buf, array, allow_pickle=False)
-    return buf.getvalue()
 
 
 def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
