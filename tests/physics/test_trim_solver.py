@@ -176,3 +176,41 @@ def test_compiled_solver_matches_the_numpy_solver(swri_model):
             assert fast.y == pytest.approx(plain.y, abs=1e-4), radius
     finally:
         dyn.use_kernel = True
+
+
+def test_minimax_step_solves_the_chebyshev_lp():
+    """The minimax round's small LP (min max |a + J d| in a box) agrees with HiGHS, degenerate cases included."""
+    from scipy.optimize import linprog
+
+    from aircraftverse.physics._kernels import minimax_step
+
+    rng = np.random.default_rng(7)
+    for trial in range(200):
+        n = int(rng.integers(2, 14))
+        jac = rng.normal(size=(6, n))
+        acc = 0.1 * rng.normal(size=6)
+        if trial % 3 == 0:
+            jac[:, :2] = 0.0                    # dead channels
+        if trial % 4 == 0:
+            jac[3:] = jac[:3]                   # repeated rows
+        lo, hi = -rng.uniform(0, 0.05, n), rng.uniform(0, 0.05, n)
+        if trial % 5 == 0:
+            lo[:2] = 0.0                        # a variable on its bound
+        d, t = minimax_step(jac, acc, lo, hi)
+        a_ub = np.block([[jac, -np.ones((6, 1))], [-jac, -np.ones((6, 1))]])
+        ref = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=np.r_[-acc, acc], bounds=list(zip(lo, hi)) + [(0, None)],
+                      method="highs-ds")
+        assert t == pytest.approx(ref.fun, abs=1e-9), trial
+        assert np.abs(acc + jac @ d).max() == pytest.approx(t, abs=1e-9), trial
+        assert np.all(d >= lo) and np.all(d <= hi), trial
+
+
+def test_fast_solver_trims_where_least_squares_stalls_in_a_trim_family():
+    """design_12 at 18–19 m/s: from the 17 m/s trim (four rotors at uc ≈ 0.5) least squares with the
+    pull towards 0.5 stops at max |acc| 0.5–1.2; the reference solver trims 18 m/s. The fast solver
+    drops the pull for such starts and compares every start by the same score."""
+    model, _ = model_from_design(need(DESIGNS / "design_12"), fit_reference_drag=True)
+    report = sweep(model, turns=True, speeds=np.arange(0.0, 21.0))
+    for k in range(3):
+        valid = {p.speed_m_s for p in report.passes[k].points if p.is_valid}
+        assert {17.0, 18.0, 19.0} <= valid, (k, sorted(valid))

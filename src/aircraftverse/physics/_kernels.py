@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "evaluate_batch"]
+__all__ = ["AVAILABLE", "evaluate_batch", "lm_batch", "minimax_step"]
 
 AVAILABLE = False
 if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
@@ -624,6 +624,93 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
 
 
 
+def _minimax_lp(jac, a, lo, hi, d_out):
+    """min_d max_k |a_k + (jac·d)_k| subject to lo ≤ d ≤ hi (lo ≤ 0 ≤ hi); returns the optimum t.
+
+    A dense tableau simplex with Bland's rule (the LP is tiny: 12 + n + 1 rows). Substituting
+    d = lo + s and t = T0 − q with T0 = max |a + jac·lo| makes s = 0, q = 0 a feasible vertex,
+    so no phase 1 is needed; the objective is max q. Returns NaN when it fails to terminate.
+    """
+    m6, n = jac.shape
+    r = 2 * m6 + n + 1          # rows: two per acceleration, the box of s, q <= T0
+    nv = n + 1                  # structural variables s (n), q
+    w = nv + r                  # + one slack per row
+    tab = np.zeros((r + 1, w + 1))
+    base = np.empty(m6)
+    t0 = 0.0
+    for k in range(m6):
+        v = a[k]
+        for i in range(n):
+            v += jac[k, i] * lo[i]
+        base[k] = v
+        if abs(v) > t0:
+            t0 = abs(v)
+    for k in range(m6):
+        for i in range(n):
+            tab[k, i] = jac[k, i]
+            tab[m6 + k, i] = -jac[k, i]
+        tab[k, n] = 1.0
+        tab[m6 + k, n] = 1.0
+        tab[k, w] = t0 - base[k]
+        tab[m6 + k, w] = t0 + base[k]
+    for i in range(n):
+        tab[2 * m6 + i, i] = 1.0
+        tab[2 * m6 + i, w] = hi[i] - lo[i]
+    tab[r - 1, n] = 1.0
+    tab[r - 1, w] = t0
+    basis = np.empty(r, dtype=np.int64)
+    for k in range(r):
+        tab[k, nv + k] = 1.0
+        basis[k] = nv + k
+    tab[r, n] = -1.0            # objective row: reduced costs of max q
+    eps = 1e-12
+    done = False
+    for _it in range(50 * r):
+        col = -1
+        for j in range(w):      # Bland: the first improving column
+            if tab[r, j] < -eps:
+                col = j
+                break
+        if col < 0:
+            done = True
+            break
+        row = -1
+        best = 0.0
+        for k in range(r):
+            if tab[k, col] > eps:
+                ratio = tab[k, w] / tab[k, col]
+                if row < 0 or ratio < best - eps or (abs(ratio - best) <= eps and basis[k] < basis[row]):
+                    row = k
+                    best = ratio
+        if row < 0:
+            break               # unbounded: cannot happen (q <= T0)
+        piv = tab[row, col]
+        for j in range(w + 1):
+            tab[row, j] /= piv
+        for k in range(r + 1):
+            if k != row:
+                f = tab[k, col]
+                if f != 0.0:
+                    for j in range(w + 1):
+                        tab[k, j] -= f * tab[row, j]
+        basis[row] = col
+    if not done:
+        return math.nan
+    for i in range(n):
+        d_out[i] = lo[i]
+    q = 0.0
+    for k in range(r):
+        b = basis[k]
+        if b < n:
+            d_out[b] = lo[b] + tab[k, w]
+        elif b == n:
+            q = tab[k, w]
+    for i in range(n):
+        d_out[i] = min(max(d_out[i], lo[i]), hi[i])
+    return max(t0 - q, 0.0)
+
+
+
 if AVAILABLE:  # pragma: no cover - depends on the environment
     _jit = _nb.njit(cache=True, fastmath=False, nogil=True)
     _locate = _jit(_locate)
@@ -637,6 +724,7 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _dot = _jit(_dot)
     _amax = _jit(_amax)
     _lm_kernel = _jit(_lm_kernel)
+    _minimax_lp = _jit(_minimax_lp)
 
 
 def _constants(dyn):
@@ -720,3 +808,11 @@ def lm_batch(problem, y0, speeds, *, max_iter, hopeless_gain, hopeless_after, se
                        np.ascontiguousarray(problem.current_limit, dtype=np.float64), int(big_m), y, acc, cost)
     problem.evaluations += int(evals)
     return y, acc, cost
+
+
+def minimax_step(jac, acc, lo, hi):
+    """The step d (n,) minimising max |acc + jac·d| within lo ≤ d ≤ hi, and that maximum (or None)."""
+    d = np.empty(jac.shape[1])
+    t = _minimax_lp(np.ascontiguousarray(jac, dtype=np.float64), np.ascontiguousarray(acc, dtype=np.float64),
+                    np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64), d)
+    return (d, t) if t == t else (None, None)

@@ -20,12 +20,17 @@ Two solvers:
   correction (a minimum-norm Gauss–Newton step back onto the curved trim manifold). A start
   stops when converged, at a local minimum, or when it no longer makes progress far from a trim.
   Then warm starts from converged neighbouring speeds, restarts from the original's start points
-  for the speeds still open, a smoothing round, and a limit round. For over-actuated
+  for the open speeds within 5 m/s of the trimmed envelope (all speeds when nothing trimmed), a
+  smoothing round (neighbours' trims, skipping those on the same branch), a minimax round at the
+  envelope's edge, and a limit round. Every start is judged by one score (the residual with the
+  pull below; converged beats open, then within the motor limits beats over them, then the
+  lower score). For over-actuated
   aircraft the force balance leaves a family of trims; the original's simplex stops anywhere in
   it, in practice close to its start uc = 0.5 (its power penalty is far too weak to move it). The
   fast solver therefore adds ``0.02·(uc − 0.5)`` for every channel to the residuals and solves to
   convergence: the trim nearest the original's start. That pull is dropped for a start that
-  stops close to a trim without reaching it (saturated controls), and its accelerations over
+  stops short of a trim (max |acc| < 2: saturated controls, or a dead end of the trim family
+  such as design_12 at 18 m/s), and its accelerations over
   tolerance are weighted up (towards the max-norm trim criterion). The limit round: a trim with
   a motor over min(I_max, P_max/V_batt) is moved, by a hinge residual, to a member of its
   family within the limits where there is one (and from there to its neighbours). (A pure
@@ -164,6 +169,22 @@ class TrimProblem:
             z[:, self.m :] = surface_weight * (uc[:, self.surface_channels] - 0.5)
         return z, acc, omega
 
+    def score(self, y, speeds):
+        """The fast solver's uniform comparison of solutions y (B, n).
+
+        Returns ``(cost, acc, within)``: Σz² with the pull towards uc = 0.5 (weight
+        SURFACE_WEIGHT) and the 1 W power offset, the accelerations (B, 6), and whether every
+        motor current is within the warning limit min(I_max, P_max/V_batt) (B,).
+        """
+        uc, theta, phi = self.split(y)
+        speeds = np.asarray(speeds, dtype=float)
+        acc, power, _, _, _, current, _ = self.dyn.evaluate(uc, theta, phi, speeds, self.yaw_rate(speeds), jacobian="current")
+        self.evaluations += y.shape[0]
+        cost = (np.einsum("bk,bk->b", acc * self.weights, acc * self.weights)
+                + self.w3**2 * (np.abs(power) + 1.0).sum(axis=1)
+                + SURFACE_WEIGHT**2 * np.einsum("bk,bk->b", uc - 0.5, uc - 0.5))
+        return cost, acc, np.all(current <= self.current_limit, axis=1)
+
     def full(self, y, speeds):
         """The full evaluation dict of :meth:`Dynamics.evaluate` at solutions y."""
         uc, theta, phi = self.split(y)
@@ -191,6 +212,12 @@ LIMIT_WEIGHT = 1.0
 LIMIT_MARGIN = 0.98
 #: LM iteration limit of the rounds after the first (starts from neighbouring trims, restarts) [-]
 LATER_ITERATIONS = 20
+#: a start that stops short of a trim with max |acc| below this drops the pull towards uc = 0.5 [-]
+RELEASE_ACC = 2.0
+#: the smoothing round skips a neighbour's trim closer than this (max-norm) to a speed's own [-, rad]
+SMOOTH_SAME_BRANCH = 0.05
+#: restarts only at open speeds at most this far from a trimmed one (when there is one) [m/s]
+RESTART_WINDOW = 5.0
 #: Newton steps of the motor-speed solve from the previous iterate's speeds [-]
 NEWTON_WARM = 2
 
@@ -248,7 +275,7 @@ def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, 
     return z3[0], jt, acc[:b], omega[:b]
 
 
-def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=0.5, limit_weight=None):
+def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=RELEASE_ACC, limit_weight=None):
     """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost).
 
     With the compiled kernel available (:mod:`._kernels`, numba) the same algorithm runs one
@@ -365,12 +392,18 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     best_acc = np.full((s_count, 6), np.inf)
     best_cost = np.full(s_count, np.inf)
 
-    def absorb(idx, y, acc, cost):
+    best_ok = np.zeros(s_count, dtype=bool)    # within the motor limits (meaningful when converged)
+
+    def absorb(idx, y, acc, cost, ok):
+        # a converged trim beats an open one, a trim within the motor limits one over them,
+        # then the lower (uniformly weighted) cost wins
         conv_new = np.abs(acc).max(axis=1) <= tol
         conv_old = np.abs(best_acc[idx]).max(axis=1) <= tol
-        better = (conv_new & ~conv_old) | ((conv_new == conv_old) & (cost < best_cost[idx]))
+        ok_new, ok_old = ok | ~conv_new, best_ok[idx] | ~conv_old
+        better = (conv_new & ~conv_old) | ((conv_new == conv_old) & ((ok_new & ~ok_old)
+                                                                     | ((ok_new == ok_old) & (cost < best_cost[idx]))))
         sel = idx[better]
-        best_y[sel], best_acc[sel], best_cost[sel] = y[better], acc[better], cost[better]
+        best_y[sel], best_acc[sel], best_cost[sel], best_ok[sel] = y[better], acc[better], cost[better], ok[better]
 
     def converged():
         return np.abs(best_acc).max(axis=1) <= tol
@@ -378,17 +411,20 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     idx_all = np.arange(s_count)
 
     def run(idx, y0, max_iter=LATER_ITERATIONS):
-        y, acc, cost = _lm_batch(problem, y0, speeds[idx], max_iter=max_iter)
-        absorb_many(idx, y, acc, cost)
+        y, _, _ = _lm_batch(problem, y0, speeds[idx], max_iter=max_iter)
+        # starts end with different residual weights (a released start has no pull towards 0.5):
+        # compare them all by the same score
+        cost, acc, ok = problem.score(y, speeds[idx])
+        absorb_many(idx, y, acc, cost, ok)
 
-    def absorb_many(idx, y, acc, cost):
+    def absorb_many(idx, y, acc, cost, ok):
         # rows may repeat a speed: absorb them one start at a time
         order = np.argsort(idx, kind="stable")
-        idx, y, acc, cost = idx[order], y[order], acc[order], cost[order]
+        idx, y, acc, cost, ok = idx[order], y[order], acc[order], cost[order], ok[order]
         first = np.r_[True, idx[1:] != idx[:-1]]
         while idx.size:
-            absorb(idx[first], y[first], acc[first], cost[first])
-            idx, y, acc, cost = idx[~first], y[~first], acc[~first], cost[~first]
+            absorb(idx[first], y[first], acc[first], cost[first], ok[first])
+            idx, y, acc, cost, ok = idx[~first], y[~first], acc[~first], cost[~first], ok[~first]
             first = np.r_[True, idx[1:] != idx[:-1]] if idx.size else first[:0]
 
     # round 1: every speed from a start with the thrust pointing up, and a nose-down variant
@@ -421,24 +457,35 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
         run(np.array(rows), np.array(y0))
         if converged().sum() == before:
             break
-    # restarts from the original's start points for whatever is still open
-    open_idx = np.flatnonzero(~converged())
+    # restarts from the original's start points for the open speeds near the trimmed envelope
+    # (all of them when nothing trimmed yet): far from it they have never found a trim
+    conv = converged()
+    open_idx = np.flatnonzero(~conv)
+    if conv.any() and open_idx.size:
+        gap = np.abs(speeds[open_idx, None] - speeds[None, conv]).min(axis=1)
+        open_idx = open_idx[gap <= RESTART_WINDOW]
     if open_idx.size:
         extra = [(0.3, 0.0), (0.7, 0.5), (0.7, -0.5), (0.9, 0.2)]
         run(np.concatenate([open_idx] * len(extra)), np.concatenate([problem.start(open_idx.size, u, t) for u, t in extra]))
-    # smoothing: the cost has local minima (wing stall); every speed tries its neighbours' trims
+    # smoothing: the cost has local minima (wing stall); every speed tries its neighbours' trims.
+    # A neighbour's trim close to this speed's own (same branch) would only lead back to it,
+    # and the second sweep tries only the neighbours that changed in the first.
+    changed = np.ones(s_count, dtype=bool)
     for _ in range(2):
         conv = converged()
         rows, y0 = [], []
         for i in range(s_count):
             for j in (i - 1, i + 1):
-                if 0 <= j < s_count and conv[j]:
+                if (0 <= j < s_count and conv[j] and changed[j]
+                        and not (conv[i] and np.abs(best_y[j] - best_y[i]).max() < SMOOTH_SAME_BRANCH)):
                     rows.append(i)
                     y0.append(best_y[j])
         if not rows:
             break
+        before_y = best_y.copy()
         before = best_cost.copy()
         run(np.array(rows), np.array(y0))
+        changed = np.any(best_y != before_y, axis=1)
         if np.all(best_cost >= before * (1 - 1e-3)):
             break
     _minimax_round(problem, speeds, best_y, best_acc, best_cost, tol)
@@ -459,7 +506,8 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
     max |acc| ≤ tol, and a bounded least-squares minimum can miss it although a feasible point
     exists (design_2 turning at 4 m/s: LM stops at 0.015–0.08, the minimax optimum is 0.004–0.006).
     Sequential linear programming: minimise t subject to |acc + J·d| ≤ t, the bounds, and a
-    trust region |d| ≤ Δ (halved on a rejected step). In place on best_*.
+    trust region |d| ≤ Δ (halved on a rejected step); each LP is a small dense simplex
+    (:func:`._kernels.minimax_step`, ≈5 µs compiled). In place on best_*.
     """
     amax = np.abs(best_acc).max(axis=1)
     conv = amax <= tol
@@ -471,9 +519,6 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
     idx = np.flatnonzero(~conv & edge & (amax < MINIMAX_ACC))
     if idx.size == 0:
         return
-    from scipy.optimize import linprog
-
-    n = problem.n
     y = best_y[idx].copy()
     spd = speeds[idx]
     cur = amax[idx].copy()
@@ -486,16 +531,12 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
             break
         trial = y[rows].copy()
         for k, r in enumerate(rows):
-            a = acc[r]
             jac = jt[r, :, :6].T / problem.weights[:, None]                   # (6, n)
-            # variables (d, t): minimise t;  jac d - t <= -a,  -jac d - t <= a
-            a_ub = np.block([[jac, -np.ones((6, 1))], [-jac, -np.ones((6, 1))]])
-            b_ub = np.r_[-a, a]
             lo = np.maximum(problem.lo - y[r], -delta[r])
             hi = np.minimum(problem.hi - y[r], delta[r])
-            res = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=b_ub, bounds=list(zip(lo, hi)) + [(0, None)], method="highs-ds")
-            if res.status == 0:
-                trial[k] = np.clip(y[r] + res.x[:n], problem.lo, problem.hi)
+            d, _t = _kernels.minimax_step(jac, acc[r], lo, hi)
+            if d is not None:
+                trial[k] = np.clip(y[r] + d, problem.lo, problem.hi)
         _, jtt, acct, omt = _jacobian_batch(problem, trial, spd[rows], om[rows], surface_weight=0.0)
         new = np.abs(acct).max(axis=1)
         ok = new < cur[rows]
@@ -506,14 +547,8 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
     better = cur < amax[idx]
     sel = idx[better]
     if sel.size:
-        z, a, _ = problem.residuals(y[better], speeds[sel])
-        best_y[sel], best_acc[sel], best_cost[sel] = y[better], a, np.einsum("bm,bm->b", z, z)
-
-
-def _over_limit(problem: TrimProblem, y, speeds):
-    """(B,) max over motors of I/min(I_max, P_max/V_batt) at solutions y."""
-    cur = problem.full(y, speeds)["current"]
-    return (cur / problem.current_limit).max(axis=1)
+        cost, a, _ = problem.score(y[better], speeds[sel])
+        best_y[sel], best_acc[sel], best_cost[sel] = y[better], a, cost
 
 
 def _limit_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
@@ -529,16 +564,17 @@ def _limit_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol)
     idx = np.flatnonzero(conv)
     if idx.size == 0:
         return
-    ratio = _over_limit(problem, best_y[idx], speeds[idx])
-    idx = idx[ratio > 1.0]
+    _, _, within = problem.score(best_y[idx], speeds[idx])
+    idx = idx[~within]
     if idx.size == 0:
         return
     over = np.zeros(speeds.size, dtype=bool)
     over[idx] = True
     rows, y0 = idx, best_y[idx].copy()
     for _ in range(4):
-        y, acc, cost = _lm_batch(problem, y0, speeds[rows], max_iter=LATER_ITERATIONS, limit_weight=LIMIT_WEIGHT)
-        ok = (np.abs(acc).max(axis=1) <= tol) & (_over_limit(problem, y, speeds[rows]) <= 1.0) & over[rows]
+        y, _, _ = _lm_batch(problem, y0, speeds[rows], max_iter=LATER_ITERATIONS, limit_weight=LIMIT_WEIGHT)
+        cost, acc, within = problem.score(y, speeds[rows])
+        ok = (np.abs(acc).max(axis=1) <= tol) & within & over[rows]
         for r, yy, aa, cc in zip(rows[ok], y[ok], acc[ok], cost[ok]):
             if over[r]:
                 best_y[r], best_acc[r], best_cost[r] = yy, aa, cc
