@@ -26,6 +26,9 @@ def register(subparsers) -> None:
     p.add_argument("--solver", choices=("fast", "reference"), default="fast", help="trim solver (default fast)")
     p.add_argument("--radii", nargs=2, type=float, metavar=("R1", "R2"), help="turn radii in m (default 500 -300)")
     p.add_argument("--plot", metavar="PNG", help="also draw the trims table to this PNG file")
+    p.add_argument("--family", type=float, action="append", metavar="SPEED",
+                   help="also print the range of current and power over all valid straight trims at SPEED m/s "
+                        "(over-actuated designs have a family of trims; repeatable)")
     p.add_argument("--quiet", action="store_true", help="do not print the trims table")
     p.set_defaults(func=run)
 
@@ -82,6 +85,9 @@ def run(args) -> int:
     from .._io import write_atomic
     from ..physics.sweep import sweep
 
+    for v in args.family or ():
+        if not 0.0 <= v <= 100.0:
+            raise PhysicsError(f"--family: expected a speed in 0..100 m/s, got {v:g}")
     model, extras = _load(Path(args.design))
     report = sweep(model, turns=args.turns, solver=args.solver, radii=args.radii,
                    interferences=int(extras.get("interferences") or 0))
@@ -100,4 +106,14 @@ def run(args) -> int:
         o = report.output_json()
         print(f"Hover_Time {o['Hover_Time']:.2f} s, Max_Speed {o['Max_Speed']:g} m/s, "
               f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s; wrote {out}/trims.npy, output.json, flight.json")
+    if args.family:
+        from ..physics.family import trim_range
+
+        for v in args.family:
+            cur, pw = trim_range(model, v), trim_range(model, v, quantity="power")
+            if cur.low is None:
+                print(f"trim family at {v:g} m/s: no valid trim found")
+            else:
+                print(f"trim family at {v:g} m/s: current {cur.low:.2f}..{cur.high:.2f} A, "
+                      f"total power {pw.low:.1f}..{pw.high:.1f} W over the valid trims found")
     return 0

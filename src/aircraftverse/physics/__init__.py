@@ -9,6 +9,7 @@ the CAD frame (mm, z down) are converted at the boundary. Read in this order:
 * :mod:`.designs` — AircraftVerse designs (geometry + catalog) → model;
 * :mod:`.propulsion`, :mod:`.aero`, :mod:`.dynamics` — the physics (vectorised);
 * :mod:`.trim` — the trim solvers (fast batched Levenberg–Marquardt, reference Nelder–Mead);
+* :mod:`.family` — the range of a quantity over all valid trims at one speed (over-actuated designs);
 * :mod:`.sweep` — speed sweeps → ``trims.npy``, ``output.json``, the JSON record;
 * :mod:`.swri_output` — reader of the original program's printed output (validation).
 
@@ -24,6 +25,7 @@ Example
 from .constants import DEFAULT_SETTINGS, FDMSettings
 from .designs import estimate_drag_areas, fit_drag_areas, model_from_assembly, model_from_design
 from .dynamics import Dynamics, dynamics_of
+from .family import TrimRange, trim_range
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
 from .namelist import model_from_namelist, model_from_namelist_file, parse_namelist
 from .sweep import OUTPUT_KEYS, TRIMS_COLUMNS, FlightReport, TrimPass, TrimPoint, sweep
@@ -32,8 +34,8 @@ from .trim import TrimProblem, TrimSolution, solve_pass
 
 __all__ = [
     "AircraftModel", "Battery", "DEFAULT_SETTINGS", "Dynamics", "FDMSettings", "FlightReport", "Motor",
-    "OUTPUT_KEYS", "Propeller", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimSolution", "Wing",
+    "OUTPUT_KEYS", "Propeller", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
     "dynamics_of", "estimate_drag_areas", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
     "model_from_design", "model_from_namelist", "model_from_namelist_file", "parse_namelist",
-    "read_fdm_output", "solve_pass", "sweep", "wing_induced_drag_factor",
+    "read_fdm_output", "solve_pass", "sweep", "trim_range", "wing_induced_drag_factor",
 ]
