@@ -23,7 +23,7 @@ Example
 """
 
 from .constants import DEFAULT_SETTINGS, FDMSettings
-from .designs import estimate_drag_areas, fit_drag_areas, model_from_assembly, model_from_design
+from .designs import fit_drag_areas, model_from_assembly, model_from_design
 from .dynamics import Dynamics, dynamics_of
 from .family import TrimRange, trim_range
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
@@ -35,7 +35,7 @@ from .trim import TrimProblem, TrimSolution, solve_pass
 __all__ = [
     "AircraftModel", "Battery", "DEFAULT_SETTINGS", "Dynamics", "FDMSettings", "FlightReport", "Motor",
     "OUTPUT_KEYS", "Propeller", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
-    "dynamics_of", "estimate_drag_areas", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
+    "dynamics_of", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
     "model_from_design", "model_from_namelist", "model_from_namelist_file", "parse_namelist",
     "read_fdm_output", "solve_pass", "sweep", "trim_range", "wing_induced_drag_factor",
 ]

@@ -15,9 +15,10 @@ FDM's inputs exactly as the SwRI driver did (fdm-spec §1.4–1.6, §4):
   k from AR and taper, max load = ``LOAD``.
 
 Mass, CG and inertia come from the geometry stage's mass properties unless given (e.g. the
-reference ``Mass`` of a dataset design). Body drag areas come from ``drag_areas_m2`` when given,
-else from :func:`estimate_drag_areas` (a rough primitive estimate); :func:`fit_drag_areas` fits them
-to a reference ``trims.npy`` for validation.
+reference ``Mass`` of a dataset design). Body drag areas and centre come from ``drag_areas_m2`` when
+given, else from the geometry stage's SwRI primitive drag model
+(:func:`aircraftverse.geometry.drag.drag_areas`, as the dataset pipeline uses);
+:func:`fit_drag_areas` fits X and Z to a reference ``trims.npy`` for validation.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_design", "estimate_drag_areas", "fit_drag_areas"]
+__all__ = ["model_from_assembly", "model_from_design", "fit_drag_areas"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -48,49 +49,6 @@ def _motor(rec) -> Motor:
         max_current_a=rec.max_current_A,
         max_power_w=rec.max_power_W,
     )
-
-
-def estimate_drag_areas(asm) -> tuple:
-    """Rough body drag areas (X_fuseuu, Y_fusevv, Z_fuseww) [m²] and drag centre [m] of an assembly.
-
-    Primitive estimate (a stand-in until the geometry stage has the SwRI analytic drag model):
-    tubes and motors are cylinders (cross-flow Cd 1.0 on the projected side area, 0.8 end-on),
-    boxes (cargo case, sensors outside the fuselage are ignored) Cd 1.05 per face, the fuselage
-    capsule Cd 0.3 nose-on and 0.8 side-on/top; propellers, wings, batteries and parts inside the
-    fuselage give none; no interference shadowing. Good to perhaps ±30 %.
-    """
-    areas = np.zeros(3)
-    moments = np.zeros(3)
-    weight = 0.0
-    for part in asm.parts:
-        d = part.dims
-        f = part.frame
-        if part.kind == "tube":
-            ax = np.asarray(f.z, dtype=float)
-            length, od = d.get("length", 0.0) * MM, d.get("od", 0.0) * MM
-            side = od * length * np.sqrt(np.clip(1.0 - ax**2, 0.0, 1.0))
-            a = 1.0 * side + 0.8 * np.pi * od**2 / 4 * np.abs(ax)
-            centre = (np.asarray(f.origin) + 0.5 * d.get("length", 0.0) * ax) * MM
-        elif part.kind == "motor":
-            ax = np.asarray(part.info.get("thrust_axis", f.z), dtype=float)
-            dia, length = d.get("can_diameter", 0.0) * MM, d.get("length", 0.0) * MM
-            a = 1.0 * dia * length * np.sqrt(np.clip(1.0 - ax**2, 0.0, 1.0)) + 0.8 * np.pi * dia**2 / 4 * np.abs(ax)
-            centre = np.asarray(f.origin) * MM
-        elif part.kind == "cargo_case":
-            lx, ly, lz = d.get("length", 0.0) * MM, d.get("width", 0.0) * MM, d.get("height", 0.0) * MM
-            a = 1.05 * np.array([ly * lz, lx * lz, lx * ly])
-            centre = np.asarray(f.origin) * MM
-        elif part.kind == "fuselage":
-            lx, ly, lz = d.get("length", 0.0) * MM, d.get("horz_diameter", 0.0) * MM, d.get("vert_diameter", 0.0) * MM
-            a = np.array([0.3 * np.pi / 4 * ly * lz, 0.8 * (lx + ly) * lz, 0.8 * (lx + ly) * ly])
-            centre = np.asarray(f.origin) * MM
-        else:
-            continue
-        areas += a
-        moments += a.sum() * centre
-        weight += a.sum()
-    centre = moments / weight if weight > 0 else np.zeros(3)
-    return areas, centre
 
 
 def fit_drag_areas(trims, mass_kg: float, *, rho: float = DEFAULT_SETTINGS.air_density) -> Optional[np.ndarray]:
@@ -146,7 +104,8 @@ def model_from_assembly(
         :func:`aircraftverse.geometry.massprops.mass_properties`. When only ``mass_kg`` is given
         the computed inertia is scaled by the mass ratio [kg, m, kg·m²].
     drag_areas_m2, drag_center_m
-        Body drag areas and centre; default :func:`estimate_drag_areas` [m², m].
+        Body drag areas and centre; default the geometry stage's SwRI drag model
+        (:func:`aircraftverse.geometry.drag.drag_areas`) [m², m].
     settings
         :class:`~aircraftverse.physics.constants.FDMSettings`.
     source
@@ -169,8 +128,11 @@ def model_from_assembly(
             cg_m = mp.cg_m if cg_m is None else cg_m
             inertia_kg_m2 = mp.inertia_kgm2 * scale if inertia_kg_m2 is None else inertia_kg_m2
         if drag_areas_m2 is None:
-            drag_areas_m2, est_center = estimate_drag_areas(asm)
-            drag_center_m = est_center if drag_center_m is None else drag_center_m
+            from ..geometry.drag import drag_areas
+
+            d = drag_areas(asm)
+            drag_areas_m2 = (d.X_fuseuu, d.Y_fusevv, d.Z_fuseww)
+            drag_center_m = d.center_m if drag_center_m is None else drag_center_m
         batts = [c for c in netlist.components if c.type == "Battery"]
         if not batts:
             raise PhysicsError("design has no battery", file=source or None)
