@@ -5,7 +5,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .._io import read_json
 from ..errors import AircraftVerseError, DesignValidationError
 from ..design import (
     DesignTree,
@@ -13,13 +12,12 @@ from ..design import (
     compile_netlist,
     dumps_sequence,
     dumps_tree,
-    from_sequence,
-    tree_from_dict,
     validate,
 )
 from .._io import write_atomic
+from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, read_tree
 
-TREE, SEQ, SEQ_BF, LOW = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
+LOW = LOW_LEVEL
 CONVERSIONS = {
     # name: (input file name in a design folder, output file name)
     "tree2seq": (TREE, SEQ),
@@ -30,19 +28,7 @@ CONVERSIONS = {
 
 def read_design(path, breadth_first: bool = False) -> DesignTree:
     """Read a design from a tree JSON, a sequence JSON (list) or a design folder."""
-    path = Path(path)
-    if path.is_dir():
-        for name in (TREE, SEQ_BF if breadth_first else SEQ):
-            if (path / name).is_file():
-                return read_design(path / name, breadth_first or name == SEQ_BF)
-        raise AircraftVerseError(f"folder has neither {TREE} nor {SEQ}", file=str(path))
-    data = read_json(path)
-    try:
-        if isinstance(data, list):
-            return from_sequence(data, breadth_first=breadth_first or path.name == SEQ_BF, file=str(path))
-        return tree_from_dict(data)
-    except AircraftVerseError as err:
-        raise err.with_file(path)
+    return read_tree(path, breadth_first)
 
 
 def _cmd_validate(args) -> int:

@@ -9,9 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import read_json, write_atomic
-from ..design.netlist import Netlist
-from ..errors import GeometryBuildError
+from .._io import write_atomic
 from .assembly import Assembly
 from .drag import DragAreas, drag_areas
 from .files import DEFAULT_POINTS, sample_points, write_points, write_stl
@@ -109,21 +107,7 @@ def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bo
 
 
 def load_design(path):
-    """A netlist or a design tree from a design folder or a JSON file (``design_low_level.json`` preferred)."""
-    from ..design.netlist import load_netlist
-    from ..design.tree_io import load_tree
+    """The netlist of a design folder or a JSON file (netlist, tree or sequence; ``design_low_level.json`` preferred)."""
+    from ..design.load import read_netlist
 
-    path = Path(path)
-    if path.is_dir():
-        if (path / "design_low_level.json").exists():
-            return load_netlist(path / "design_low_level.json")
-        if (path / "design_tree.json").exists():
-            return load_tree(path / "design_tree.json")
-        raise GeometryBuildError("folder has neither design_low_level.json nor design_tree.json", file=str(path))
-    obj = read_json(path)
-    if isinstance(obj, dict) and "components" in obj and "connections" in obj:
-        try:
-            return Netlist.from_dict(obj, file=str(path))
-        except Exception as err:  # noqa: BLE001 - re-raised as a project error with the file
-            raise GeometryBuildError(f"not a valid netlist: {err}", file=str(path)) from None
-    return load_tree(path)
+    return read_netlist(path)

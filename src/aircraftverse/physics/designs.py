@@ -236,29 +236,16 @@ def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fi
     from .._io import read_json
     from ..catalog import Catalog
     from ..errors import AircraftVerseError
+    from ..design.load import read_netlist
     from ..geometry.placement import place
 
     path = Path(path)
     folder = path if path.is_dir() else path.parent
     cat = catalog or Catalog.load()
+    if not path.exists():
+        raise PhysicsError("no such file or folder", file=str(path))
+    netlist = read_netlist(path)
     try:
-        if path.is_dir():
-            if (path / "design_low_level.json").is_file():
-                path = path / "design_low_level.json"
-            elif (path / "design_tree.json").is_file():
-                path = path / "design_tree.json"
-            else:
-                raise PhysicsError("folder has neither design_low_level.json nor design_tree.json", file=str(path))
-        obj = read_json(path)
-        if isinstance(obj, dict) and "connections" in obj and "components" in obj:
-            from ..design.netlist import Netlist
-
-            netlist = Netlist.from_dict(obj, file=str(path))
-        else:
-            from ..design.compile import compile_netlist
-            from ..design.tree_io import tree_from_dict
-
-            netlist = compile_netlist(tree_from_dict(obj))
         asm = place(netlist, cat)
     except AircraftVerseError as err:
         raise err.with_file(path)

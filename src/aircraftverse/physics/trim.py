@@ -230,7 +230,7 @@ def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, 
     columns (θ, and φ in a turn) are forward differences, evaluated in the same batched call.
     """
     b, n = y.shape
-    n_ch, n_att, m, n_prop = problem.n_ch, n - problem.n_ch, problem.m, problem.n_prop
+    n_ch, n_att, m = problem.n_ch, n - problem.n_ch, problem.m
     h = np.where(y[:, n_ch:] + step > problem.hi[n_ch:], -step, step)       # (b, n_att)
     yb = np.repeat(y[None], 1 + n_att, axis=0)                              # (1 + n_att, b, n)
     for k in range(n_att):

@@ -1,0 +1,72 @@
+"""Read a design from whatever a user has: a design folder, a tree, a sequence or a netlist JSON.
+
+One loader for every command (``validate``, ``convert``, ``cad``, ``render``, ``fly``,
+``evaluate``): :func:`read_tree` wants the symbolic tree, :func:`read_netlist` the low-level
+netlist (compiled from the tree when the input has none). Errors are
+:class:`~aircraftverse.errors.AircraftVerseError` subclasses naming the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .._io import read_json
+from ..errors import AircraftVerseError, NetlistError
+
+__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist"]
+
+TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
+
+
+def _is_netlist(obj) -> bool:
+    return isinstance(obj, dict) and "components" in obj and "connections" in obj
+
+
+def read_tree(path, breadth_first: bool = False):
+    """The :class:`~aircraftverse.design.nodes.DesignTree` of a tree JSON, a sequence JSON (a list)
+    or a design folder (``design_tree.json``, else ``design_seq.json`` / ``design_seq_bf.json``)."""
+    from .sequence import from_sequence
+    from .tree_io import tree_from_dict
+
+    path = Path(path)
+    if path.is_dir():
+        for name in (TREE, SEQ_BF if breadth_first else SEQ):
+            if (path / name).is_file():
+                return read_tree(path / name, breadth_first or name == SEQ_BF)
+        raise AircraftVerseError(f"folder has neither {TREE} nor {SEQ}", file=str(path))
+    data = read_json(path)
+    try:
+        if isinstance(data, list):
+            return from_sequence(data, breadth_first=breadth_first or path.name == SEQ_BF, file=str(path))
+        if _is_netlist(data):
+            raise AircraftVerseError("this is a low-level netlist; a design tree or sequence is needed here", file=str(path))
+        return tree_from_dict(data)
+    except AircraftVerseError as err:
+        raise err.with_file(path)
+
+
+def read_netlist(path):
+    """The :class:`~aircraftverse.design.netlist.Netlist` of a design folder (``design_low_level.json``
+    preferred, else its tree or sequence, compiled) or of a netlist, tree or sequence JSON file."""
+    from .compile import compile_netlist
+    from .netlist import Netlist
+
+    path = Path(path)
+    if path.is_dir():
+        if (path / LOW_LEVEL).is_file():
+            return read_netlist(path / LOW_LEVEL)
+        if not any((path / n).is_file() for n in (TREE, SEQ, SEQ_BF)):
+            raise AircraftVerseError(f"folder has none of {LOW_LEVEL}, {TREE}, {SEQ}", file=str(path))
+        return compile_netlist(read_tree(path))
+    obj = read_json(path)
+    if _is_netlist(obj):
+        try:
+            return Netlist.from_dict(obj, file=str(path))
+        except AircraftVerseError as err:
+            raise err.with_file(path)
+        except (KeyError, TypeError, ValueError) as err:
+            raise NetlistError(f"not a valid netlist: {err}", file=str(path)) from None
+    try:
+        return compile_netlist(read_tree(path))
+    except AircraftVerseError as err:
+        raise err.with_file(path)
