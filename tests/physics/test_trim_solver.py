@@ -214,3 +214,23 @@ def test_fast_solver_trims_where_least_squares_stalls_in_a_trim_family():
     for k in range(3):
         valid = {p.speed_m_s for p in report.passes[k].points if p.is_valid}
         assert {17.0, 18.0, 19.0} <= valid, (k, sorted(valid))
+
+
+def test_restarts_find_an_island_far_from_the_first_trims():
+    """Generated design 81 of seed 0: the first round trims only 35–36 m/s; restarts from the
+    original's start points far from that island (every 4th open speed) find the hover branch,
+    and continuation fills in 0–34 m/s. Restarting only near the first trims lost them all."""
+    from aircraftverse.catalog import Catalog
+    from aircraftverse.design import Generator, compile_netlist
+    from aircraftverse.geometry.stage import build_geometry
+    from aircraftverse.physics.designs import model_from_assembly
+
+    cat = Catalog.load()
+    netlist = compile_netlist(Generator(catalog=cat).design(0, 81), cat)
+    geo = build_geometry(netlist, cat, n_points=10)
+    d = geo.drag
+    model = model_from_assembly(geo.assembly, netlist, cat, mass_kg=geo.mass.mass_kg, cg_m=geo.mass.cg_m,
+                                inertia_kg_m2=geo.mass.inertia_kgm2, drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww),
+                                drag_center_m=d.center_m)
+    valid = {p.speed_m_s for p in sweep(model).straight.points if p.is_valid}
+    assert set(np.arange(0.0, 35.0)) <= valid, sorted(valid)

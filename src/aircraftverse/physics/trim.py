@@ -20,7 +20,8 @@ Two solvers:
   correction (a minimum-norm Gauss–Newton step back onto the curved trim manifold). A start
   stops when converged, at a local minimum, or when it no longer makes progress far from a trim.
   Then warm starts from converged neighbouring speeds, restarts from the original's start points
-  for the open speeds within 5 m/s of the trimmed envelope (all speeds when nothing trimmed), a
+  for the open speeds within 5 m/s of the trimmed envelope (all speeds when nothing trimmed;
+  every 4th farther out, and continuation again from what they find), a
   smoothing round (neighbours' trims, skipping those on the same branch), a minimax round at the
   envelope's edge, and a limit round. Every start is judged by one score (the residual with the
   pull below; converged beats open, then within the motor limits beats over them, then the
@@ -216,8 +217,10 @@ LATER_ITERATIONS = 20
 RELEASE_ACC = 2.0
 #: the smoothing round skips a neighbour's trim closer than this (max-norm) to a speed's own [-, rad]
 SMOOTH_SAME_BRANCH = 0.05
-#: restarts only at open speeds at most this far from a trimmed one (when there is one) [m/s]
+#: restarts at every open speed at most this far from a trimmed one (when there is one) [m/s]
 RESTART_WINDOW = 5.0
+#: ... and at every RESTART_STRIDE-th open speed farther out [-]
+RESTART_STRIDE = 4
 #: Newton steps of the motor-speed solve from the previous iterate's speeds [-]
 NEWTON_WARM = 2
 
@@ -439,34 +442,41 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
         rows0.append(idx_all[ok])
         y_starts.append(np.clip(seeds[ok], problem.lo, problem.hi))
     run(np.concatenate(rows0), np.concatenate(y_starts), max_iter=40)
-    # continuation: every open speed starts from the nearest converged speed(s), while that helps
-    for _ in range(8):
-        conv = converged()
-        open_idx = np.flatnonzero(~conv)
-        if open_idx.size == 0 or not conv.any():
-            break
-        conv_idx = np.flatnonzero(conv)
-        rows, y0 = [], []
-        for i in open_idx:
-            below = conv_idx[conv_idx < i]
-            above = conv_idx[conv_idx > i]
-            for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
-                rows.append(i)
-                y0.append(best_y[j])
-        before = conv.sum()
-        run(np.array(rows), np.array(y0))
-        if converged().sum() == before:
-            break
-    # restarts from the original's start points for the open speeds near the trimmed envelope
-    # (all of them when nothing trimmed yet): far from it they have never found a trim
+    def continuation():
+        # every open speed starts from the nearest converged speed(s), while that helps
+        for _ in range(8):
+            conv = converged()
+            open_idx = np.flatnonzero(~conv)
+            if open_idx.size == 0 or not conv.any():
+                return
+            conv_idx = np.flatnonzero(conv)
+            rows, y0 = [], []
+            for i in open_idx:
+                below = conv_idx[conv_idx < i]
+                above = conv_idx[conv_idx > i]
+                for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
+                    rows.append(i)
+                    y0.append(best_y[j])
+            before = conv.sum()
+            run(np.array(rows), np.array(y0))
+            if converged().sum() == before:
+                return
+
+    continuation()
+    # restarts from the original's start points: every open speed near the trimmed envelope (all
+    # of them when nothing trimmed yet), and every RESTART_STRIDE-th one farther out; an island of
+    # trims found there is filled in by continuation
     conv = converged()
     open_idx = np.flatnonzero(~conv)
     if conv.any() and open_idx.size:
         gap = np.abs(speeds[open_idx, None] - speeds[None, conv]).min(axis=1)
-        open_idx = open_idx[gap <= RESTART_WINDOW]
+        open_idx = open_idx[(gap <= RESTART_WINDOW) | (np.arange(open_idx.size) % RESTART_STRIDE == 0)]
     if open_idx.size:
+        before = conv.sum()
         extra = [(0.3, 0.0), (0.7, 0.5), (0.7, -0.5), (0.9, 0.2)]
         run(np.concatenate([open_idx] * len(extra)), np.concatenate([problem.start(open_idx.size, u, t) for u, t in extra]))
+        if converged().sum() > before:
+            continuation()
     # smoothing: the cost has local minima (wing stall); every speed tries its neighbours' trims.
     # A neighbour's trim close to this speed's own (same branch) would only lead back to it,
     # and the second sweep tries only the neighbours that changed in the first.
