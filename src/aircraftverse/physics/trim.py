@@ -442,6 +442,7 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
         rows0.append(idx_all[ok])
         y_starts.append(np.clip(seeds[ok], problem.lo, problem.hi))
     run(np.concatenate(rows0), np.concatenate(y_starts), max_iter=40)
+
     def continuation():
         # every open speed starts from the nearest converged speed(s), while that helps
         for _ in range(8):
