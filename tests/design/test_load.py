@@ -45,3 +45,22 @@ def test_loader_errors_name_the_file(tmp_path, tree):
     (tmp_path / "bad.json").write_text('{"hub": 3}')
     with pytest.raises(AircraftVerseError, match="bad.json"):
         read_netlist(tmp_path / "bad.json")
+
+
+def test_a_folder_with_only_the_breadth_first_sequence(tmp_path, tree):
+    folder = tmp_path / "bf"
+    folder.mkdir()
+    (folder / "design_seq_bf.json").write_text(dumps_sequence(tree, breadth_first=True))
+    assert dumps_tree(read_tree(folder)) == dumps_tree(tree)
+    assert read_netlist(folder).dumps() == compile_netlist(tree).dumps()
+
+
+def test_a_number_beyond_the_float_range_is_a_field_error(tmp_path, tree):
+    text = dumps_tree(tree)
+    import re
+
+    huge = re.sub(r'("armLength"\s*:\s*)[0-9.eE+-]+', lambda m: m.group(1) + "9" * 400, text, count=1)
+    assert huge != text
+    (tmp_path / "huge.json").write_text(huge)
+    with pytest.raises(AircraftVerseError, match="huge.json"):
+        read_netlist(tmp_path / "huge.json")

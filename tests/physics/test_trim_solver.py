@@ -179,15 +179,16 @@ def test_compiled_solver_matches_the_numpy_solver(swri_model):
 
 
 def test_minimax_step_solves_the_chebyshev_lp():
-    """The minimax round's small LP (min max |a + J d| in a box) agrees with HiGHS, degenerate cases included."""
+    """The minimax round's small LP (min max |a + J d| in a box) agrees with HiGHS at every scale, degenerate cases included."""
     from scipy.optimize import linprog
 
     from aircraftverse.physics._kernels import minimax_step
 
     rng = np.random.default_rng(7)
-    for trial in range(200):
+    for trial in range(400):
         n = int(rng.integers(2, 14))
-        jac = rng.normal(size=(6, n))
+        # real Jacobians reach entries of a few hundred; columns differ in scale
+        jac = rng.normal(size=(6, n)) * 10 ** rng.uniform(-3, 4) * 10 ** rng.uniform(-1, 1, n)
         acc = 0.1 * rng.normal(size=6)
         if trial % 3 == 0:
             jac[:, :2] = 0.0                    # dead channels
@@ -196,12 +197,14 @@ def test_minimax_step_solves_the_chebyshev_lp():
         lo, hi = -rng.uniform(0, 0.05, n), rng.uniform(0, 0.05, n)
         if trial % 5 == 0:
             lo[:2] = 0.0                        # a variable on its bound
+        if trial % 7 == 0:
+            lo[-2:] = hi[-2:] = 0.0             # a fixed variable
         d, t = minimax_step(jac, acc, lo, hi)
         a_ub = np.block([[jac, -np.ones((6, 1))], [-jac, -np.ones((6, 1))]])
         ref = linprog(np.r_[np.zeros(n), 1.0], A_ub=a_ub, b_ub=np.r_[-acc, acc], bounds=list(zip(lo, hi)) + [(0, None)],
                       method="highs-ds")
-        assert t == pytest.approx(ref.fun, abs=1e-9), trial
-        assert np.abs(acc + jac @ d).max() == pytest.approx(t, abs=1e-9), trial
+        assert t == pytest.approx(ref.fun, rel=1e-7, abs=1e-9), trial
+        assert np.abs(acc + jac @ d).max() == pytest.approx(t, rel=1e-9, abs=1e-12 * (1 + np.abs(jac).sum())), trial
         assert np.all(d >= lo) and np.all(d <= hi), trial
 
 

@@ -88,6 +88,7 @@ def run(args) -> int:
     for v in args.family or ():
         if not 0.0 <= v <= 100.0:
             raise PhysicsError(f"--family: expected a speed in 0..100 m/s, got {v:g}")
+    args.family = [v + 0.0 for v in args.family or ()]   # -0 → 0
     model, extras = _load(Path(args.design))
     report = sweep(model, turns=args.turns, solver=args.solver, radii=args.radii,
                    interferences=int(extras.get("interferences") or 0))

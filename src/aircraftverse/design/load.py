@@ -24,16 +24,17 @@ def _is_netlist(obj) -> bool:
 
 def read_tree(path, breadth_first: bool = False):
     """The :class:`~aircraftverse.design.nodes.DesignTree` of a tree JSON, a sequence JSON (a list)
-    or a design folder (``design_tree.json``, else ``design_seq.json`` / ``design_seq_bf.json``)."""
+    or a design folder (``design_tree.json``, else ``design_seq.json``, else ``design_seq_bf.json``;
+    the breadth-first sequence first with ``breadth_first``)."""
     from .sequence import from_sequence
     from .tree_io import tree_from_dict
 
     path = Path(path)
     if path.is_dir():
-        for name in (TREE, SEQ_BF if breadth_first else SEQ):
+        for name in (TREE, SEQ_BF, SEQ) if breadth_first else (TREE, SEQ, SEQ_BF):
             if (path / name).is_file():
-                return read_tree(path / name, breadth_first or name == SEQ_BF)
-        raise AircraftVerseError(f"folder has neither {TREE} nor {SEQ}", file=str(path))
+                return read_tree(path / name, name == SEQ_BF)
+        raise AircraftVerseError(f"folder has none of {TREE}, {SEQ}, {SEQ_BF}", file=str(path))
     data = read_json(path)
     try:
         if isinstance(data, list):

@@ -47,7 +47,12 @@ SCALAR_EXPECTED = {"float": "a number", "str": "a string", "bool": "true or fals
 def scalar_value(kind: FieldKind, value):
     """The value of a scalar field of ``kind`` (ints accepted for numbers), or None if it has the wrong type."""
     if kind == "float":
-        return None if isinstance(value, bool) or not isinstance(value, (int, float)) else float(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return None
+        try:
+            return float(value)
+        except OverflowError:   # an integer literal beyond the float range
+            return None
     if kind == "bool":
         return value if isinstance(value, bool) else None
     return value if isinstance(value, str) else None

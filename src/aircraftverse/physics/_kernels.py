@@ -625,30 +625,40 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
 
 
 def _minimax_lp(jac, a, lo, hi, d_out):
-    """min_d max_k |a_k + (jac·d)_k| subject to lo ≤ d ≤ hi (lo ≤ 0 ≤ hi); returns the optimum t.
+    """min_d max_k |a_k + (jac·d)_k| subject to lo ≤ d ≤ hi (lo ≤ 0 ≤ hi); returns that maximum.
 
     A dense tableau simplex with Bland's rule (the LP is tiny: 12 + n + 1 rows). Substituting
     d = lo + s and t = T0 − q with T0 = max |a + jac·lo| makes s = 0, q = 0 a feasible vertex,
-    so no phase 1 is needed; the objective is max q. Returns NaN when it fails to terminate.
+    so no phase 1 is needed; the objective is max q. The accelerations are scaled to max |jac| = 1
+    first and the pivot test is relative to the column, so the answer does not depend on the
+    Jacobian's units. Returns NaN when it fails to terminate; the maximum returned is evaluated
+    at the returned d.
     """
     m6, n = jac.shape
     r = 2 * m6 + n + 1          # rows: two per acceleration, the box of s, q <= T0
     nv = n + 1                  # structural variables s (n), q
     w = nv + r                  # + one slack per row
     tab = np.zeros((r + 1, w + 1))
+    scale = 0.0
+    for k in range(m6):
+        for i in range(n):
+            if abs(jac[k, i]) > scale:
+                scale = abs(jac[k, i])
+    if scale == 0.0:
+        scale = 1.0
     base = np.empty(m6)
     t0 = 0.0
     for k in range(m6):
         v = a[k]
         for i in range(n):
             v += jac[k, i] * lo[i]
-        base[k] = v
-        if abs(v) > t0:
-            t0 = abs(v)
+        base[k] = v / scale
+        if abs(base[k]) > t0:
+            t0 = abs(base[k])
     for k in range(m6):
         for i in range(n):
-            tab[k, i] = jac[k, i]
-            tab[m6 + k, i] = -jac[k, i]
+            tab[k, i] = jac[k, i] / scale
+            tab[m6 + k, i] = -jac[k, i] / scale
         tab[k, n] = 1.0
         tab[m6 + k, n] = 1.0
         tab[k, w] = t0 - base[k]
@@ -676,9 +686,14 @@ def _minimax_lp(jac, a, lo, hi, d_out):
             break
         row = -1
         best = 0.0
+        cmax = 0.0
         for k in range(r):
-            if tab[k, col] > eps:
-                ratio = tab[k, w] / tab[k, col]
+            if abs(tab[k, col]) > cmax:
+                cmax = abs(tab[k, col])
+        ptol = max(1e-9 * cmax, 1e-14)
+        for k in range(r):
+            if tab[k, col] > ptol:
+                ratio = max(tab[k, w], 0.0) / tab[k, col]
                 if row < 0 or ratio < best - eps or (abs(ratio - best) <= eps and basis[k] < basis[row]):
                     row = k
                     best = ratio
@@ -698,16 +713,20 @@ def _minimax_lp(jac, a, lo, hi, d_out):
         return math.nan
     for i in range(n):
         d_out[i] = lo[i]
-    q = 0.0
     for k in range(r):
         b = basis[k]
         if b < n:
             d_out[b] = lo[b] + tab[k, w]
-        elif b == n:
-            q = tab[k, w]
     for i in range(n):
         d_out[i] = min(max(d_out[i], lo[i]), hi[i])
-    return max(t0 - q, 0.0)
+    t = 0.0
+    for k in range(m6):
+        v = a[k]
+        for i in range(n):
+            v += jac[k, i] * d_out[i]
+        if abs(v) > t:
+            t = abs(v)
+    return t
 
 
 

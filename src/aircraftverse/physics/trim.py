@@ -471,7 +471,9 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     open_idx = np.flatnonzero(~conv)
     if conv.any() and open_idx.size:
         gap = np.abs(speeds[open_idx, None] - speeds[None, conv]).min(axis=1)
-        open_idx = open_idx[(gap <= RESTART_WINDOW) | (np.arange(open_idx.size) % RESTART_STRIDE == 0)]
+        pick = gap <= RESTART_WINDOW
+        pick[np.flatnonzero(~pick)[::RESTART_STRIDE]] = True
+        open_idx = open_idx[pick]
     if open_idx.size:
         before = conv.sum()
         extra = [(0.3, 0.0), (0.7, 0.5), (0.7, -0.5), (0.9, 0.2)]
@@ -496,8 +498,11 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
         before_y = best_y.copy()
         before = best_cost.copy()
         run(np.array(rows), np.array(y0))
-        changed = np.any(best_y != before_y, axis=1)
-        if np.all(best_cost >= before * (1 - 1e-3)):
+        # a real change: the cost fell by more than 0.1 %, or it rose (the ranking puts a new
+        # convergence or a trim within the motor limits before the cost)
+        moved = np.any(best_y != before_y, axis=1)
+        changed = moved & ((best_cost < before * (1 - 1e-3)) | (best_cost > before))
+        if not changed.any():
             break
     _minimax_round(problem, speeds, best_y, best_acc, best_cost, tol)
     _limit_round(problem, speeds, best_y, best_acc, best_cost, tol)
