@@ -32,7 +32,6 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--designs", default="design_1,design_2,design_3,design_10,design_11,design_12,design_14")
     args = ap.parse_args()
-    import numpy as np
 
     from aircraftverse.physics import model_from_design, sweep, trim_range
 

@@ -7,7 +7,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from aircraftverse.catalog import DATA_DIR, Catalog, read_per3
 

@@ -20,8 +20,6 @@ from aircraftverse.design.generator import (
     ComponentChoices,
     GenerationError,
     Generator,
-    GeneratorConfig,
-    GrammarSegmentGenerator,
     design_name,
     raw_trees,
 )

@@ -28,9 +28,10 @@ def register(subparsers) -> None:
 
 
 def _cad(args: argparse.Namespace) -> int:
-    from ..geometry.stage import build_geometry, load_design, write_cad
+    from ..design.load import read_netlist
+    from ..geometry.stage import build_geometry, write_cad
 
-    res = build_geometry(load_design(args.design), n_points=args.points, seed=args.seed, prop_blades=args.prop_blades)
+    res = build_geometry(read_netlist(args.design), n_points=args.points, seed=args.seed, prop_blades=args.prop_blades)
     write_cad(res, args.out, ascii_stl=args.ascii, step=not args.no_step, prop_blades=args.prop_blades)
     s = res.summary()
     print(json.dumps({"name": s["name"], "mass_kg": round(s["mass_kg"], 4),
@@ -43,9 +44,9 @@ def _render(args: argparse.Namespace) -> int:
     from ..geometry.placement import place
     from ..geometry.render import write_render
     from ..geometry.shapes import to_meshes
-    from ..geometry.stage import load_design
+    from ..design.load import read_netlist
 
-    asm = place(load_design(args.design))
+    asm = place(read_netlist(args.design))
     write_render(to_meshes(asm, args.prop_blades), args.out, title=asm.name)
     print(args.out)
     return 0

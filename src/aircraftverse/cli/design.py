@@ -7,7 +7,6 @@ from pathlib import Path
 
 from ..errors import AircraftVerseError, DesignValidationError
 from ..design import (
-    DesignTree,
     check,
     compile_netlist,
     dumps_sequence,
@@ -17,18 +16,12 @@ from ..design import (
 from .._io import write_atomic
 from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, read_tree
 
-LOW = LOW_LEVEL
 CONVERSIONS = {
     # name: (input file name in a design folder, output file name)
     "tree2seq": (TREE, SEQ),
     "seq2tree": (SEQ, TREE),
-    "tree2lowlevel": (TREE, LOW),
+    "tree2lowlevel": (TREE, LOW_LEVEL),
 }
-
-
-def read_design(path, breadth_first: bool = False) -> DesignTree:
-    """Read a design from a tree JSON, a sequence JSON (list) or a design folder."""
-    return read_tree(path, breadth_first)
 
 
 def _cmd_validate(args) -> int:
@@ -38,7 +31,7 @@ def _cmd_validate(args) -> int:
     catalog = Catalog.load()
     for file in args.files:
         try:
-            tree = read_design(file, args.bf)
+            tree = read_tree(file, args.bf)
         except AircraftVerseError as err:
             print(f"error: {err}", file=sys.stderr)
             status = 2
@@ -54,7 +47,7 @@ def _cmd_validate(args) -> int:
 
 
 def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) -> None:
-    tree = read_design(src, breadth_first if kind == "seq2tree" else False)
+    tree = read_tree(src, breadth_first if kind == "seq2tree" else False)
     try:
         check(tree, catalog)
     except DesignValidationError as err:

@@ -108,10 +108,11 @@ def run(args) -> int:
         print(f"Hover_Time {o['Hover_Time']:.2f} s, Max_Speed {o['Max_Speed']:g} m/s, "
               f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s; wrote {out}/trims.npy, output.json, flight.json")
     if args.family:
-        from ..physics.family import trim_range
+        from ..physics.family import trim_ranges
 
         for v in args.family:
-            cur, pw = trim_range(model, v), trim_range(model, v, quantity="power")
+            ranges = trim_ranges(model, v)
+            cur, pw = ranges["current"], ranges["power"]
             if cur.low is None:
                 print(f"trim family at {v:g} m/s: no valid trim found")
             else:

@@ -13,10 +13,10 @@ def _cmd_evaluate(args) -> int:
     from ..design import check
     from ..pipeline.evaluate import EvaluateOptions, evaluate
     from ..pipeline.store import write_design_folder
-    from .design import read_design
+    from ..design.load import read_tree
 
     catalog = Catalog.load()
-    tree = read_design(args.design)
+    tree = read_tree(args.design)
     check(tree, catalog, file=str(args.design))
     rec = evaluate(tree, catalog, EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl))
     if not rec.is_ok:
@@ -62,6 +62,7 @@ def _cmd_stats(args) -> int:
 
 def register(sub) -> None:
     """Add the ``evaluate``, ``build`` and ``stats`` subcommands."""
+    from ..design.generator import DEFAULT_CONFIG
     from ..pipeline.build import default_workers
     from ..pipeline.evaluate import DEFAULT_POINTS
 
@@ -82,9 +83,12 @@ def register(sub) -> None:
     p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"point-cloud size (default {DEFAULT_POINTS})")
     p.add_argument("--resume", action="store_true", help="skip finished designs, redo the rest")
     p.add_argument("--no-turns", action="store_true", help="skip the turning trim passes (faster)")
-    p.add_argument("--min-props", type=int, default=1)
-    p.add_argument("--max-props", type=int, default=16)
-    p.add_argument("--max-wings", type=int, default=12)
+    p.add_argument("--min-props", type=int, default=DEFAULT_CONFIG.min_props,
+                   help=f"fewest propellers (default {DEFAULT_CONFIG.min_props})")
+    p.add_argument("--max-props", type=int, default=DEFAULT_CONFIG.max_props,
+                   help=f"most propellers (default {DEFAULT_CONFIG.max_props})")
+    p.add_argument("--max-wings", type=int, default=DEFAULT_CONFIG.max_wings,
+                   help=f"most wings (default {DEFAULT_CONFIG.max_wings})")
     p.add_argument("--hubs", nargs="+", metavar="HUB", help="restrict the hub types, e.g. 4_Sym 6_Sym")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_build)

@@ -16,7 +16,7 @@ from ..design.netlist import Netlist
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part, Propulsor, WingInfo
-from .frames import UP, Frame, rot, unit
+from .frames import UP, Frame, rot
 from .specs import ComponentSpecs, default_specs
 
 _SIDE = re.compile(r"Side_Connector_(\d+)$")

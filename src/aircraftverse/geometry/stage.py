@@ -104,10 +104,3 @@ def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bo
     write_atomic(out / "massprops.json", json.dumps(result.summary(), indent=2) + "\n")
     t["files"] = time.perf_counter() - t0
     return t
-
-
-def load_design(path):
-    """The netlist of a design folder or a JSON file (netlist, tree or sequence; ``design_low_level.json`` preferred)."""
-    from ..design.load import read_netlist
-
-    return read_netlist(path)

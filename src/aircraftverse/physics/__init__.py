@@ -25,7 +25,7 @@ Example
 from .constants import DEFAULT_SETTINGS, FDMSettings
 from .designs import fit_drag_areas, model_from_assembly, model_from_design
 from .dynamics import Dynamics, dynamics_of
-from .family import TrimRange, trim_range
+from .family import TrimRange, trim_range, trim_ranges
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
 from .namelist import model_from_namelist, model_from_namelist_file, parse_namelist
 from .sweep import OUTPUT_KEYS, TRIMS_COLUMNS, FlightReport, TrimPass, TrimPoint, sweep
@@ -37,5 +37,5 @@ __all__ = [
     "OUTPUT_KEYS", "Propeller", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
     "dynamics_of", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
     "model_from_design", "model_from_namelist", "model_from_namelist_file", "parse_namelist",
-    "read_fdm_output", "solve_pass", "sweep", "trim_range", "wing_induced_drag_factor",
+    "read_fdm_output", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
 ]

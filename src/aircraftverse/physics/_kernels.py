@@ -516,8 +516,6 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                     a[i, i] = 1.0
             for i in range(n):
                 rhs[i] = g[i]
-            diag_copy = r6  # not used beyond the fallback below
-            ok_solve = True
             # keep the diagonal for the fallback (the solve overwrites a)
             for i in range(n):
                 yc[i] = a[i, i]
@@ -775,11 +773,12 @@ def _constants(dyn):
     return c
 
 
-def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian):
-    """The compiled counterpart of ``Dynamics.evaluate(..., jacobian=...)`` (not ``full``).
+def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian, currents=False):
+    """The compiled counterpart of ``Dynamics.evaluate(..., jacobian=..., currents=...)`` (not ``full``).
 
-    Returns ``(acc, power, omega)``, ``(acc, power, omega, dacc, dpower)`` or with
-    ``jacobian="current"`` also ``(current, dcurrent)``, like :meth:`Dynamics.evaluate`.
+    Returns ``(acc, power, omega)`` (with ``currents`` also ``current``),
+    ``(acc, power, omega, dacc, dpower)`` or with ``jacobian="current"`` also
+    ``(current, dcurrent)``, like :meth:`Dynamics.evaluate`.
     """
     f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
     uc = f(uc)
@@ -799,7 +798,7 @@ def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations
     _evaluate_batch(_constants(dyn), uc, f(theta), f(phi), f(speed), f(yaw_rate), og, use_guess, int(iterations), jac,
                     acc, power, omega, dacc, dpow, cur, dcur)
     if not jac:
-        return acc, power, omega
+        return (acc, power, omega, cur) if currents else (acc, power, omega)
     if jacobian == "current":
         return acc, power, omega, dacc, dpow, cur, dcur
     return acc, power, omega, dacc, dpow

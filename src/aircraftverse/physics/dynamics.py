@@ -129,7 +129,7 @@ class Dynamics:
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, uc, theta, phi, speed, yaw_rate, *, full: bool = False, omega_guess=None, newton_iterations: int = 8,
-                 jacobian: bool = False):
+                 jacobian: bool = False, currents: bool = False):
         """Accelerations (and, with ``full``, all reported quantities) for a batch of cases.
 
         Parameters
@@ -155,6 +155,8 @@ class Dynamics:
             rotors), wing channels through dα_e/duc; attitude derivatives are not included.
             ``jacobian="current"`` also returns the motor currents (B, Np) and their derivatives
             ``dcurrent`` (B, Np, n_controls).
+        currents
+            (Without ``full`` and ``jacobian``.) Also return the motor currents (B, Np).
 
         Returns
         -------
@@ -166,7 +168,8 @@ class Dynamics:
             (B, Nw), ``wing_alpha``, ``wing_lift`` [SI units].
         """
         if not full and self.use_kernel and _kernels.AVAILABLE:
-            return _kernels.evaluate_batch(self, uc, theta, phi, speed, yaw_rate, omega_guess, newton_iterations, jacobian)
+            return _kernels.evaluate_batch(self, uc, theta, phi, speed, yaw_rate, omega_guess, newton_iterations, jacobian,
+                                           currents)
         uc = np.asarray(uc, dtype=float)
         theta = np.asarray(theta, dtype=float)
         phi = np.asarray(phi, dtype=float)
@@ -264,7 +267,7 @@ class Dynamics:
                 return acc, op["power"], op["omega"], dacc, dpower, op["current"], dcurrent
             return acc, op["power"], op["omega"], dacc, dpower
         if not full:
-            return acc, op["power"], op["omega"]
+            return (acc, op["power"], op["omega"], op["current"]) if currents else (acc, op["power"], op["omega"])
         batt_current = (op["current"] / self.eta) @ self.prop_to_batt
         out = {
             "acc": acc,

@@ -20,7 +20,7 @@ import numpy as np
 
 from .trim import TrimProblem, solve_pass
 
-__all__ = ["TrimRange", "trim_range"]
+__all__ = ["TrimRange", "trim_range", "trim_ranges"]
 
 Quantity = Literal["current", "power"]
 
@@ -64,7 +64,16 @@ class TrimRange:
 
 def trim_range(model, speed_m_s: float = 0.0, *, quantity: Quantity = "current", radius_m: Optional[float] = None,
                samples: int = 256, seed: int = 0, polish: bool = True) -> TrimRange:
-    """Bound ``quantity`` over the valid trims of ``model`` at one speed.
+    """Bound ``quantity`` (``"current"``: battery current, or ``"power"``: total motor power) over
+    the valid trims of ``model`` at one speed; see :func:`trim_ranges` for the method and the
+    other parameters."""
+    return trim_ranges(model, speed_m_s, quantities=(quantity,), radius_m=radius_m, samples=samples, seed=seed,
+                       polish=polish)[quantity]
+
+
+def trim_ranges(model, speed_m_s: float = 0.0, *, quantities=("current", "power"), radius_m: Optional[float] = None,
+                samples: int = 256, seed: int = 0, polish: bool = True) -> dict:
+    """Bound each of ``quantities`` over the valid trims of ``model`` at one speed (one sampling).
 
     The family is sampled by running the fast solver's Levenberg–Marquardt from ``samples``
     seeded uniform random starts (plus the fast solver's own trim); the valid trims among the
@@ -80,32 +89,36 @@ def trim_range(model, speed_m_s: float = 0.0, *, quantity: Quantity = "current",
         :class:`~aircraftverse.physics.model.AircraftModel`.
     speed_m_s
         Forward speed [m/s].
-    quantity
-        ``"current"`` (battery current) or ``"power"`` (total motor power).
+    quantities
+        Any of ``"current"`` (battery current) and ``"power"`` (total motor power).
     radius_m
         Turn radius for a turning trim, None for straight flight [m].
     samples, seed
         Number of random starts and their seed.
     polish
         Refine the extremes with SLSQP.
+
+    Returns
+    -------
+    dict
+        quantity → :class:`TrimRange`.
     """
     from .trim import _lm_batch
 
-    if quantity not in ("current", "power"):
-        raise ValueError(f"quantity must be 'current' or 'power', got {quantity!r}")
+    for quantity in quantities:
+        if quantity not in ("current", "power"):
+            raise ValueError(f"quantity must be 'current' or 'power', got {quantity!r}")
+    speed = float(speed_m_s)
     problem = TrimProblem(model, radius_m)
     dyn = problem.dyn
     rng = np.random.default_rng(seed)
-    y_fast = solve_pass(model, np.array([float(speed_m_s)]), radius_m=radius_m).y
+    y_fast = solve_pass(model, np.array([speed]), radius_m=radius_m).y
     y0 = np.vstack([y_fast, problem.lo + (problem.hi - problem.lo) * rng.random((samples, problem.n))])
-    y, _, _ = _lm_batch(problem, y0, np.full(y0.shape[0], float(speed_m_s)), max_iter=60)
+    y, _, _ = _lm_batch(problem, y0, np.full(y0.shape[0], speed), max_iter=60)
 
     def evaluate(yy):
         yy = np.clip(np.atleast_2d(yy), problem.lo, problem.hi)
-        return problem.full(yy, np.full(yy.shape[0], float(speed_m_s)))
-
-    def values(out):
-        return out["battery_current"].sum(axis=1) if quantity == "current" else out["total_power"]
+        return problem.full(yy, np.full(yy.shape[0], speed))
 
     def margins(out):
         g = 1.0 - out["current"] / problem.current_limit
@@ -118,14 +131,22 @@ def trim_range(model, speed_m_s: float = 0.0, *, quantity: Quantity = "current",
 
     out = evaluate(y)
     ok = valid(out)
-    if not ok.any():
-        return TrimRange(float(speed_m_s), quantity, None, None, None, None)
-    y, v = y[ok], values(out)[ok]
-    lo_y, hi_y = y[np.argmin(v)], y[np.argmax(v)]
-    if polish:
-        lo_y = _polish(problem, lo_y, 1.0, evaluate, values, margins, valid)
-        hi_y = _polish(problem, hi_y, -1.0, evaluate, values, margins, valid)
-    return TrimRange(float(speed_m_s), quantity, float(values(evaluate(lo_y))[0]), float(values(evaluate(hi_y))[0]), lo_y, hi_y)
+    ranges = {}
+    for quantity in quantities:
+        def values(o, quantity=quantity):
+            return o["battery_current"].sum(axis=1) if quantity == "current" else o["total_power"]
+
+        if not ok.any():
+            ranges[quantity] = TrimRange(speed, quantity, None, None, None, None)
+            continue
+        v = values(out)[ok]
+        lo_y, hi_y = y[ok][np.argmin(v)], y[ok][np.argmax(v)]
+        if polish:
+            lo_y = _polish(problem, lo_y, 1.0, evaluate, values, margins, valid)
+            hi_y = _polish(problem, hi_y, -1.0, evaluate, values, margins, valid)
+        ranges[quantity] = TrimRange(speed, quantity, float(values(evaluate(lo_y))[0]), float(values(evaluate(hi_y))[0]),
+                                     lo_y, hi_y)
+    return ranges
 
 
 def _polish(problem, y0, sign, evaluate, values, margins, valid):

@@ -406,7 +406,7 @@ class AircraftModel:
 
     def with_changes(self, **changes) -> "AircraftModel":
         """Return a copy with some fields replaced (e.g. ``mass_kg``, ``drag_areas_m2``)."""
-        from dataclasses import fields, replace
+        from dataclasses import fields
 
         kwargs = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
         kwargs.update(changes)

@@ -148,19 +148,21 @@ class TrimProblem:
         phi = y[:, self.n_ch + 1] if self.turning else np.zeros(y.shape[0])
         return uc, theta, phi
 
-    def residuals(self, y, speeds, *, omega_guess=None, newton_iterations=8, power_offset_w=1.0, surface_weight=0.0):
+    def residuals(self, y, speeds, *, omega_guess=None, newton_iterations=8, power_offset_w=1.0, surface_weight=0.0,
+                  currents=False):
         """Residual vectors z (B, m [+ surfaces]), accelerations (B, 6) and motor speeds (B, Np).
 
         ``power_offset_w`` adds a constant to every motor power under the square root (1 W in the
         fast solver so that √P stays differentiable at 0; the minimiser of Σz² is unchanged).
         ``surface_weight`` > 0 appends ``surface_weight·(uc − 0.5)`` for every channel (the fast
         solver's preference for the trim nearest the original's start point uc = 0.5).
+        ``currents`` also returns the motor currents (B, Np) last.
         """
         uc, theta, phi = self.split(y)
         speeds = np.asarray(speeds, dtype=float)
-        acc, power, omega = self.dyn.evaluate(
-            uc, theta, phi, speeds, self.yaw_rate(speeds), omega_guess=omega_guess, newton_iterations=newton_iterations
-        )
+        out = self.dyn.evaluate(uc, theta, phi, speeds, self.yaw_rate(speeds), omega_guess=omega_guess,
+                                newton_iterations=newton_iterations, currents=currents)
+        acc, power, omega = out[:3]
         self.evaluations += y.shape[0]
         extra = self.surface_channels.size if surface_weight > 0 else 0
         z = np.empty((y.shape[0], self.m + extra))
@@ -168,23 +170,17 @@ class TrimProblem:
         z[:, 6 : self.m] = self.w3 * np.sqrt(np.abs(power) + power_offset_w)
         if extra:
             z[:, self.m :] = surface_weight * (uc[:, self.surface_channels] - 0.5)
-        return z, acc, omega
+        return (z, acc, omega, out[3]) if currents else (z, acc, omega)
 
     def score(self, y, speeds):
         """The fast solver's uniform comparison of solutions y (B, n).
 
-        Returns ``(cost, acc, within)``: Σz² with the pull towards uc = 0.5 (weight
-        SURFACE_WEIGHT) and the 1 W power offset, the accelerations (B, 6), and whether every
-        motor current is within the warning limit min(I_max, P_max/V_batt) (B,).
+        Returns ``(cost, acc, within)``: Σz² of :meth:`residuals` with the pull towards uc = 0.5
+        (weight SURFACE_WEIGHT) and the 1 W power offset, the accelerations (B, 6), and whether
+        every motor current is within the warning limit min(I_max, P_max/V_batt) (B,).
         """
-        uc, theta, phi = self.split(y)
-        speeds = np.asarray(speeds, dtype=float)
-        acc, power, _, _, _, current, _ = self.dyn.evaluate(uc, theta, phi, speeds, self.yaw_rate(speeds), jacobian="current")
-        self.evaluations += y.shape[0]
-        cost = (np.einsum("bk,bk->b", acc * self.weights, acc * self.weights)
-                + self.w3**2 * (np.abs(power) + 1.0).sum(axis=1)
-                + SURFACE_WEIGHT**2 * np.einsum("bk,bk->b", uc - 0.5, uc - 0.5))
-        return cost, acc, np.all(current <= self.current_limit, axis=1)
+        z, acc, _, current = self.residuals(y, speeds, surface_weight=SURFACE_WEIGHT, currents=True)
+        return np.einsum("bm,bm->b", z, z), acc, np.all(current <= self.current_limit, axis=1)
 
     def full(self, y, speeds):
         """The full evaluation dict of :meth:`Dynamics.evaluate` at solutions y."""

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
+from ..design.generator import DEFAULT_CONFIG
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DesignRecord
@@ -34,10 +35,11 @@ class BuildSpec:
     turns: bool = True
     geometry: bool = True
     physics: bool = True
-    min_props: int = 1
-    max_props: int = 16
-    min_wings: int = 0
-    max_wings: int = 12
+    # the generator's own limits unless given
+    min_props: int = DEFAULT_CONFIG.min_props
+    max_props: int = DEFAULT_CONFIG.max_props
+    min_wings: int = DEFAULT_CONFIG.min_wings
+    max_wings: int = DEFAULT_CONFIG.max_wings
     hubs: tuple[str, ...] = ()
 
     def options(self) -> EvaluateOptions:
