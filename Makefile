@@ -10,6 +10,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q torch==2.13.0  # first and pinned: the CPU wheel (see pyproject's learn extra)
 	$(PY) -m pip install -q -e '.[all,dev]'
 	touch $@
 

@@ -14,6 +14,8 @@ REFERENCE_DESIGNS = ("design_1", "design_2", "design_3", "design_10", "design_11
 
 def require_shared(path: Path = SHARED) -> Path:
     """Skip the calling test with a clear reason when ``../shared`` (or a part of it) is absent."""
+    if not SHARED.exists():
+        pytest.skip("../shared is absent: the reference data lives in ../shared next to the repository")
     if not path.exists():
-        pytest.skip(f"{path} is absent: reference data lives in ../shared next to the repository")
+        pytest.skip(f"{path} is absent from ../shared")
     return path

@@ -1,24 +1,45 @@
-"""Small file helpers used at the edges: atomic writes so that no half-written file is ever left."""
+"""Small file helpers used at the edges: atomic writes so that no half-written file or folder is ever left."""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
+import uuid
+from collections.abc import Mapping
 from pathlib import Path
 
 from .errors import AircraftVerseError
 
 
-def write_atomic(path, data: bytes | str) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def default_mode(folder: bool = False) -> int:
+    """Permission bits a new file (or folder) gets from the process umask, as ``open`` would give."""
+    return (0o777 if folder else 0o666) & ~_umask()
+
+
+def write_atomic(path, data: bytes | str, *, fsync: bool = False) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+
+    The file gets the permission bits of the umask (``mkstemp`` alone would give 0600).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     mode = "wb" if isinstance(data, bytes) else "w"
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, default_mode())
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8", "newline": ""})) as f:
             f.write(data)
+            if fsync:
+                f.flush()
+                os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -26,6 +47,53 @@ def write_atomic(path, data: bytes | str) -> None:
         except FileNotFoundError:
             pass
         raise
+
+
+def fsync_dir(path: Path) -> None:
+    """Flush a folder's entries to disk (best effort)."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_folder(folder, files: Mapping[str, bytes | str], *, replace: bool = False, fsync: bool = False) -> Path:
+    """Write ``files`` (name → content) into ``folder`` so that no reader sees a half-written set.
+
+    A new folder is written under a temporary name and renamed when complete. An existing folder
+    is swapped whole for the new one with ``replace`` (for folders this project owns, e.g. a dataset's
+    ``design_<k>``); otherwise only the named files in it are replaced, each atomically, and every
+    other file in it is left alone.
+    """
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    if folder.is_dir() and not replace:
+        for name, data in files.items():
+            write_atomic(folder / name, data, fsync=fsync)
+        return folder
+    tmp = folder.parent / f".{folder.name}.tmp-{uuid.uuid4().hex[:8]}"
+    tmp.mkdir()
+    try:
+        os.chmod(tmp, default_mode(folder=True))
+        for name, data in files.items():
+            write_atomic(tmp / name, data, fsync=fsync)
+        if folder.exists():
+            trash = folder.parent / f".{folder.name}.old-{uuid.uuid4().hex[:8]}"
+            os.replace(folder, trash)
+            shutil.rmtree(trash, ignore_errors=True)
+        os.replace(tmp, folder)
+        if fsync:
+            fsync_dir(folder.parent)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
 
 
 def read_json(path):
@@ -39,6 +107,8 @@ def read_json(path):
         raise AircraftVerseError("is a folder, expected a JSON file", file=str(path)) from None
     except UnicodeDecodeError as err:
         raise AircraftVerseError(f"not UTF-8 text ({err.reason})", file=str(path)) from None
+    except OSError as err:
+        raise AircraftVerseError(f"cannot read: {err.strerror}", file=str(path)) from None
     return parse_json_text(text, file=str(path))
 
 

@@ -16,5 +16,8 @@ SHARED_DATA = Path(os.environ.get("AIRCRAFTVERSE_SHARED_DATA", REPO_ROOT.parent 
 def shared_data() -> Path:
     """Path of ``../shared/data``; skips the test when that folder is not present."""
     if not (SHARED_DATA / "apc_per3").is_dir() or not (SHARED_DATA / "corpus").is_dir():
-        pytest.skip(f"source data folder {SHARED_DATA} not present (only needed to rebuild/verify)")
+        from refdata import require_shared
+
+        require_shared(SHARED_DATA / "corpus")
+        pytest.skip(f"source data folder {SHARED_DATA} incomplete (only needed to rebuild/verify)")
     return SHARED_DATA

@@ -11,6 +11,7 @@ from aircraftverse.catalog import Catalog
 from aircraftverse.design import nodes as n
 from aircraftverse.design.sizing import SIZING_RULES, battery_dimensions_mm, size_fuselage, size_tree, sized_name
 from aircraftverse.design.tree_io import load_tree
+from refdata import require_shared
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = REPO_ROOT.parent / "shared" / "reference" / "aircraftverse"
@@ -25,7 +26,7 @@ def catalog():
 def _reference_tree(name: str):
     path = REFERENCE / name / "design_tree.json"
     if not path.is_file():
-        pytest.skip(f"reference design {path} not present (../shared is only in CI and the dev checkout)")
+        require_shared(path)
     return load_tree(path)
 
 

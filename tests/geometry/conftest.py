@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from georef import DESIGNS, REFERENCE
+from refdata import require_shared
 
 
 @pytest.fixture(scope="session")
@@ -17,8 +18,7 @@ def specs():
 
 @pytest.fixture(scope="session")
 def ref_netlists():
-    if not REFERENCE.is_dir():
-        pytest.skip(f"reference designs not found: {REFERENCE}")
+    require_shared(REFERENCE)
     from aircraftverse.design.netlist import load_netlist
 
     return {d: load_netlist(REFERENCE / d / "design_low_level.json") for d in DESIGNS}

@@ -13,6 +13,6 @@ DESIGNS = SHARED / "reference" / "aircraftverse"
 
 def need(path: Path) -> Path:
     """Skip the test when a ../shared reference file is missing."""
-    if not path.exists():
-        pytest.skip(f"reference data {path} not available (needs ../shared next to the repository)")
-    return path
+    from refdata import require_shared
+
+    return require_shared(path)

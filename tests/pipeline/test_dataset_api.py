@@ -50,7 +50,7 @@ def test_split_is_fixed_and_proportional():
     (["--hubs", "NoSuchHub"], "unknown hub type 'NoSuchHub'"),
     (["--max-props", "0"], "max_props"),
     (["--workers", "0"], "--workers"),
-    (["--n", "0"], "--n must be at least 1"),
+    (["--n", "0"], "expected an integer in 1..1,000,000"),
     (["--scheduler", "udp://x"], "--scheduler"),
 ])
 def test_build_cli_rejects_bad_options_before_any_work(tmp_path, capsys, argv, words):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ._options import positive_int
+
 KINDS = ("motors", "batteries", "propellers", "airfoils", "servos", "sensors")
 
 
@@ -124,5 +126,6 @@ def register(subparsers) -> None:
     p.add_argument("kind", choices=KINDS, help="which collection to list")
     p.add_argument("--query", "-q", default=None, metavar="TEXT",
                    help="only names containing TEXT (case-insensitive)")
-    p.add_argument("--limit", "-n", type=int, default=None, metavar="N", help="show at most N rows")
+    p.add_argument("--limit", "-n", type=positive_int(10**9, minimum=0), default=None, metavar="N",
+                   help="show at most N rows")
     p.set_defaults(func=run)

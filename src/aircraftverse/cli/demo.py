@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
+from ._options import positive_int
+from ._output import check_folder
 
 DEFAULT_OUT = "demo_out"
 DEFAULT_N = 12
@@ -14,21 +15,19 @@ def _cmd_demo(args) -> int:
     from ..catalog import Catalog
     from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree, validate
     from ..design.generator import Generator
-    from .._io import write_atomic
+    from .._io import write_folder
 
+    out = check_folder(args.out, lambda p: p.name.startswith("design_"))
     catalog = Catalog.load()
     gen = Generator(catalog=catalog)
-    out = Path(args.out)
     t0 = time.perf_counter()
     rows = []
     for k in range(1, args.n + 1):
         tree = gen.design(args.seed, k)
         problems = validate(tree, catalog)
         net = compile_netlist(tree, catalog)
-        folder = out / f"design_{k}"
-        write_atomic(folder / "design_tree.json", dumps_tree(tree))
-        write_atomic(folder / "design_seq.json", dumps_sequence(tree))
-        write_atomic(folder / "design_low_level.json", net.dumps())
+        write_folder(out / f"design_{k}", {"design_tree.json": dumps_tree(tree), "design_seq.json": dumps_sequence(tree),
+                                           "design_low_level.json": net.dumps()}, replace=True)
         counts = count_parts(tree)
         rows.append((f"design_{k}", tree.hub.node_type, counts.propellers, counts.wings,
                      len(net.components), "ok" if not problems else f"{len(problems)} problems"))
@@ -44,8 +43,12 @@ def _cmd_demo(args) -> int:
 
 def register(sub) -> None:
     """Add the ``demo`` subcommand."""
-    p = sub.add_parser("demo", help="generate and compile a handful of designs on built-in defaults")
-    p.add_argument("-n", type=int, default=DEFAULT_N, help=f"number of designs (default {DEFAULT_N})")
-    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"random seed (default {DEFAULT_SEED})")
+    p = sub.add_parser("demo", help="generate and compile a handful of designs on built-in defaults",
+                       description="Generate, validate and compile a few designs and print a table of them "
+                                   "(no geometry or physics: a first look in a second).")
+    p.add_argument("-n", "--n", type=positive_int(10_000), default=DEFAULT_N,
+                   help=f"number of designs (default {DEFAULT_N})")
+    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=DEFAULT_SEED,
+                   help=f"random seed (default {DEFAULT_SEED})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     p.set_defaults(func=_cmd_demo)

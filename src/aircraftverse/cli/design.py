@@ -14,6 +14,7 @@ from ..design import (
     validate,
 )
 from .._io import write_atomic
+from ._output import check_file, check_folder
 from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, read_tree
 
 CONVERSIONS = {
@@ -24,25 +25,44 @@ CONVERSIONS = {
 }
 
 
+def _validate_targets(file: str, breadth_first: bool) -> list[Path]:
+    """The design inputs behind one argument: the file or design folder itself, or each design folder in it."""
+    path = Path(file)
+    names = (TREE, SEQ, SEQ_BF)
+    if path.is_dir() and not any((path / n).is_file() for n in names):
+        inner = sorted((p for p in path.iterdir() if p.is_dir() and any((p / n).is_file() for n in names)),
+                       key=_natural_key)
+        if inner:
+            return inner
+    return [path]
+
+
+def _natural_key(path: Path):
+    digits = "".join(ch for ch in path.name if ch.isdigit())
+    return (path.name.rstrip("0123456789"), int(digits) if digits else -1, path.name)
+
+
 def _cmd_validate(args) -> int:
     status = 0
     from ..catalog import Catalog
 
     catalog = Catalog.load()
-    for file in args.files:
-        try:
-            tree = read_tree(file, args.bf)
-        except AircraftVerseError as err:
-            print(f"error: {err}", file=sys.stderr)
-            status = 2
-            continue
-        problems = validate(tree, catalog)
-        for p in problems:
-            print(f"{file}: {p}")
-        if problems:
-            status = max(status, 1)
-        elif not args.quiet:
-            print(f"{file}: ok")
+    for arg in args.files:
+        for target in _validate_targets(arg, args.bf):
+            file = str(target)
+            try:
+                tree = read_tree(file, args.bf)
+            except AircraftVerseError as err:
+                print(f"error: {err}", file=sys.stderr)
+                status = 2
+                continue
+            problems = validate(tree, catalog)
+            for p in problems:
+                print(f"{file}: {p}")
+            if problems:
+                status = max(status, 1)
+            elif not args.quiet:
+                print(f"{file}: ok")
     return status
 
 
@@ -67,13 +87,12 @@ def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) 
 def _design_folders(root: Path, input_name: str) -> list[Path]:
     if (root / input_name).is_file():
         return [root]
-    return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=lambda p: p.name)
+    return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=_natural_key)
 
 
 def _cmd_convert(args) -> int:
     from ..catalog import Catalog
 
-    catalog = Catalog.load()
     src, dst = Path(args.input), Path(args.output)
     input_name, output_name = CONVERSIONS[args.kind]
     if args.bf:
@@ -82,34 +101,53 @@ def _cmd_convert(args) -> int:
     if not src.exists():
         raise AircraftVerseError("no such file or folder", file=str(src))
     if not src.is_dir():
-        _convert_one(args.kind, src, dst, args.bf, catalog)
+        targets = [(src, check_file(dst, "json", force=args.force, option="OUT"))]
+    else:
+        folders = _design_folders(src, input_name)
+        if not folders:
+            raise AircraftVerseError(f"no design folder with {input_name} found", file=str(src))
+        if folders == [src]:  # one design folder: OUT is a file name (*.json) or a folder for output_name
+            out = dst if dst.suffix.lower() == ".json" else dst / output_name
+            targets = [(src / input_name, out)]
+        else:
+            names = {f.name for f in folders}
+            check_folder(dst, lambda p: p.is_dir() and p.name in names, force=args.force, option="OUT")
+            targets = [(f / input_name, dst / f.name / output_name) for f in folders]
+        for _, out in targets:
+            check_file(out, "json", force=args.force, option="OUT")
+    catalog = Catalog.load()
+    if not src.is_dir() or targets[0][0].parent == src:  # one design: its error is the command's
+        _convert_one(args.kind, *targets[0], args.bf, catalog)
         return 0
-    folders = _design_folders(src, input_name)
-    if not folders:
-        raise AircraftVerseError(f"no design folder with {input_name} found", file=str(src))
     failed = 0
-    for folder in folders:
-        out = dst / output_name if folder == src else dst / folder.name / output_name
+    for inp, out in targets:
         try:
-            _convert_one(args.kind, folder / input_name, out, args.bf, catalog)
+            _convert_one(args.kind, inp, out, args.bf, catalog)
         except AircraftVerseError as err:
             print(f"error: {err}", file=sys.stderr)
             failed += 1
-    print(f"converted {len(folders) - failed} of {len(folders)} designs", file=sys.stderr)
+    print(f"converted {len(targets) - failed} of {len(targets)} designs", file=sys.stderr)
     return 2 if failed else 0
 
 
 def register(sub) -> None:
     """Add the ``validate`` and ``convert`` subcommands."""
-    p = sub.add_parser("validate", help="check design trees or sequences (exit 1 if any problem)")
-    p.add_argument("files", nargs="+", metavar="FILE", help="design_tree.json, design_seq.json or a design folder")
+    p = sub.add_parser("validate", help="check design trees or sequences (exit 1 if any problem)",
+                       description="Check designs against the grammar, the catalog and the parameter ranges; one "
+                                   "line per problem, exit 1 if any problem, 2 if a file cannot be read.")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="design_tree.json, design_seq.json, a design folder or a folder of design folders")
     p.add_argument("--bf", action="store_true", help="sequences are breadth-first")
     p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
     p.set_defaults(func=_cmd_validate)
 
-    p = sub.add_parser("convert", help="translate between tree, sequence and low-level netlist")
-    p.add_argument("kind", choices=sorted(CONVERSIONS))
+    p = sub.add_parser("convert", help="translate between tree, sequence and low-level netlist",
+                       description="Translate a design between its representations: tree2seq (design_tree.json → "
+                                   "design_seq.json), seq2tree, tree2lowlevel (→ design_low_level.json).")
+    p.add_argument("kind", choices=sorted(CONVERSIONS), help="which translation: " + ", ".join(sorted(CONVERSIONS)))
     p.add_argument("input", metavar="IN", help="input file, design folder, or folder of design folders")
-    p.add_argument("output", metavar="OUT", help="output file (or folder when IN is a folder)")
+    p.add_argument("output", metavar="OUT", help="output file (*.json), or a folder when IN is a folder")
     p.add_argument("--bf", action="store_true", help="read/write the breadth-first sequence (design_seq_bf.json)")
+    p.add_argument("--force", action="store_true", help="replace existing files that are not JSON, or write into "
+                                                        "a folder that holds other files")
     p.set_defaults(func=_cmd_convert)

@@ -7,6 +7,13 @@ import json
 from pathlib import Path
 
 from ..errors import PhysicsError
+from ._options import finite_float
+from ._output import check_folder, check_image
+
+
+FLY_FILES = ("trims.npy", "output.json", "flight.json")
+#: units of the ``trims.npy`` columns, in their order (physics.sweep.TRIMS_COLUMNS)
+TRIMS_UNITS = ("m", "s", "deg", "-", "N", "N", "N", "A", "W", "-", "-", "-")
 
 
 def register(subparsers) -> None:
@@ -15,25 +22,30 @@ def register(subparsers) -> None:
         "fly",
         help="trim a design over 0-50 m/s and write trims.npy, output.json and flight.json",
         description=(
-            "Trim a design over the speed sweep with the open SwRI-compatible flight-dynamics model. "
-            "DESIGN is a design_tree.json, a design_low_level.json, a design folder, or an SwRI FDM "
-            "namelist (*.inp). Writes trims.npy, output.json and flight.json (the full record) to DIR."
+            "Trim a design over the speed sweep with the open SwRI-compatible flight-dynamics model "
+            "and write trims.npy, output.json and flight.json (the full record) to DIR."
         ),
     )
-    p.add_argument("design", metavar="DESIGN_OR_INP")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("design", metavar="DESIGN_OR_INP",
+                   help="a design folder, design_tree.json, design_seq.json, design_low_level.json, "
+                        "or an SwRI FDM namelist (*.inp)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier fly output)")
     p.add_argument("--turns", action="store_true", help="also run the two turning passes (output.json then follows the last one)")
     p.add_argument("--solver", choices=("fast", "reference"), default="fast", help="trim solver (default fast)")
-    p.add_argument("--radii", nargs=2, type=float, metavar=("R1", "R2"), help="turn radii in m (default 500 -300)")
-    p.add_argument("--plot", metavar="PNG", help="also draw the trims table to this PNG file")
-    p.add_argument("--family", type=float, action="append", metavar="SPEED",
+    p.add_argument("--radii", nargs=2, type=finite_float(-1e6, 1e6, nonzero_below=1.0), metavar=("R1", "R2"),
+                   help="turn radii in m, |R| >= 1 (default 500 -300)")
+    p.add_argument("--plot", metavar="PNG", help="also draw the trims table to this picture file")
+    p.add_argument("--family", type=finite_float(0.0, 100.0), action="append", metavar="SPEED",
                    help="also print the range of current and power over all valid straight trims at SPEED m/s "
-                        "(over-actuated designs have a family of trims; repeatable)")
+                        "(0..100; over-actuated designs have a family of trims; repeatable)")
     p.add_argument("--quiet", action="store_true", help="do not print the trims table")
+    p.add_argument("--force", action="store_true", help="write into a folder (or over a --plot file) that holds "
+                                                        "other files (only this command's files are replaced)")
     p.set_defaults(func=run)
 
 
 def _load(path: Path):
+    from ..design.load import read_checked_netlist
     from ..physics.designs import model_from_design
     from ..physics.model import AircraftModel
 
@@ -46,10 +58,12 @@ def _load(path: Path):
         if text.startswith("&"):
             return AircraftModel.from_namelist(path), {"interferences": 0}
         raise PhysicsError("expected a design JSON, a design folder or an SwRI namelist (*.inp)", file=str(path))
-    return model_from_design(path)
+    read_checked_netlist(path)
+    return model_from_design(path, interferences=True)
 
 
-def _plot(report, png: Path) -> None:
+def plot_trims(report, fmt: str = "png") -> bytes:
+    """Picture of the straight-flight trims table against speed; excluded speeds that converged are marked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -61,61 +75,69 @@ def _plot(report, png: Path) -> None:
     t = report.trims_array()
     v = np.arange(t.shape[0])
     ok = t.any(axis=1)
+    excluded = [p for p in report.passes[0].points if p.converged and not p.is_valid]
     fig, axes = plt.subplots(3, 4, figsize=(14, 8), sharex=True)
     for k, ax in enumerate(axes.flat):
-        ax.plot(v[ok], t[ok, k], "o-", ms=3)
-        ax.set_title(TRIMS_COLUMNS[k], fontsize=9)
+        ax.plot(v[ok], t[ok, k], "o-", ms=3, label="trimmed")
+        if excluded:
+            ax.plot([p.speed_m_s for p in excluded], [p.summary_row()[k] for p in excluded], "x", color="#d62728",
+                    ms=5, label="converged, excluded by a limit")
+        ax.set_title(f"{TRIMS_COLUMNS[k]} [{TRIMS_UNITS[k]}]", fontsize=9)
+        ax.set_xlim(0, t.shape[0] - 1)
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("speed [m/s]")
-    fig.suptitle(f"{report.model_name}: straight-flight trims")
+    if not ok.any():
+        fig.text(0.5, 0.5, "no trimmed speed: this design cannot hold any speed of the sweep",
+                 ha="center", va="center", fontsize=14, color="#d62728",
+                 bbox=dict(facecolor="white", edgecolor="#d62728"))
+    elif excluded:
+        axes.flat[0].legend(fontsize=8, loc="best")
+    n_ok = int(ok.sum())
+    fig.suptitle(f"{report.model_name}: straight-flight trims ({n_ok} of {t.shape[0]} speeds trimmed)")
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    fig.savefig(buf, format=fmt, dpi=90)
     plt.close(fig)
-    from .._io import write_atomic
-
-    write_atomic(png, buf.getvalue())
+    return buf.getvalue()
 
 
 def run(args) -> int:
     """Run ``fly``; returns the exit code."""
     import numpy as np
 
-    from .._io import write_atomic
+    from .._io import write_atomic, write_folder
     from ..physics.sweep import sweep
 
-    for v in args.family or ():
-        if not 0.0 <= v <= 100.0:
-            raise PhysicsError(f"--family: expected a speed in 0..100 m/s, got {v:g}")
-    args.family = [v + 0.0 for v in args.family or ()]   # -0 → 0
+    out = check_folder(args.out, FLY_FILES, force=args.force)
+    plot_format = check_image(args.plot, force=args.force, option="--plot") if args.plot else None
     model, extras = _load(Path(args.design))
     report = sweep(model, turns=args.turns, solver=args.solver, radii=args.radii,
                    interferences=int(extras.get("interferences") or 0))
-    out = Path(args.out)
+    picture = plot_trims(report, plot_format) if plot_format else None
     buf = io.BytesIO()
     np.save(buf, report.trims_array())
-    write_atomic(out / "trims.npy", buf.getvalue())
-    write_atomic(out / "output.json", json.dumps(report.output_json(), indent=1) + "\n")
-    write_atomic(out / "flight.json", json.dumps(report.record(), indent=1, allow_nan=False) + "\n")
-    if args.plot:
-        _plot(report, Path(args.plot))
+    write_folder(out, {"trims.npy": buf.getvalue(),
+                       "output.json": json.dumps(report.output_json(), indent=1) + "\n",
+                       "flight.json": json.dumps(report.record(), indent=1, allow_nan=False) + "\n"})
+    if picture is not None:
+        write_atomic(args.plot, picture)
     if not args.quiet:
         for k in range(len(report.passes)):
             print(report.table_text(k))
             print()
         o = report.output_json()
         print(f"Hover_Time {o['Hover_Time']:.2f} s, Max_Speed {o['Max_Speed']:g} m/s, "
-              f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s; wrote {out}/trims.npy, output.json, flight.json")
-    if args.family:
+              f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s, Interferences "
+              f"{o['Interferences']}; wrote {out}/trims.npy, output.json, flight.json")
+    for v in args.family or ():
         from ..physics.family import trim_ranges
 
-        for v in args.family:
-            ranges = trim_ranges(model, v)
-            cur, pw = ranges["current"], ranges["power"]
-            if cur.low is None:
-                print(f"trim family at {v:g} m/s: no valid trim found")
-            else:
-                print(f"trim family at {v:g} m/s: current {cur.low:.2f}..{cur.high:.2f} A, "
-                      f"total power {pw.low:.1f}..{pw.high:.1f} W over the valid trims found")
+        ranges = trim_ranges(model, v)
+        cur, pw = ranges["current"], ranges["power"]
+        if cur.low is None:
+            print(f"trim family at {v:g} m/s: no valid trim found")
+        else:
+            print(f"trim family at {v:g} m/s: current {cur.low:.2f}..{cur.high:.2f} A, "
+                  f"total power {pw.low:.1f}..{pw.high:.1f} W over the valid trims found")
     return 0

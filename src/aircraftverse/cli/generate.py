@@ -11,14 +11,16 @@ options into the same folder is refused.
 from __future__ import annotations
 
 import json
-import os
-import shutil
+import re
 import sys
-import tempfile
 from pathlib import Path
 
 from .._io import write_atomic
 from ..errors import AircraftVerseError
+from ._options import positive_int
+from ._output import check_folder
+
+_DESIGN_FOLDER = re.compile(r"design_\d+$")
 
 TREE, SEQ, LOW = "design_tree.json", "design_seq.json", "design_low_level.json"
 MANIFEST = "generator.json"
@@ -69,8 +71,10 @@ def _manifest(args, cfg) -> dict:
 
 
 def _check_manifest(out: Path, manifest: dict) -> None:
+    """Refuse other options than those the folder's designs were drawn with; record the options."""
     path = out / MANIFEST
-    if path.is_file():
+    has_designs = out.is_dir() and any(_DESIGN_FOLDER.match(p.name) for p in out.iterdir())
+    if path.is_file() and has_designs:
         try:
             old = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError):
@@ -82,32 +86,15 @@ def _check_manifest(out: Path, manifest: dict) -> None:
                 "use another --out folder or the same options",
                 file=str(path),
             )
-    else:
-        write_atomic(path, json.dumps(manifest, indent=2) + "\n")
+    write_atomic(path, json.dumps(manifest, indent=2) + "\n")
+
+
+def _is_own(path: Path) -> bool:
+    return path.name == MANIFEST or bool(_DESIGN_FOLDER.match(path.name))
 
 
 def _is_complete(folder: Path) -> bool:
     return all((folder / f).is_file() for f in (TREE, SEQ, LOW))
-
-
-def write_design_folder(out: Path, k: int, files: dict[str, str]) -> Path:
-    """Write ``files`` into ``out/design_k`` through a temporary folder and a rename."""
-    final = out / f"design_{k}"
-    tmp = Path(tempfile.mkdtemp(dir=out, prefix=f".design_{k}.", suffix=".tmp"))
-    try:
-        for name, text in files.items():
-            write_atomic(tmp / name, text)
-        if final.exists():  # an incomplete folder left by someone else: replace it
-            trash = Path(tempfile.mkdtemp(dir=out, prefix=f".design_{k}.", suffix=".old"))
-            os.replace(final, trash / final.name)
-            os.replace(tmp, final)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            os.replace(tmp, final)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return final
 
 
 def _progress(total: int, enabled: bool):
@@ -122,20 +109,16 @@ def _progress(total: int, enabled: bool):
 
 
 def _cmd_generate(args) -> int:
+    from .._io import write_folder
     from ..design.generator import GenerationError, Generator
     from ..design.sequence import dumps_sequence
     from ..design.tree_io import dumps_tree
 
-    if args.num_designs < 0:
-        raise AircraftVerseError(f"-n must be >= 0, got {args.num_designs}")
-    if args.seed < 0 or args.start < 0:
-        raise AircraftVerseError("--seed and --start must be non-negative integers")
+    out = check_folder(args.out, _is_own)
     cfg = _config(args)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise AircraftVerseError("exists and is not a folder", file=str(out))
-    out.mkdir(parents=True, exist_ok=True)
-    _check_manifest(out, _manifest(args, cfg))
+    manifest = _manifest(args, cfg)
+    if (out / MANIFEST).is_file():
+        _check_manifest(out, manifest)
     gen = Generator(cfg)
     bar = _progress(args.num_designs, not args.no_progress)
     written = skipped = draws = 0
@@ -148,7 +131,10 @@ def _cmd_generate(args) -> int:
                     d = gen.draw(args.seed, k, compile=True)
                 except GenerationError as err:
                     raise AircraftVerseError(str(err)) from None
-                write_design_folder(out, k, {TREE: dumps_tree(d.tree), SEQ: dumps_sequence(d.tree), LOW: d.netlist.dumps()})
+                if not written:
+                    _check_manifest(out, manifest)  # written with the first design: a failed run leaves none
+                write_folder(out / f"design_{k}", {TREE: dumps_tree(d.tree), SEQ: dumps_sequence(d.tree),
+                                                   LOW: d.netlist.dumps()}, replace=True)
                 written += 1
                 draws += d.attempts
             if bar is not None:
@@ -163,16 +149,20 @@ def _cmd_generate(args) -> int:
 
 def register(subparsers) -> None:
     """Add the ``generate`` subcommand."""
+    from ..design.generator import MAX_DESIGNS
+
     p = subparsers.add_parser(
         "generate",
         help="generate random designs (the AircraftVerse generator)",
-        description="Draw designs with the AircraftVerse generator (spec §2.7) and write design_k/"
+        description="Draw designs with the AircraftVerse probabilistic generator and write design_k/"
         f"{{{TREE}, {SEQ}, {LOW}}}. Design k depends on (--seed, k) only; rerunning skips complete folders.",
     )
-    p.add_argument("-n", "--num-designs", type=int, required=True, metavar="N", help="number of designs")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--start", type=int, default=1, metavar="K", help="index of the first design (default 1)")
+    p.add_argument("-n", "--n", "--num-designs", dest="num_designs", type=positive_int(MAX_DESIGNS), required=True,
+                   metavar="N", help=f"number of designs, 1..{MAX_DESIGNS:,}")
+    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=0, help="random seed (default 0)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier generate output)")
+    p.add_argument("--start", type=positive_int(2**62, minimum=0), default=1, metavar="K",
+                   help="index of the first design (default 1)")
     p.add_argument("--min-props", type=int, default=None, help="fewest propellers (default 1)")
     p.add_argument("--max-props", type=int, default=None, help="most propellers (default 16)")
     p.add_argument("--min-wings", type=int, default=None, help="fewest wings (default 0)")

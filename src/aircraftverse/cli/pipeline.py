@@ -2,46 +2,78 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
 from ..errors import AircraftVerseError
+from ._options import MAX_POINTS, positive_int
+from ._output import check_folder, check_image
+
+#: what a dataset folder written by ``build`` holds
+DATASET_ENTRIES = ("records", "index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures",
+                   "build.json")
+_DESIGN_FOLDER = re.compile(r"design_\d+$")
 
 
 def _cmd_evaluate(args) -> int:
+    from .._io import write_folder
     from ..catalog import Catalog
     from ..design import check
-    from ..pipeline.evaluate import EvaluateOptions, evaluate
-    from ..pipeline.store import write_design_folder
     from ..design.load import read_tree
+    from ..pipeline.evaluate import EvaluateOptions, evaluate
+    from ..pipeline.record import DESIGN_FILES
 
+    out = check_folder(args.out, DESIGN_FILES, force=args.force)
     catalog = Catalog.load()
     tree = read_tree(args.design)
     check(tree, catalog, file=str(args.design))
     rec = evaluate(tree, catalog, EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl))
     if not rec.is_ok:
         raise AircraftVerseError(f"evaluation failed in stage {rec.failed_stage}: {rec.error}", file=str(args.design))
-    write_design_folder(rec, Path(args.out))
+    write_folder(out, {name: rec.files[name] for name in DESIGN_FILES if name in rec.files})
     timings = ", ".join(f"{k} {v:.2f} s" for k, v in rec.timings_s.items())
-    print(f"{rec.name}: {rec.status}; wrote {len(rec.files)} files to {args.out} ({timings})")
-    out = rec.summary.get("output")
-    if out:
-        print("  " + ", ".join(f"{k}={out[k]:.4g}" for k in ("Mass", "Hover_Time", "Max_Speed", "Max_Distance", "Interferences") if k in out))
+    print(f"{rec.name}: {rec.status}; wrote {len(rec.files)} files to {out} ({timings})")
+    output = rec.summary.get("output")
+    if output:
+        print("  " + ", ".join(f"{k}={output[k]:.4g}" for k in ("Mass", "Hover_Time", "Max_Speed", "Max_Distance",
+                                                                 "Interferences") if k in output))
     return 0
+
+
+def is_dataset_entry(path: Path) -> bool:
+    """True for the entries ``build`` writes in a dataset folder."""
+    return path.name in DATASET_ENTRIES or bool(_DESIGN_FOLDER.match(path.name))
+
+
+def check_dataset_folder(root: Path) -> Path:
+    """A build's output folder: absent, empty, or a dataset that ``build`` wrote (records/ or build.json)."""
+    root = Path(root)
+    if root.is_dir() and any(root.iterdir()) and not ((root / "records").is_dir() or (root / "build.json").is_file()):
+        raise AircraftVerseError("--out: folder is not empty and is not a dataset written by build; nothing was "
+                                 "changed. Choose a new or empty folder", file=str(root))
+    return check_folder(root, is_dataset_entry)
 
 
 def _cmd_build(args) -> int:
     from ..pipeline.build import BuildSpec, build
+    from ..pipeline.dataset import Dataset
     from .generate import hub_name
 
+    root = check_dataset_folder(args.out)
     spec = BuildSpec(n=args.n, seed=args.seed, points=args.points, turns=not args.no_turns,
                      min_props=args.min_props, max_props=args.max_props, max_wings=args.max_wings,
                      hubs=tuple(hub_name(h) for h in args.hubs or ()))
-    result = build(spec, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet)
+    result = build(spec, root, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet)
     print(result.summary_line())
-    root = Path(args.out).resolve()
-    print(f"data: {root}/design_*/   index: {root}/index.parquet   data card: {root}/DATACARD.md   "
-          f"figure: {root}/figures/summary.png")
+    index = Dataset(root).index
+    if len(index):
+        trimmed = int((index["status"] == "ok").sum())
+        hover = int((index["Hover_Time"].fillna(0) > 0).sum())
+        print(f"of {len(index)} designs in the dataset: {trimmed} trim at some speed, {hover} hover")
+    where = root.resolve()
+    print(f"data: {where}/design_*/   index: {where}/index.parquet   data card: {where}/DATACARD.md   "
+          f"figure: {where}/figures/summary.png")
     return 0 if result.failed == 0 or result.built > 0 else 1
 
 
@@ -49,13 +81,12 @@ def _cmd_stats(args) -> int:
     from ..pipeline.dataset import Dataset
     from ..pipeline.stats import summary_figure, summary_table
 
+    fig = Path(args.figure) if args.figure else Path(args.dir) / "figures" / "summary.png"
     ds = Dataset(args.dir)
+    fmt = check_image(fig, force=args.force, option="--figure")
     df = ds.index
     print(summary_table(df))
-    fig = Path(args.figure) if args.figure else Path(args.dir) / "figures" / "summary.png"
-    if not ds.is_native and not args.figure:
-        fig = Path("summary.png")
-    summary_figure(df, fig)
+    summary_figure(df, fig, fmt=fmt)
     print(f"figure: {fig}", file=sys.stderr)
     return 0
 
@@ -63,24 +94,37 @@ def _cmd_stats(args) -> int:
 def register(sub) -> None:
     """Add the ``evaluate``, ``build`` and ``stats`` subcommands."""
     from ..design.generator import DEFAULT_CONFIG
+    from ..design.generator import MAX_DESIGNS
     from ..pipeline.build import default_workers
     from ..pipeline.evaluate import DEFAULT_POINTS
 
-    p = sub.add_parser("evaluate", help="evaluate one design and write its eight AircraftVerse files")
+    p = sub.add_parser("evaluate", help="evaluate one design and write its eight AircraftVerse files",
+                       description="Run the whole chain on one design (netlist, geometry, mass, drag, flight "
+                                   "dynamics) and write the eight AircraftVerse files into a folder.")
     p.add_argument("design", help="design_tree.json, design_seq.json or a design folder")
-    p.add_argument("--out", required=True, help="output design folder")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"point-cloud size (default {DEFAULT_POINTS})")
+    p.add_argument("--out", required=True, metavar="DIR", help="output design folder (new, empty, or an earlier "
+                                                               "evaluate output)")
+    p.add_argument("--points", type=positive_int(MAX_POINTS), default=DEFAULT_POINTS,
+                   help=f"point-cloud size, 1..{MAX_POINTS:,} (default {DEFAULT_POINTS})")
     p.add_argument("--no-turns", action="store_true", help="skip the two turning trim passes")
     p.add_argument("--ascii-stl", action="store_true", help="write cadfile.stl as ASCII (as the original)")
+    p.add_argument("--force", action="store_true", help="write into a folder that holds other files (only the "
+                                                        "eight design files are replaced)")
     p.set_defaults(func=_cmd_evaluate)
 
-    p = sub.add_parser("build", help="build an AircraftVerse-format dataset")
-    p.add_argument("--n", type=int, default=300, help="number of designs (default 300)")
-    p.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
-    p.add_argument("--out", default="dataset", help="dataset folder (default ./dataset)")
-    p.add_argument("--workers", type=int, default=default_workers(), help="worker processes (default: CPU cores)")
+    p = sub.add_parser("build", help="build an AircraftVerse-format dataset",
+                       description="Generate and evaluate designs 1..N of a seed in parallel and write a dataset "
+                                   "folder: design_<k>/ with the eight files, index.parquet, splits.json, "
+                                   "DATACARD.md, croissant.json and figures/. Resumable with --resume.")
+    p.add_argument("-n", "--n", type=positive_int(MAX_DESIGNS), default=300, metavar="N",
+                   help=f"number of designs, 1..{MAX_DESIGNS:,} (default 300)")
+    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=0, help="dataset seed (default 0)")
+    p.add_argument("--out", default="dataset", metavar="DIR", help="dataset folder (default ./dataset)")
+    p.add_argument("--workers", type=positive_int(1024), default=default_workers(),
+                   help="worker processes (default: CPU cores)")
     p.add_argument("--scheduler", default="local", help="local (spawn pool), processes (Dask LocalCluster) or tcp://HOST:PORT")
-    p.add_argument("--points", type=int, default=DEFAULT_POINTS, help=f"point-cloud size (default {DEFAULT_POINTS})")
+    p.add_argument("--points", type=positive_int(MAX_POINTS), default=DEFAULT_POINTS,
+                   help=f"point-cloud size (default {DEFAULT_POINTS})")
     p.add_argument("--resume", action="store_true", help="skip finished designs, redo the rest")
     p.add_argument("--no-turns", action="store_true", help="skip the turning trim passes (faster)")
     p.add_argument("--min-props", type=int, default=DEFAULT_CONFIG.min_props,
@@ -90,10 +134,13 @@ def register(sub) -> None:
     p.add_argument("--max-wings", type=int, default=DEFAULT_CONFIG.max_wings,
                    help=f"most wings (default {DEFAULT_CONFIG.max_wings})")
     p.add_argument("--hubs", nargs="+", metavar="HUB", help="restrict the hub types, e.g. 4_Sym 6_Sym")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_build)
 
-    p = sub.add_parser("stats", help="summarise a dataset (ours or the original layout) and plot Figure 4")
+    p = sub.add_parser("stats", help="summarise a dataset (ours or the original layout) and plot Figure 4",
+                       description="Print a summary table of a dataset folder (this project's, a generate output "
+                                   "or the original AircraftVerse layout) and draw the paper's Figure 4 analogue.")
     p.add_argument("dir", help="dataset folder")
-    p.add_argument("--figure", help="PNG path (default DIR/figures/summary.png)")
+    p.add_argument("--figure", help="picture path (.png, .jpg, .svg, .pdf; default DIR/figures/summary.png)")
+    p.add_argument("--force", action="store_true", help="replace a --figure file that is not an earlier picture")
     p.set_defaults(func=_cmd_stats)

@@ -87,6 +87,11 @@ logger.addHandler(logging.NullHandler())
 FUSELAGE_GROUP_TYPES = ("SingleBatteryFuselageWithComponents", "DualBatteryFuselageWithComponents")
 
 
+#: most designs one generate or build call may draw (AircraftVerse has 27,714; a million evaluated
+#: designs would be about 2 TB of files)
+MAX_DESIGNS = 1_000_000
+
+
 class GenerationError(AircraftVerseError):
     """The generator could not produce a design (e.g. no accepted draw within ``max_attempts``)."""
 

@@ -13,7 +13,7 @@ from pathlib import Path
 from .._io import read_json
 from ..errors import AircraftVerseError, NetlistError
 
-__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist"]
+__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist", "read_checked_netlist"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
 
@@ -71,3 +71,26 @@ def read_netlist(path):
         return compile_netlist(read_tree(path))
     except AircraftVerseError as err:
         raise err.with_file(path)
+
+
+def read_checked_netlist(path, catalog=None):
+    """:func:`read_netlist`, after validating the design: its tree (when the input has one) by the grammar's
+    ranges and rules, and the netlist's component names and parameter values; problems raise
+    :class:`~aircraftverse.errors.DesignValidationError` naming the file."""
+    from ..catalog import Catalog
+    from ..errors import DesignValidationError
+    from .validate import check
+
+    catalog = catalog or Catalog.load()
+    path = Path(path)
+    tree_file = path
+    if path.is_dir():
+        tree_file = next((path / n for n in (TREE, SEQ, SEQ_BF) if (path / n).is_file()), None)
+    if tree_file is not None and not (tree_file.is_file() and _is_netlist(read_json(tree_file))):
+        check(read_tree(tree_file), catalog, file=str(tree_file))
+    netlist = read_netlist(path)
+    problems = netlist.check(catalog)
+    if problems:
+        source = path / LOW_LEVEL if path.is_dir() and (path / LOW_LEVEL).is_file() else path
+        raise DesignValidationError(problems, file=str(source))
+    return netlist

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 import json
@@ -34,6 +35,10 @@ class Connection(NamedTuple):
     from_conn: str
     to_ci: str
     to_conn: str
+
+
+#: largest magnitude a netlist parameter may have (mm, degrees, kg): 100 m, far beyond any design
+MAX_PARAMETER_MAGNITUDE = 1e5
 
 
 class Parameter(NamedTuple):
@@ -103,6 +108,13 @@ class Netlist:
             elif comp.type in lib and e.from_conn not in lib[comp.type].connectors:
                 problems.append(f"{e.from_ci}: {comp.type} has no connector {e.from_conn!r}")
         for p in self.parameters:
+            try:
+                value = float(p.value)
+            except ValueError:
+                value = 0.0  # a text value (e.g. a name) has no range
+            if not math.isfinite(value) or abs(value) > MAX_PARAMETER_MAGNITUDE:
+                problems.append(f"parameter {p.name}: value {p.value} is out of range, expected a finite number "
+                                f"within ±{MAX_PARAMETER_MAGNITUDE:g} (mm, degrees or kg)")
             for inst, prop in p.targets:
                 comp = self.by_instance.get(inst)
                 if comp is None:

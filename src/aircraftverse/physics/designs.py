@@ -209,7 +209,8 @@ def model_from_assembly(
         raise PhysicsError(f"cannot build the flight model: {err}", file=source or None) from None
 
 
-def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False, settings=DEFAULT_SETTINGS):
+def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
+                      settings=DEFAULT_SETTINGS, interferences: bool = False):
     """Model of a design given as a folder (``design_low_level.json`` or ``design_tree.json``) or file.
 
     Parameters
@@ -222,6 +223,9 @@ def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fi
         When the folder has an AircraftVerse ``output.json``, use its ``Mass`` (the Creo mass).
     fit_reference_drag
         When the folder has a reference ``trims.npy``, use :func:`fit_drag_areas` (validation).
+    interferences
+        Count the interferences of the placed parts when the folder has no ``output.json`` that
+        gives them (else the extras' count is None when unknown).
 
     Returns
     -------
@@ -259,6 +263,10 @@ def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fi
             mass = float(ref["Mass"])
         if isinstance(ref, dict) and isinstance(ref.get("Interferences"), int):
             extras["interferences"] = ref["Interferences"]
+    if interferences and extras["interferences"] is None:
+        from ..geometry.interference import interferences as find_interferences
+
+        extras["interferences"] = len(find_interferences(asm))
     drag = None
     ref_trims = folder / "trims.npy"
     if ref_trims.is_file():

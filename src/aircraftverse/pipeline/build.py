@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
-from ..design.generator import DEFAULT_CONFIG
+from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DesignRecord
@@ -117,14 +118,77 @@ def _batches(ks: list[int], workers: int) -> list[list[int]]:
     return [ks[i:i + size] for i in range(0, len(ks), size)]
 
 
-def _progress(total: int, quiet: bool):
-    if quiet:
-        return None
+class Progress:
+    """Build progress on stderr: a tqdm bar on a terminal, else one plain line every ``every`` designs."""
+
+    def __init__(self, total: int, quiet: bool, every: int | None = None):
+        self.total, self.quiet, self.done, self.failed = total, quiet, 0, 0
+        self.every = every or max(1, min(500, total // 20 or 1))
+        self.t0 = time.perf_counter()
+        self.bar = None
+        if not quiet and total and sys.stderr.isatty():
+            try:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=total, unit="design", dynamic_ncols=True, smoothing=0.1, file=sys.stderr)
+            except ImportError:  # pragma: no cover
+                pass
+
+    def update(self, n: int, failed: int) -> None:
+        """Count ``n`` more finished designs (``failed`` failures in all so far)."""
+        before, self.done, self.failed = self.done, self.done + n, failed
+        if self.bar is not None:
+            self.bar.update(n)
+            self.bar.set_postfix(failed=failed, refresh=False)
+        elif not self.quiet and (self.done // self.every > before // self.every or self.done == self.total):
+            elapsed = time.perf_counter() - self.t0
+            rate = self.done / elapsed if elapsed > 0 else 0.0
+            eta = (self.total - self.done) / rate if rate > 0 else float("nan")
+            print(f"{self.done}/{self.total} designs ({failed} failed), {elapsed:.0f} s, "
+                  f"{rate * 3600:,.0f} designs/h, about {eta:.0f} s left", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Close the bar (if any)."""
+        if self.bar is not None:
+            self.bar.close()
+
+
+def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast when a Dask scheduler ``tcp://HOST:PORT`` does not answer."""
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address)
     try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
-    return tqdm(total=total, unit="design", dynamic_ncols=True, smoothing=0.1)
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise AircraftVerseError(f"--scheduler: expected tcp://HOST:PORT, got {address!r}")
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s):
+            pass
+    except OSError as err:
+        raise AircraftVerseError(f"--scheduler: cannot reach the Dask scheduler at {address} "
+                                 f"({err.strerror or err}); nothing was built") from None
+
+
+def _check_same_spec(root: Path, spec: BuildSpec) -> None:
+    """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow)."""
+    import json
+
+    path = root / "build.json"
+    if not path.is_file():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8")).get("spec", {})
+    except (OSError, ValueError, AttributeError):
+        return
+    new = spec_dict(spec)
+    diff = sorted(k for k in new if k != "n" and k in old and old[k] != new[k])
+    if diff:
+        raise AircraftVerseError(f"the dataset was built with other options ({', '.join(diff)} differ); use the "
+                                 "same options to resume, or another --out folder", file=str(path))
 
 
 def _run_local(spec, batches, root, workers, on_done):
@@ -196,8 +260,8 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     finalize
         Write the index, splits, data card, Croissant metadata and figures at the end.
     """
-    if spec.n < 1:
-        raise AircraftVerseError(f"--n must be at least 1, got {spec.n}")
+    if not 1 <= spec.n <= MAX_DESIGNS:
+        raise AircraftVerseError(f"--n must be in 1..{MAX_DESIGNS:,}, got {spec.n:,}")
     if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
         raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
     if workers < 1:
@@ -206,17 +270,20 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         _generator(spec, None)
     except ValueError as err:
         raise AircraftVerseError(str(err)) from None
+    if scheduler.startswith("tcp://"):
+        check_scheduler(scheduler)
     root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
-    clean_temporaries(root)
-    done = finished_designs(root)
+    done = finished_designs(root) if root.is_dir() else {}
     if done and not resume:
         raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an empty folder",
                                  file=str(root))
+    _check_same_spec(root, spec)
+    root.mkdir(parents=True, exist_ok=True)
+    clean_temporaries(root)
     todo = [k for k in range(1, spec.n + 1) if k not in done]
     result = BuildResult(root=root, skipped=spec.n - len(todo))
-    bar = _progress(len(todo), quiet)
     t0 = time.perf_counter()
+    progress = None
 
     def on_done(rows):
         for k, status in rows:
@@ -225,15 +292,18 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
                 result.failures[k] = status
             else:
                 result.built += 1
-        if bar is not None:
-            bar.update(len(rows))
-            bar.set_postfix(failed=result.failed, refresh=False)
+        if progress is not None:
+            progress.update(len(rows), result.failed)
 
     if todo and (workers > 1 or scheduler != "local"):
         # the first design runs here: it fills the on-disk caches (numba kernels, catalog tables)
         # before the workers start, so they do not all compile the same code at once
+        if not quiet:
+            print("first design (compiles the flight-dynamics kernels once per machine, up to a minute) ...",
+                  file=sys.stderr, flush=True)
         on_done(run_batch(spec, todo[:1], str(root)))
         todo = todo[1:]
+    progress = Progress(len(todo), quiet)
     batches = _batches(todo, workers)
     try:
         if scheduler == "local":
@@ -241,8 +311,7 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         else:
             _run_dask(spec, batches, root, workers, scheduler, on_done)
     finally:
-        if bar is not None:
-            bar.close()
+        progress.close()
     result.wall_s = time.perf_counter() - t0
     if finalize:
         from .finalize import finalize_dataset

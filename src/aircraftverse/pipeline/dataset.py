@@ -109,8 +109,17 @@ class Dataset:
         import pandas as pd
 
         if self.is_native:
-            return pd.read_parquet(self.root / "index.parquet")
+            path = self.root / "index.parquet"
+            try:
+                return pd.read_parquet(path)
+            except Exception as err:  # pyarrow raises several types for a damaged file
+                raise AircraftVerseError(f"cannot read the index ({type(err).__name__}: {_first_line(err)}); "
+                                         "rebuild it with `aircraftverse build --resume`", file=str(path)) from None
         return pd.DataFrame([scan_folder(p) for p in self.folders])
+
+
+def _first_line(err: Exception) -> str:
+    return (str(err).strip().splitlines() or [""])[0][:200]
 
 
 def scan_folder(folder: Path) -> dict:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
+
+from .._io import write_atomic
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
 PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401, 81, 385, 78, 381)))
@@ -27,10 +30,14 @@ def summary_table(df) -> str:
     metrics = [("Mass", "kg"), ("Hover_Time", "s"), ("Max_Speed", "m/s"), ("Max_Distance", "m"), ("Interferences", "")]
     present = [(m, u) for m, u in metrics if m in ok and ok[m].notna().any()]
     if present:
-        lines.append(f"{'metric':<14}{'unit':<6}{'min':>10}{'median':>10}{'max':>10}{'non-zero':>10}")
+        lines.append(f"{'metric':<14}{'unit':<6}{'min':>10}{'median':>10}{'max':>10}{'non-zero':>10}"
+                     f"{'median>0':>10}")
         for m, u in present:
             s = ok[m].dropna()
-            lines.append(f"{m:<14}{u:<6}{s.min():>10.3g}{s.median():>10.3g}{s.max():>10.3g}{(s > 0).mean():>10.1%}")
+            pos = s[s > 0]
+            median_pos = f"{pos.median():>10.3g}" if len(pos) else f"{'-':>10}"
+            lines.append(f"{m:<14}{u:<6}{s.min():>10.3g}{s.median():>10.3g}{s.max():>10.3g}{(s > 0).mean():>10.1%}"
+                         f"{median_pos}")
     time_cols = [c for c in df.columns if c.startswith("time_") and c.endswith("_s") and c != "time_total_s"]
     if time_cols:
         lines.append("median seconds per stage: " + ", ".join(
@@ -38,8 +45,8 @@ def summary_table(df) -> str:
     return "\n".join(lines)
 
 
-def summary_figure(df, path) -> Path:
-    """Write the Figure 4 analogue (2 × 3 panels) as PNG and return its path."""
+def summary_figure(df, path, fmt: str = "png") -> Path:
+    """Write the Figure 4 analogue (2 × 3 panels) as a picture (PNG by default) and return its path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -62,14 +69,15 @@ def summary_figure(df, path) -> Path:
         if x in ok and y in ok:
             ax.scatter(ok[x], ok[y], s=4 if len(ok) > 2000 else 30, alpha=0.4 if len(ok) > 2000 else 0.7,
                        marker=".", rasterized=True)
+            if not (ok[y].fillna(0) > 0).any():
+                ax.text(0.5, 0.5, f"no design with {yl} > 0", transform=ax.transAxes, ha="center", va="center",
+                        color="#d62728")
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
     fig.suptitle(f"{len(ok)} designs")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=80)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=80)
     plt.close(fig)
-    tmp.replace(path)
-    return path
+    write_atomic(path, buf.getvalue())
+    return Path(path)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import uuid
 from pathlib import Path
 
-from .._io import write_atomic
+from .._io import write_atomic, write_folder
 from .record import DESIGN_FILES, DesignRecord
 
 RECORDS_DIR = "records"
@@ -19,41 +17,10 @@ def design_folder_name(k: int) -> str:
     return f"design_{k}"
 
 
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
 def write_design_folder(record: DesignRecord, folder: Path) -> None:
     """Write the record's files into ``folder`` atomically (replacing an older folder of that name)."""
-    folder = Path(folder)
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = folder.parent / f".{folder.name}.tmp-{uuid.uuid4().hex[:8]}"
-    tmp.mkdir()
-    try:
-        for name in DESIGN_FILES:
-            if name in record.files:
-                with open(tmp / name, "wb") as f:
-                    f.write(record.files[name])
-                    f.flush()
-                    os.fsync(f.fileno())
-        if folder.exists():
-            trash = folder.parent / f".{folder.name}.old-{uuid.uuid4().hex[:8]}"
-            os.replace(folder, trash)
-            shutil.rmtree(trash, ignore_errors=True)
-        os.replace(tmp, folder)
-        _fsync_dir(folder.parent)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    write_folder(folder, {name: record.files[name] for name in DESIGN_FILES if name in record.files},
+                 replace=True, fsync=True)
 
 
 def record_meta(record: DesignRecord, seed: int) -> dict:

@@ -1,0 +1,43 @@
+"""Argument types of the CLI: numbers checked for range when parsed, with one-line messages."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+#: largest point cloud a command samples (10,000 in AircraftVerse)
+MAX_POINTS = 10_000_000
+
+
+def positive_int(maximum: int, minimum: int = 1):
+    """An argparse type: an integer in ``minimum..maximum`` (``1e3`` style is refused: counts are integers)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer in {minimum}..{maximum:,}, got {text!r}") from None
+        if not minimum <= value <= maximum:
+            raise argparse.ArgumentTypeError(f"expected an integer in {minimum}..{maximum:,}, got {value:,}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def finite_float(minimum: float = -math.inf, maximum: float = math.inf, *, nonzero_below: float = 0.0):
+    """An argparse type: a finite number in ``minimum..maximum`` whose magnitude is at least ``nonzero_below``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(value) or not minimum <= value <= maximum:
+            raise argparse.ArgumentTypeError(f"expected a finite number in {minimum:g}..{maximum:g}, got {text}")
+        if abs(value) < nonzero_below:
+            raise argparse.ArgumentTypeError(f"expected a magnitude of at least {nonzero_below:g}, got {text}")
+        return value + 0.0  # -0 → 0
+
+    parse.__name__ = "number"
+    return parse

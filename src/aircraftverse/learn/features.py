@@ -1,0 +1,702 @@
+"""Tabular design features for classical surrogates (gradient boosting): a fixed, documented vector.
+
+:func:`features` turns a design (tree + netlist + catalog) into a float64 vector whose columns are
+:data:`FEATURE_NAMES` (units in :data:`FEATURE_UNITS`). It uses the part placement
+(:func:`aircraftverse.geometry.placement.place`, a few ms) and closed-form estimates only — no
+solids, meshes, mass-properties or flight-dynamics stage — so it costs a few milliseconds per
+design on one core. All values are finite; SI units unless the name says otherwise.
+
+Approximations (documented so that nobody mistakes them for the pipeline's labels):
+
+* ``catalog_mass_kg`` sums the catalog masses of the bought parts as placed (motors, propellers,
+  batteries, servos, sensors, cargo and cargo case). ``mass_estimate_kg`` adds closed-form tube,
+  fuselage-shell and wing masses and the lumped fixed mass, with the geometry stage's material
+  constants (:data:`MATERIALS`); hubs and flanges are left out (their count is a feature).
+* Static propulsion: each motor at full throttle (ESC output = battery voltage, the mean of the
+  packs) on the propeller's J = 0 table row (APC PER3 tables with the FDM's Ct×0.9, Cp×1.1),
+  steady speed from the torque balance ``Kt(I − I0) = Cp·ρ·D⁵·ω²/(2π)³`` with
+  ``I = (V − ω/Kv)/R``, thrust ``Ct·ρ·n²·D⁴``. The "up" component of a thrust axis is
+  ``−z`` of ``axis·Direction·Prop_type`` (CAD frame, z down), as the FDM model uses it.
+* Hover: every upward propeller gives the same fraction λ of its static thrust, with
+  ``λ = m·g / Σ T_max·up``; speed from ``Ct``, motor current ``Q/Kt + I0``, battery current
+  ``Σ I/η_ESC`` and time ``0.8 · capacity / current`` as the FDM counts it (one pack's capacity).
+  λ > 1 means no static hover (hover time 0).
+* Interference proxies: pairs of propeller discs that intersect (thin discs; parallel discs within
+  half their hub thicknesses), discs whose bounding box meets the fuselage's or a wing's, and tube
+  segments that pierce a propeller disc.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
+from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
+
+__all__ = [
+    "FEATURES",
+    "FEATURE_NAMES",
+    "FEATURE_UNITS",
+    "MATERIALS",
+    "NO_HOVER_FRACTION",
+    "NO_NEIGHBOUR_M",
+    "PROPULSION",
+    "DesignFeatures",
+    "design_features",
+    "feature_matrix",
+    "features",
+    "read_features",
+]
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Material constants of the closed-form mass estimate (the geometry stage's defaults).
+
+    The values equal :class:`aircraftverse.geometry.massprops.Materials` (tested); they are
+    repeated here because that module needs the ``cad`` extra (manifold3d).
+
+    Attributes
+    ----------
+    tube_density_kg_m3
+        Carbon-fibre tube [kg/m^3].
+    fuselage_density_kg_m3
+        Capsule fuselage shell [kg/m^3].
+    wing_density_kg_m3
+        Effective wing solid [kg/m^3].
+    fixed_mass_kg
+        Mass in every design not in any catalog figure (ESC, wiring) [kg].
+    """
+
+    tube_density_kg_m3: float = 1550.0
+    fuselage_density_kg_m3: float = 928.0
+    wing_density_kg_m3: float = 33.8
+    fixed_mass_kg: float = 0.2269
+
+
+@dataclass(frozen=True)
+class Propulsion:
+    """Constants of the static propulsion estimate (the SwRI FDM defaults, ``physics.constants``).
+
+    Attributes
+    ----------
+    gravity
+        g as the FDM uses it [m/s^2].
+    air_density
+        ρ [kg/m^3].
+    esc_efficiency
+        Battery current = motor current / efficiency [-].
+    usable_capacity_fraction
+        Fraction of the capacity counted for the hover time [-].
+    ct_scale, cp_scale
+        Factors on the propeller tables (:data:`aircraftverse.catalog.FDM_CT_SCALE`, ``FDM_CP_SCALE``) [-].
+    n_speeds
+        Shaft-speed grid points between 0 and the no-load speed [-].
+    """
+
+    gravity: float = 9.80
+    air_density: float = 1.225
+    esc_efficiency: float = 0.95
+    usable_capacity_fraction: float = 0.8
+    ct_scale: float = FDM_CT_SCALE
+    cp_scale: float = FDM_CP_SCALE
+    n_speeds: int = 256
+
+
+MATERIALS = Materials()
+PROPULSION = Propulsion()
+#: ``min_prop_clearance_m`` of a design with fewer than two propellers [m].
+NO_NEIGHBOUR_M = 10.0
+#: ``hover_thrust_fraction`` cap, and its value without upward thrust [-].
+NO_HOVER_FRACTION = 1000.0
+_UP_COS = math.cos(math.radians(30.0))
+_NACA_AREA = 0.685  # cross-section area of a NACA 4-digit section / (t·c²) [-]
+
+#: (name, unit, description) of every column, in column order.
+FEATURES: tuple = (
+    ("hub_type_code", "-", "index of the hub node type in design.nodes.HUB_TYPES"),
+    ("hub_arms", "-", "arm connectors of the main hub"),
+    ("n_segments", "-", "distinct segment nodes of the tree"),
+    ("tree_depth", "-", "deepest segment nesting (1 = terminal arms on the hub)"),
+    ("is_dual_battery", "-", "1 for a dual-battery fuselage"),
+    ("n_components", "-", "netlist components"),
+    ("n_connections", "-", "netlist connections (undirected)"),
+    ("n_propellers", "-", "propellers"),
+    ("n_motors", "-", "motors"),
+    ("n_wings", "-", "wings"),
+    ("n_batteries", "-", "battery packs"),
+    ("n_servos", "-", "servos"),
+    ("n_tubes", "-", "tubes (arms and connectors)"),
+    ("n_hubs", "-", "hubs, the main hub included"),
+    ("n_flanges", "-", "motor flanges"),
+    ("n_props_up", "-", "propellers whose thrust is within 30 deg of up"),
+    ("n_props_horizontal", "-", "propellers whose thrust is within 30 deg of horizontal"),
+    ("motor_mass_kg", "kg", "total motor mass"),
+    ("propeller_mass_kg", "kg", "total propeller mass"),
+    ("battery_mass_kg", "kg", "total battery mass"),
+    ("servo_mass_kg", "kg", "total servo mass"),
+    ("sensor_mass_kg", "kg", "total sensor mass"),
+    ("payload_mass_kg", "kg", "cargo + cargo case"),
+    ("catalog_mass_kg", "kg", "sum of the catalog masses of all bought parts"),
+    ("tube_mass_kg", "kg", "tubes: length x wall area x density"),
+    ("fuselage_mass_kg", "kg", "capsule shell, closed form"),
+    ("wing_mass_kg", "kg", "wings, closed-form NACA loft volume x density"),
+    ("mass_estimate_kg", "kg", "catalog + tubes + fuselage + wings + fixed mass"),
+    ("battery_capacity_Ah", "A*h", "capacity of one pack"),
+    ("battery_voltage_V", "V", "nominal voltage (mean of the packs)"),
+    ("battery_energy_Wh", "W*h", "voltage x one pack's capacity (as the FDM counts it)"),
+    ("battery_energy_total_Wh", "W*h", "energy of all packs"),
+    ("battery_cont_current_A", "A", "continuous current limit of one pack"),
+    ("battery_peak_current_A", "A", "peak current limit of one pack"),
+    ("battery_cells_series", "-", "cells in series"),
+    ("motor_max_power_W", "W", "sum of the motors' maximum power"),
+    ("motor_max_current_A", "A", "sum of the motors' maximum current"),
+    ("motor_kv_mean_rpm_per_V", "rpm/V", "mean motor Kv"),
+    ("motor_resistance_mean_ohm", "ohm", "mean winding resistance"),
+    ("n_motor_cell_mismatch", "-", "motors whose cell range excludes the battery's cell count"),
+    ("prop_diameter_mean_m", "m", "mean propeller diameter"),
+    ("prop_diameter_max_m", "m", "largest propeller diameter"),
+    ("prop_pitch_mean_m", "m", "mean propeller pitch"),
+    ("prop_disc_area_m2", "m^2", "total propeller disc area"),
+    ("arm_length_sum_m", "m", "total tube length"),
+    ("arm_length_max_m", "m", "longest tube"),
+    ("arm_length_mean_m", "m", "mean tube length"),
+    ("wing_span_sum_m", "m", "total wing span"),
+    ("wing_chord_sum_m", "m", "sum of the wings' mean chords"),
+    ("wing_area_m2", "m^2", "total wing area (mean chord x span)"),
+    ("wing_load_sum_N", "N", "sum of the wings' LOAD parameters"),
+    ("wing_aspect_ratio_mean", "-", "mean span^2/area (0 without wings)"),
+    ("fuselage_length_m", "m", "cylinder length + the two end caps"),
+    ("fuselage_frontal_area_m2", "m^2", "pi/4 x vertical x horizontal diameter"),
+    ("static_thrust_N", "N", "sum of full-throttle static thrusts"),
+    ("static_thrust_up_N", "N", "upward component of the static thrust"),
+    ("static_thrust_horizontal_N", "N", "horizontal component of the static thrust"),
+    ("thrust_to_weight", "-", "static_thrust_up_N / (mass_estimate_kg g)"),
+    ("static_power_W", "W", "electrical power at full throttle, battery side"),
+    ("static_battery_current_A", "A", "battery current at full throttle"),
+    ("static_current_ratio", "-", "static_battery_current_A / battery_cont_current_A"),
+    ("motor_current_ratio_max", "-", "largest full-throttle motor current / its MAX_CURRENT"),
+    ("power_to_weight_W_per_kg", "W/kg", "motor_max_power_W / mass_estimate_kg"),
+    ("disc_loading_N_per_m2", "N/m^2", "weight / disc area of the upward propellers (0 without)"),
+    ("hover_thrust_fraction", "-", "weight / static_thrust_up_N (> 1: no static hover; at most 1000)"),
+    ("hover_power_W", "W", "electrical power in hover (at full throttle when it cannot hover)"),
+    ("hover_battery_current_A", "A", "battery current in hover (idem)"),
+    ("hover_time_estimate_s", "s", "0.8 capacity / hover current (0 when it cannot hover)"),
+    ("hover_current_ratio", "-", "hover_battery_current_A / battery_cont_current_A"),
+    ("energy_per_mass_Wh_per_kg", "W*h/kg", "battery_energy_Wh / mass_estimate_kg"),
+    ("extent_x_m", "m", "size of the bounding box of the placed parts and discs along x"),
+    ("extent_y_m", "m", "idem along y"),
+    ("extent_z_m", "m", "idem along z"),
+    ("prop_radius_mean_m", "m", "mean horizontal distance of the propellers from the hub axis"),
+    ("cg_thrust_offset_m", "m", "horizontal distance from the estimated CG to the upward thrust centroid"),
+    ("n_prop_overlaps", "-", "pairs of intersecting propeller discs"),
+    ("min_prop_clearance_m", "m", "smallest centre distance minus both radii over propeller pairs"),
+    ("n_prop_fuselage_overlaps", "-", "discs whose bounding box meets the fuselage's"),
+    ("n_prop_wing_overlaps", "-", "(disc, wing) pairs whose bounding boxes meet"),
+    ("n_prop_tube_hits", "-", "(disc, tube) pairs where the tube axis pierces the disc"),
+)
+FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
+FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
+_HUB_CODES = {name: i for i, name in enumerate(HUB_TYPES)}
+
+
+@dataclass(frozen=True)
+class DesignFeatures:
+    """The features of one design: :attr:`values` in :data:`FEATURE_NAMES` order.
+
+    Attributes
+    ----------
+    name
+        The design name.
+    values
+        (F,) float64, read-only.
+    """
+
+    name: str
+    values: np.ndarray
+
+    def __getitem__(self, feature: str) -> float:
+        """One feature by name."""
+        return float(self.values[FEATURE_NAMES.index(feature)])
+
+    def as_dict(self) -> dict:
+        """``{feature name: value}`` in column order."""
+        return dict(zip(FEATURE_NAMES, self.values.tolist()))
+
+
+# --------------------------------------------------------------------------- propulsion
+
+
+@dataclass(frozen=True)
+class _Static:
+    """One motor + propeller at one battery voltage: full-throttle point and the (ω, T, P) curve."""
+
+    omega: np.ndarray      # (n,) shaft speeds 0…ω_max [rad/s]
+    thrust: np.ndarray     # (n,) static thrust [N]
+    power: np.ndarray      # (n,) shaft power [W]
+    thrust_max_N: float
+    current_max_A: float   # motor current at full throttle [A]
+
+
+@lru_cache(maxsize=4096)
+def _static(catalog, motor: str, prop: str, voltage_V: float) -> _Static:
+    """Full-throttle static operating point and thrust curve of a (motor, propeller) pair."""
+    c = PROPULSION
+    m = catalog.motors[motor]
+    p = catalog.propellers[prop]
+    kv, kt, r, i0 = m.kv_rad_s_per_V, m.kt_Nm_per_A, max(m.resistance_ohm, 1e-9), m.idle_current_A
+    d = p.diameter_m
+    w_nl = max(kv * (voltage_V - r * i0), 1e-6)
+    w = np.linspace(0.0, w_nl, c.n_speeds)
+    ct = np.maximum(np.asarray(p.table.ct_at(0.0, w)) * c.ct_scale, 0.0)
+    cp = np.maximum(np.asarray(p.table.cp_at(0.0, w)) * c.cp_scale, 0.0)
+    n = w / (2.0 * math.pi)
+    load = cp * c.air_density * d**5 * n**2 / (2.0 * math.pi)     # Q = P/ω [N*m]
+    drive = kt / r * (voltage_V - w / kv - r * i0)                 # Kt (I − I0) [N*m]
+    f = drive - load
+    k = int(np.argmax(f < 0)) if np.any(f < 0) else len(w) - 1
+    if k == 0:
+        w_max = 0.0
+    else:
+        w_max = float(w[k - 1] + (w[k] - w[k - 1]) * f[k - 1] / (f[k - 1] - f[k])) if f[k] < 0 else float(w[k])
+    grid = np.linspace(0.0, w_max, c.n_speeds)
+    ct_g = np.maximum(np.asarray(p.table.ct_at(0.0, grid)) * c.ct_scale, 0.0)
+    cp_g = np.maximum(np.asarray(p.table.cp_at(0.0, grid)) * c.cp_scale, 0.0)
+    ng = grid / (2.0 * math.pi)
+    thrust = ct_g * c.air_density * ng**2 * d**4
+    power = cp_g * c.air_density * ng**3 * d**5
+    thrust = np.maximum.accumulate(thrust)  # monotone for the hover inversion
+    current = max((voltage_V - w_max / kv) / r, i0)
+    for a in (grid, thrust, power):
+        a.setflags(write=False)
+    return _Static(grid, thrust, power, float(thrust[-1]), float(current))
+
+
+def _hover_point(s: _Static, thrust_N: float, motor) -> tuple[float, float]:
+    """(motor current [A], electrical power [W]) of one propeller giving ``thrust_N`` statically."""
+    if s.thrust_max_N <= 0.0:
+        return motor.idle_current_A, 0.0
+    w = float(np.interp(thrust_N, s.thrust, s.omega))
+    power = float(np.interp(w, s.omega, s.power))
+    torque = power / w if w > 0 else 0.0
+    current = torque / motor.kt_Nm_per_A + motor.idle_current_A
+    v_m = w / motor.kv_rad_s_per_V + current * motor.resistance_ohm
+    return current, v_m * current
+
+
+# --------------------------------------------------------------------------- geometry helpers
+
+
+def _disc_box(centre, axis, radius) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned bounding box (lo, hi) of a thin disc [same units as centre]."""
+    half = radius * np.sqrt(np.clip(1.0 - axis**2, 0.0, 1.0))
+    return centre - half, centre + half
+
+
+def _boxes_meet(lo1, hi1, lo2, hi2) -> bool:
+    """True when two axis-aligned boxes overlap."""
+    return bool(np.all(lo1 <= hi2) and np.all(lo2 <= hi1))
+
+
+def _discs_intersect(c1, n1, r1, c2, n2, r2, gap) -> bool:
+    """Whether two thin discs meet (parallel ones when within ``gap`` of each other axially)."""
+    d = c2 - c1
+    u = np.cross(n1, n2)
+    s = float(np.linalg.norm(u))
+    if s < 1e-6:
+        axial = abs(float(np.dot(n1, d)))
+        radial = float(np.linalg.norm(d - np.dot(n1, d) * n1))
+        return axial <= gap and radial < r1 + r2
+    u = u / s
+    dot = float(np.dot(n1, n2))
+    s1, s2 = float(np.dot(n1, c1)), float(np.dot(n2, c2))
+    p0 = ((s1 - s2 * dot) * n1 + (s2 - s1 * dot) * n2) / (1.0 - dot * dot)
+    spans = []
+    for c, r in ((c1, r1), (c2, r2)):
+        t = float(np.dot(u, c - p0))
+        dist = float(np.linalg.norm(c - p0 - t * u))
+        if dist >= r:
+            return False
+        h = math.sqrt(r * r - dist * dist)
+        spans.append((t - h, t + h))
+    return spans[0][0] < spans[1][1] and spans[1][0] < spans[0][1]
+
+
+def _tube_hits(centres, axes, radii, p0, p1) -> int:
+    """Number of (disc, segment) pairs where the segment p0→p1 crosses the disc's plane inside it."""
+    if len(centres) == 0 or len(p0) == 0:
+        return 0
+    s0 = np.einsum("dk,tdk->td", axes, p0[:, None, :] - centres[None, :, :])
+    s1 = np.einsum("dk,tdk->td", axes, p1[:, None, :] - centres[None, :, :])
+    cross = (s0 * s1 < 0)
+    denom = np.where(cross, s0 - s1, 1.0)
+    t = np.where(cross, s0 / denom, 0.0)
+    q = p0[:, None, :] + t[..., None] * (p1 - p0)[:, None, :]
+    inside = np.linalg.norm(q - centres[None, :, :], axis=2) < radii[None, :]
+    return int(np.count_nonzero(cross & inside))
+
+
+# --------------------------------------------------------------------------- main
+
+
+_SPECS: dict = {}
+
+
+def _specs(catalog):
+    """The geometry stage's component specs of ``catalog`` (built once per catalog)."""
+    key = id(catalog)
+    hit = _SPECS.get(key)
+    if hit is None or hit[0] is not catalog:
+        from ..geometry.specs import default_specs
+
+        hit = _SPECS[key] = (catalog, default_specs(catalog))
+    return hit[1]
+
+
+def _tree_shape(tree: DesignTree) -> tuple[int, int]:
+    """(distinct segments, deepest nesting) of a tree."""
+    def depth(seg) -> int:
+        kids = seg.children()
+        return 1 + (max(depth(k) for k in kids) if kids else 0)
+
+    segs = list(iter_segments(tree))
+    roots = [getattr(tree.hub, f) for f in tree.hub.child_fields()]
+    return len(segs), max((depth(s) for s in roots), default=0)
+
+
+def features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> np.ndarray:
+    """Tabular features of one design, in :data:`FEATURE_NAMES` order.
+
+    Parameters
+    ----------
+    tree
+        The design tree.
+    netlist
+        Its netlist (``design_low_level.json``); default ``compile_netlist(tree, catalog)``.
+    catalog
+        The :class:`aircraftverse.catalog.Catalog`; default ``Catalog.load()``.
+    assembly
+        The placed assembly if already at hand; default ``place(netlist, catalog)``.
+
+    Returns
+    -------
+    (F,) float64 ndarray
+        Finite values; F = ``len(FEATURE_NAMES)``; units in :data:`FEATURE_UNITS`.
+
+    Raises
+    ------
+    CatalogError
+        A component that the catalog does not know.
+    GeometryBuildError
+        A netlist that cannot be placed.
+    """
+    if catalog is None:
+        from ..catalog import Catalog
+
+        catalog = Catalog.load()
+    if netlist is None:
+        from ..design.compile import compile_netlist
+
+        netlist = compile_netlist(tree, catalog)
+    if assembly is None:
+        from ..geometry.placement import place
+
+        assembly = place(netlist, _specs(catalog))
+    f = _compute(tree, netlist, catalog, assembly)
+    return np.array([f[name] for name in FEATURE_NAMES], dtype=np.float64)
+
+
+def _compute(tree, netlist, catalog, asm) -> dict:
+    """The feature dict (name → float) of one design."""
+    mat, c = MATERIALS, PROPULSION
+    f: dict = {}
+    counts: dict = {}
+    for comp in netlist.components:
+        key = "Hub" if comp.type.startswith("Para_Hub_") else comp.type
+        counts[key] = counts.get(key, 0) + 1
+
+    # topology
+    f["hub_type_code"] = _HUB_CODES.get(tree.hub.node_type, -1)
+    f["hub_arms"] = type(tree.hub).N
+    f["n_segments"], f["tree_depth"] = _tree_shape(tree)
+    f["is_dual_battery"] = float(isinstance(tree.fuselageWithComponents, DualBatteryFuselageWithComponents))
+    f["n_components"] = len(netlist.components)
+    f["n_connections"] = len({frozenset(((e.from_ci, e.from_conn), (e.to_ci, e.to_conn))) for e in netlist.connections})
+    for name, typ in (("n_propellers", "Propeller"), ("n_motors", "Motor"), ("n_wings", "Wing"),
+                      ("n_batteries", "Battery"), ("n_servos", "Servo"), ("n_tubes", "Tube"),
+                      ("n_hubs", "Hub"), ("n_flanges", "Flange")):
+        f[name] = counts.get(typ, 0)
+
+    # masses of the placed bought parts
+    by_kind: dict = {}
+    for p in asm.parts:
+        if p.mass_kg:
+            by_kind[p.kind] = by_kind.get(p.kind, 0.0) + float(p.mass_kg)
+    f["motor_mass_kg"] = by_kind.get("motor", 0.0)
+    f["propeller_mass_kg"] = by_kind.get("propeller", 0.0)
+    f["battery_mass_kg"] = by_kind.get("battery", 0.0)
+    f["servo_mass_kg"] = by_kind.get("servo", 0.0)
+    f["sensor_mass_kg"] = by_kind.get("sensor", 0.0)
+    f["payload_mass_kg"] = by_kind.get("cargo", 0.0) + by_kind.get("cargo_case", 0.0)
+    f["catalog_mass_kg"] = sum(by_kind.values())
+
+    tubes = asm.of_kind("tube")
+    tube_len = np.array([p.dims["length"] for p in tubes]) * 1e-3
+    f["tube_mass_kg"] = float(tube_len.sum()) * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3
+    fus = asm.of_kind("fuselage")
+    fus_mass = 0.0
+    if fus:
+        d = fus[0].dims
+        length, a, b, w = d["length"] * 1e-3, d["horz_diameter"] * 5e-4, d["vert_diameter"] * 5e-4, d["wall"] * 1e-3
+
+        def capsule(a_, b_):
+            return math.pi * a_ * b_ * length + 4.0 / 3.0 * math.pi * b_ * a_ * b_
+
+        fus_mass = max(capsule(a, b) - capsule(max(a - w, 0.0), max(b - w, 0.0)), 0.0) * mat.fuselage_density_kg_m3
+        f["fuselage_length_m"] = length + 2.0 * b
+        f["fuselage_frontal_area_m2"] = math.pi * a * b
+    else:
+        f["fuselage_length_m"] = f["fuselage_frontal_area_m2"] = 0.0
+    f["fuselage_mass_kg"] = fus_mass
+    wing_vol = 0.0
+    spans, chords, areas, loads, ars = [], [], [], [], []
+    for wi in asm.wings:
+        span, c1, c2 = wi.span_mm * 1e-3, wi.chord1_mm * 1e-3, wi.chord2_mm * 1e-3
+        t = int(wi.naca[-2:]) / 100.0 if wi.naca[-2:].isdigit() else 0.12
+        wing_vol += _NACA_AREA * t * span * (c1 * c1 + c1 * c2 + c2 * c2) / 3.0
+        area = 0.5 * (c1 + c2) * span
+        spans.append(span)
+        chords.append(0.5 * (c1 + c2))
+        areas.append(area)
+        loads.append(float(wi.load))
+        ars.append(span * span / area if area > 0 else 0.0)
+    f["wing_mass_kg"] = wing_vol * mat.wing_density_kg_m3
+    f["mass_estimate_kg"] = (f["catalog_mass_kg"] + f["tube_mass_kg"] + fus_mass + f["wing_mass_kg"]
+                             + mat.fixed_mass_kg)
+    mass = f["mass_estimate_kg"]
+    weight = mass * c.gravity
+
+    # battery
+    packs = [catalog.batteries[comp.choice] for comp in netlist.components if comp.type == "Battery"]
+    if packs:
+        b0 = packs[0]
+        volt = float(np.mean([b.voltage_V for b in packs]))
+        f["battery_capacity_Ah"] = b0.capacity_mAh / 1000.0
+        f["battery_voltage_V"] = volt
+        f["battery_energy_Wh"] = volt * b0.capacity_mAh / 1000.0
+        f["battery_energy_total_Wh"] = sum(b.voltage_V * b.capacity_mAh / 1000.0 for b in packs)
+        f["battery_cont_current_A"] = b0.continuous_current_A
+        f["battery_peak_current_A"] = b0.peak_discharge_rate_C * b0.capacity_mAh / 1000.0
+        f["battery_cells_series"] = b0.cells_series
+    else:
+        volt = 0.0
+        for k in ("battery_capacity_Ah", "battery_voltage_V", "battery_energy_Wh", "battery_energy_total_Wh",
+                  "battery_cont_current_A", "battery_peak_current_A", "battery_cells_series"):
+            f[k] = 0.0
+    cont = f["battery_cont_current_A"]
+
+    # motors and propellers
+    motors = [catalog.motors[comp.choice] for comp in netlist.components if comp.type == "Motor"]
+    props = [catalog.propellers[comp.choice] for comp in netlist.components if comp.type == "Propeller"]
+    f["motor_max_power_W"] = sum(m.max_power_W for m in motors)
+    f["motor_max_current_A"] = sum(m.max_current_A for m in motors)
+    f["motor_kv_mean_rpm_per_V"] = float(np.mean([m.kv_rpm_per_V for m in motors])) if motors else 0.0
+    f["motor_resistance_mean_ohm"] = float(np.mean([m.resistance_ohm for m in motors])) if motors else 0.0
+    cells = f["battery_cells_series"]
+    f["n_motor_cell_mismatch"] = sum(1 for m in motors if not m.min_cells <= cells <= m.max_cells)
+    diam = np.array([p.diameter_m for p in props])
+    f["prop_diameter_mean_m"] = float(diam.mean()) if props else 0.0
+    f["prop_diameter_max_m"] = float(diam.max()) if props else 0.0
+    f["prop_pitch_mean_m"] = float(np.mean([p.pitch_m for p in props])) if props else 0.0
+    f["prop_disc_area_m2"] = float(np.sum(math.pi / 4.0 * diam**2))
+
+    # arms and wings
+    f["arm_length_sum_m"] = float(tube_len.sum())
+    f["arm_length_max_m"] = float(tube_len.max()) if len(tube_len) else 0.0
+    f["arm_length_mean_m"] = float(tube_len.mean()) if len(tube_len) else 0.0
+    f["wing_span_sum_m"] = float(sum(spans))
+    f["wing_chord_sum_m"] = float(sum(chords))
+    f["wing_area_m2"] = float(sum(areas))
+    f["wing_load_sum_N"] = float(sum(loads))
+    f["wing_aspect_ratio_mean"] = float(np.mean(ars)) if ars else 0.0
+
+    # static propulsion and hover
+    pus = asm.propulsors
+    n_pu = len(pus)
+    centres = np.array([pu.position_mm for pu in pus], dtype=float).reshape(n_pu, 3) * 1e-3
+    raw_axes = np.array([pu.thrust_axis for pu in pus], dtype=float).reshape(n_pu, 3)
+    sign = np.array([pu.direction * pu.prop_type for pu in pus], dtype=float)
+    eff = raw_axes * sign[:, None]
+    eff /= np.maximum(np.linalg.norm(eff, axis=1, keepdims=True), 1e-12)
+    up = -eff[:, 2]
+    up[np.abs(up) < 1e-9] = 0.0  # rounding noise of horizontal axes
+    horiz = np.sqrt(np.clip(1.0 - up**2, 0.0, 1.0))
+    f["n_props_up"] = int(np.count_nonzero(up >= _UP_COS))
+    f["n_props_horizontal"] = int(np.count_nonzero(np.abs(up) <= math.sin(math.radians(30.0))))
+    statics = [_static(catalog, pu.motor_choice, pu.propeller_choice, volt) if volt > 0 else None for pu in pus]
+    t_max = np.array([s.thrust_max_N if s else 0.0 for s in statics])
+    i_max = np.array([s.current_max_A if s else 0.0 for s in statics])
+    f["static_thrust_N"] = float(t_max.sum())
+    thrust_up = float(np.sum(t_max * np.clip(up, 0.0, None)))
+    f["static_thrust_up_N"] = thrust_up
+    f["static_thrust_horizontal_N"] = float(np.sum(t_max * horiz))
+    f["thrust_to_weight"] = thrust_up / weight if weight > 0 else 0.0
+    i_batt = float(i_max.sum()) / c.esc_efficiency
+    f["static_battery_current_A"] = i_batt
+    f["static_power_W"] = volt * i_batt
+    f["static_current_ratio"] = i_batt / cont if cont > 0 else 0.0
+    ratios = [i / catalog.motors[pu.motor_choice].max_current_A for i, pu in zip(i_max, pus)
+              if catalog.motors[pu.motor_choice].max_current_A > 0]
+    f["motor_current_ratio_max"] = float(max(ratios, default=0.0))
+    f["power_to_weight_W_per_kg"] = f["motor_max_power_W"] / mass if mass > 0 else 0.0
+    up_disc = float(np.sum(math.pi / 4.0 * np.array([pu.diameter_mm * 1e-3 for pu in pus]) ** 2 * (up >= _UP_COS)))
+    f["disc_loading_N_per_m2"] = weight / up_disc if up_disc > 0 else 0.0
+
+    lam = weight / thrust_up if thrust_up > 0 else 0.0
+    f["hover_thrust_fraction"] = min(lam, NO_HOVER_FRACTION) if thrust_up > 0 else NO_HOVER_FRACTION
+    if thrust_up > 0 and lam <= 1.0:
+        cur = pw = 0.0
+        for s, pu, u in zip(statics, pus, up):
+            if u > 0 and s is not None:
+                i_m, p_m = _hover_point(s, lam * s.thrust_max_N, catalog.motors[pu.motor_choice])
+                cur += i_m
+                pw += p_m
+        hover_i = cur / c.esc_efficiency
+        f["hover_battery_current_A"] = hover_i
+        f["hover_power_W"] = pw / c.esc_efficiency
+        f["hover_time_estimate_s"] = (c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0 / hover_i
+                                      if hover_i > 0 else 0.0)
+    else:
+        f["hover_battery_current_A"] = i_batt
+        f["hover_power_W"] = f["static_power_W"]
+        f["hover_time_estimate_s"] = 0.0
+    f["hover_current_ratio"] = f["hover_battery_current_A"] / cont if cont > 0 else 0.0
+    f["energy_per_mass_Wh_per_kg"] = f["battery_energy_Wh"] / mass if mass > 0 else 0.0
+
+    # layout
+    radii = np.array([pu.diameter_mm for pu in pus], dtype=float) * 5e-4
+    origins = np.array([p.frame.origin for p in asm.parts], dtype=float) * 1e-3
+    lo, hi = origins.min(axis=0), origins.max(axis=0)
+    for cen, ax, r in zip(centres, eff, radii):
+        dlo, dhi = _disc_box(cen, ax, r)
+        lo, hi = np.minimum(lo, dlo), np.maximum(hi, dhi)
+    f["extent_x_m"], f["extent_y_m"], f["extent_z_m"] = (float(v) for v in hi - lo)
+    f["prop_radius_mean_m"] = float(np.mean(np.hypot(centres[:, 0], centres[:, 1]))) if n_pu else 0.0
+
+    # CG estimate: bought parts at their origins, tubes at mid-length, shell and wings at their centres
+    masses, points = [], []
+    for p in asm.parts:
+        if p.mass_kg:
+            masses.append(float(p.mass_kg))
+            points.append(p.frame.origin * 1e-3)
+    for p, length in zip(tubes, tube_len):
+        masses.append(length * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3)
+        points.append(p.frame.origin * 1e-3 + 0.5 * length * p.frame.z)
+    if fus:
+        masses.append(fus_mass)
+        points.append(fus[0].frame.origin * 1e-3)
+    for wi in asm.wings:
+        masses.append(f["wing_mass_kg"] / max(len(asm.wings), 1))
+        points.append(np.asarray(wi.position_mm) * 1e-3)
+    msum = float(np.sum(masses))
+    cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
+    wt = t_max * np.clip(up, 0.0, None)
+    if wt.sum() > 0:
+        tc = np.sum(wt[:, None] * centres, axis=0) / wt.sum()
+        f["cg_thrust_offset_m"] = float(np.hypot(*(cg - tc)[:2]))
+    else:
+        f["cg_thrust_offset_m"] = 0.0
+
+    # interference proxies
+    hubs = np.array([catalog.propellers[pu.propeller_choice].hub_thickness_m for pu in pus], dtype=float)
+    overlaps, clearance = 0, NO_NEIGHBOUR_M
+    for i in range(n_pu):
+        for j in range(i + 1, n_pu):
+            gap = float(np.linalg.norm(centres[j] - centres[i])) - radii[i] - radii[j]
+            clearance = min(clearance, gap)
+            if gap < 0 and _discs_intersect(centres[i], eff[i], radii[i], centres[j], eff[j], radii[j],
+                                            0.5 * (hubs[i] + hubs[j])):
+                overlaps += 1
+    f["n_prop_overlaps"] = overlaps
+    f["min_prop_clearance_m"] = float(clearance)
+    boxes = [_disc_box(cen, ax, r) for cen, ax, r in zip(centres, eff, radii)]
+    n_fus = 0
+    if fus:
+        d = fus[0].dims
+        o = fus[0].frame.origin * 1e-3
+        half = np.array([d["length"] / 2 + d["vert_diameter"] / 2, d["horz_diameter"] / 2, d["vert_diameter"] / 2]) * 1e-3
+        n_fus = sum(_boxes_meet(blo, bhi, o - half, o + half) for blo, bhi in boxes)
+    f["n_prop_fuselage_overlaps"] = n_fus
+    n_wing = 0
+    for wi in asm.wings:
+        cmax = max(wi.chord1_mm, wi.chord2_mm) * 1e-3
+        t = (int(wi.naca[-2:]) / 100.0 if wi.naca[-2:].isdigit() else 0.12) * cmax
+        pos = np.asarray(wi.position_mm) * 1e-3
+        corners = np.array([pos + s * 0.5 * wi.span_mm * 1e-3 * np.asarray(wi.span_axis)
+                            + q * cmax * np.asarray(wi.chord_axis) + h * 0.5 * t * np.asarray(wi.normal)
+                            for s in (-1, 1) for q in (-0.25, 0.75) for h in (-1, 1)])
+        wlo, whi = corners.min(axis=0), corners.max(axis=0)
+        n_wing += sum(_boxes_meet(blo, bhi, wlo, whi) for blo, bhi in boxes)
+    f["n_prop_wing_overlaps"] = n_wing
+    if tubes and n_pu:
+        p0 = np.array([p.frame.origin for p in tubes], dtype=float) * 1e-3
+        p1 = p0 + tube_len[:, None] * np.array([p.frame.z for p in tubes], dtype=float)
+        f["n_prop_tube_hits"] = _tube_hits(centres, eff, radii, p0, p1)
+    else:
+        f["n_prop_tube_hits"] = 0
+    return f
+
+
+def design_features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> DesignFeatures:
+    """The features of one design as a :class:`DesignFeatures` record (see :func:`features`)."""
+    values = features(tree, netlist, catalog, assembly=assembly)
+    values.setflags(write=False)
+    return DesignFeatures(tree.name, values)
+
+
+def feature_matrix(designs: Iterable, catalog=None) -> np.ndarray:
+    """Stack the features of many designs.
+
+    Parameters
+    ----------
+    designs
+        ``(tree, netlist)`` pairs (a netlist may be None: compiled from the tree).
+    catalog
+        The catalog; default ``Catalog.load()``.
+
+    Returns
+    -------
+    (n, F) float64 ndarray
+        Row i = :func:`features` of design i.
+    """
+    if catalog is None:
+        from ..catalog import Catalog
+
+        catalog = Catalog.load()
+    rows = [features(tree, netlist, catalog) for tree, netlist in designs]
+    return np.array(rows, dtype=np.float64).reshape(len(rows), len(FEATURE_NAMES))
+
+
+def read_features(paths: Iterable, catalog=None) -> np.ndarray:
+    """Features of design folders (or tree/sequence files), read with :mod:`aircraftverse.design.load`.
+
+    A folder's ``design_low_level.json`` is used when present, else the netlist is compiled.
+
+    Returns
+    -------
+    (n, F) float64 ndarray
+        One row per path, in the given order.
+    """
+    from ..design.load import read_netlist, read_tree
+
+    pairs = []
+    for path in paths:
+        path = Path(path)
+        pairs.append((read_tree(path), read_netlist(path)))
+    return feature_matrix(pairs, catalog)
