@@ -55,6 +55,38 @@ def check_dataset_folder(root: Path) -> Path:
     return check_folder(root, is_dataset_entry)
 
 
+#: short names of the design files for --artifacts
+ARTIFACT_ALIASES = {"tree": "design_tree.json", "seq": "design_seq.json", "lowlevel": "design_low_level.json",
+                    "step": "Geom.stp", "stl": "cadfile.stl", "points": "pointCloud.npy", "output": "output.json",
+                    "trims": "trims.npy"}
+
+
+def parse_artifacts(text: str | None) -> tuple[str, ...]:
+    """The design files named by ``--artifacts``: ``all``, ``learning`` (all but Geom.stp and cadfile.stl), or
+    file names / short names, comma-separated (``--artifacts=-step,-stl`` leaves those out of all eight)."""
+    from ..pipeline.record import DESIGN_FILES
+
+    if not text or text.strip() == "all":
+        return DESIGN_FILES
+    if text.strip() == "learning":  # what the surrogates read: no Geom.stp, no cadfile.stl
+        return tuple(n for n in DESIGN_FILES if n not in ("Geom.stp", "cadfile.stl"))
+    items = [t.strip() for t in text.replace(" ", ",").split(",") if t.strip()]
+    names = []
+    for item in items:
+        name = ARTIFACT_ALIASES.get(item.lstrip("-"), item.lstrip("-"))
+        if name not in DESIGN_FILES:
+            raise AircraftVerseError(f"--artifacts: unknown file {item!r}; expected names from: "
+                                     f"{', '.join(DESIGN_FILES)} (or {', '.join(ARTIFACT_ALIASES)})")
+        names.append((item.startswith("-"), name))
+    if all(minus for minus, _ in names):
+        left_out = {n for _, n in names}
+        return tuple(n for n in DESIGN_FILES if n not in left_out)
+    if any(minus for minus, _ in names):
+        raise AircraftVerseError("--artifacts: either name the files to write or the ones to leave out (-step), not both")
+    chosen = {n for _, n in names}
+    return tuple(n for n in DESIGN_FILES if n in chosen)
+
+
 def _cmd_build(args) -> int:
     from ..pipeline.build import BuildSpec, build
     from ..pipeline.dataset import Dataset
@@ -63,7 +95,7 @@ def _cmd_build(args) -> int:
     root = check_dataset_folder(args.out)
     spec = BuildSpec(n=args.n, seed=args.seed, points=args.points, turns=not args.no_turns,
                      min_props=args.min_props, max_props=args.max_props, max_wings=args.max_wings,
-                     hubs=tuple(hub_name(h) for h in args.hubs or ()))
+                     hubs=tuple(hub_name(h) for h in args.hubs or ()), artifacts=parse_artifacts(args.artifacts))
     result = build(spec, root, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet)
     print(result.summary_line())
     index = Dataset(root).index
@@ -134,6 +166,10 @@ def register(sub) -> None:
     p.add_argument("--max-wings", type=int, default=DEFAULT_CONFIG.max_wings,
                    help=f"most wings (default {DEFAULT_CONFIG.max_wings})")
     p.add_argument("--hubs", nargs="+", metavar="HUB", help="restrict the hub types, e.g. 4_Sym 6_Sym")
+    p.add_argument("--artifacts", metavar="LIST", default=None,
+                   help="the design files to write: all (default), learning (all but Geom.stp and cadfile.stl: "
+                        "a dataset for the surrogates, ~3x faster), or a comma-separated list such as "
+                        "tree,seq,points,output,trims; the files written are identical to a full build's")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_build)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
-from .record import DesignRecord
+from .record import DESIGN_FILES, DesignRecord
 from .store import clean_temporaries, finished_designs, store_record
 
 _WORKER_STATE: dict = {}
@@ -42,10 +42,12 @@ class BuildSpec:
     min_wings: int = DEFAULT_CONFIG.min_wings
     max_wings: int = DEFAULT_CONFIG.max_wings
     hubs: tuple[str, ...] = ()
+    artifacts: tuple[str, ...] = DESIGN_FILES
 
     def options(self) -> EvaluateOptions:
         """The per-design evaluation options."""
-        return EvaluateOptions(points=self.points, geometry=self.geometry, physics=self.physics, turns=self.turns)
+        return EvaluateOptions(points=self.points, geometry=self.geometry, physics=self.physics, turns=self.turns,
+                               artifacts=self.artifacts)
 
 
 @dataclass
@@ -324,6 +326,7 @@ def spec_dict(spec: BuildSpec) -> dict:
     """The build specification as plain JSON data."""
     d = asdict(spec)
     d["hubs"] = list(spec.hubs)
+    d["artifacts"] = list(spec.artifacts)
     return d
 
 

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
 from ..design.nodes import DesignTree
-from .record import STATUS_NO_TRIM, DesignRecord
+from ..errors import AircraftVerseError
+from .record import DESIGN_FILES, STATUS_NO_TRIM, DesignRecord
 
 DEFAULT_POINTS = 10_000
 
@@ -34,6 +35,10 @@ class EvaluateOptions:
         Also run the two turning trim passes (their metrics feed ``output.json`` as in the original).
     stl_ascii
         Write ``cadfile.stl`` as ASCII (the original's form) instead of binary.
+    artifacts
+        Which of the eight files to produce (default all); work whose only result is a file left
+        out is skipped (no B-rep without ``Geom.stp``, no STL bytes without ``cadfile.stl``). The
+        files that are produced are byte-identical to a full evaluation's.
     """
 
     points: int = DEFAULT_POINTS
@@ -41,6 +46,12 @@ class EvaluateOptions:
     physics: bool = True
     turns: bool = True
     stl_ascii: bool = False
+    artifacts: tuple[str, ...] = DESIGN_FILES
+
+    def __post_init__(self):
+        unknown = [a for a in self.artifacts if a not in DESIGN_FILES]
+        if unknown:
+            raise AircraftVerseError(f"unknown artifact {unknown[0]!r}; expected some of: {', '.join(DESIGN_FILES)}")
 
 
 def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
@@ -119,5 +130,6 @@ def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = Evaluate
         rec.timings_s[stage] = time.perf_counter() - t0
     if rec.is_ok and ctx.get("trimmed_speeds") == 0:
         rec.status = STATUS_NO_TRIM
+    rec.files = {name: data for name, data in rec.files.items() if name in options.artifacts}
     rec.timings_s["total"] = sum(rec.timings_s.values())
     return rec

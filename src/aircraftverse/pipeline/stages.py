@@ -60,8 +60,10 @@ def geometry(ctx: dict, rec, catalog, options) -> None:
 
     res = build_geometry(ctx["netlist"], catalog, n_points=options.points, seed=point_seed(ctx["seed"], ctx["k"]))
     ctx["geometry"] = res
-    rec.files["Geom.stp"] = step_bytes(res.assembly)
-    rec.files["cadfile.stl"] = stl_bytes(res.meshes, ascii=options.stl_ascii)
+    if "Geom.stp" in options.artifacts:
+        rec.files["Geom.stp"] = step_bytes(res.assembly)
+    if "cadfile.stl" in options.artifacts:
+        rec.files["cadfile.stl"] = stl_bytes(res.meshes, ascii=options.stl_ascii)
     rec.files["pointCloud.npy"] = _npy(np.asarray(res.points, dtype=np.float32))
     d = res.drag
     rec.summary.update(
