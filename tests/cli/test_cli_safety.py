@@ -109,26 +109,29 @@ def _commands(design, designs, dataset):
         ("evaluate", ["evaluate", design, "--out", "OUT", "--no-turns", "--points", "50"], "folder"),
         ("build", ["build", "--n", "1", "--out", "OUT", "--workers", "1", "-q", "--no-turns"], "folder"),
         ("stats", ["stats", dataset, "--figure", "OUT"], "file"),
+        ("tokenize", ["tokenize", design, "--out", "OUT"], "file"),
     ]
 
 
 COMMAND_NAMES = ["generate", "demo", "convert-file", "convert-folders", "cad", "render", "fly", "fly-plot",
-                 "evaluate", "build", "stats"]
+                 "evaluate", "build", "stats", "tokenize"]
+#: the output file name a file-writing command gets in the tests
+FILE_NAMES = {"convert-file": "seq.json", "tokenize": "tokens.npy"}
 BAD_OUTPUTS = ["user_folder", "regular_file", "under_file"]
 
 
-def _prepare(kind: str, where: Path, out_kind: str) -> Path:
+def _prepare(kind: str, where: Path, out_name: str) -> Path:
     where.mkdir()
     if kind == "user_folder":
-        target = where / ("pic.png" if out_kind == "file" else "out")
+        target = where / out_name
         target.mkdir()
         (target / "notes.txt").write_bytes(PRECIOUS)
     elif kind == "regular_file":
-        target = where / ("pic.png" if out_kind == "file" else "out")
+        target = where / out_name
         target.write_bytes(PRECIOUS)
     else:  # a path under a regular file
         (where / "afile").write_bytes(PRECIOUS)
-        target = where / "afile" / ("pic.png" if out_kind == "file" else "out")
+        target = where / "afile" / out_name
     return target
 
 
@@ -138,13 +141,9 @@ def test_bad_output_is_refused_and_nothing_is_lost(name, bad, design, designs, d
     argv, out_kind = next((a, k) for n, a, k in _commands(design, designs, dataset) if n == name)
     if name == "convert-file" and bad == "regular_file":
         pytest.skip("a convert output file that is JSON is its own earlier output; covered below")
-    target = _prepare(bad, tmp_path / "work", out_kind)
+    out_name = FILE_NAMES.get(name, "pic.png") if out_kind == "file" else "out"
+    target = _prepare(bad, tmp_path / "work", out_name)
     argv = [target if a == "OUT" else tmp_path / "work" / "fresh" if a == "FRESH" else a for a in argv]
-    if name == "convert-file":
-        target_json = target.with_suffix(".json")
-        argv = [target_json if a == target else a for a in argv]
-        if bad == "user_folder":
-            target.rename(target_json)
     before = snapshot(tmp_path)
     rc, out, err = run(argv, capsys)
     assert_user_error(rc, err)
@@ -171,10 +170,10 @@ def test_force_replaces_only_the_commands_files(name, design, designs, dataset, 
     assert len(list(target.iterdir())) > 1
 
 
-@pytest.mark.parametrize("name", ["evaluate", "fly", "cad", "render", "generate", "convert-file"])
+@pytest.mark.parametrize("name", ["evaluate", "fly", "cad", "render", "generate", "convert-file", "tokenize"])
 def test_rerun_into_own_output_works(name, design, designs, dataset, tmp_path, capsys):
-    argv = next(a for n, a, _ in _commands(design, designs, dataset) if n == name)
-    target = tmp_path / ("pic.png" if name == "render" else "seq.json" if name == "convert-file" else "out")
+    argv, out_kind = next((a, k) for n, a, k in _commands(design, designs, dataset) if n == name)
+    target = tmp_path / (FILE_NAMES.get(name, "pic.png") if out_kind == "file" else "out")
     argv = [target if a == "OUT" else a for a in argv]
     for _ in range(2):
         rc, _, err = run(argv, capsys)
