@@ -49,6 +49,6 @@ def test_no_match_exits_zero(capsys):
 
 
 def test_bad_kind_is_usage_error(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["catalog", "wings"])
-    assert info.value.code == 2
+    assert main(["catalog", "wings"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "invalid choice: 'wings'" in err

@@ -86,6 +86,10 @@ def _looks_like(path: Path, kind: str) -> bool:
         return head.startswith(b"\x93NUMPY")
     if kind == "npz":
         return head.startswith(b"PK\x03\x04")
+    if kind == "parquet":
+        return head.startswith(b"PAR1")
+    if kind == "csv":
+        return head[:6] == b"design"
     if kind == "svg":
         return b"<svg" in path.read_bytes()[:4096] or head.startswith(b"<?xml")
     signature = IMAGE_FORMATS.get(f".{kind}", (None, None))[1]

@@ -7,12 +7,12 @@ import sys
 from pathlib import Path
 
 from ..errors import AircraftVerseError
-from ._options import MAX_POINTS, positive_int
+from ._options import MAX_POINTS, finite_float, positive_int
 from ._output import check_folder, check_image
 
 #: what a dataset folder written by ``build`` holds
 DATASET_ENTRIES = ("records", "index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures",
-                   "build.json")
+                   "build.json", "screening.jsonl")
 _DESIGN_FOLDER = re.compile(r"design_\d+$")
 
 
@@ -93,11 +93,22 @@ def _cmd_build(args) -> int:
     from .generate import hub_name
 
     root = check_dataset_folder(args.out)
+    screen = None
+    if args.filter:
+        from ..learn.filter import load_filter
+
+        screen = load_filter(args.filter, args.recall)
     spec = BuildSpec(n=args.n, seed=args.seed, points=args.points, turns=not args.no_turns,
                      min_props=args.min_props, max_props=args.max_props, max_wings=args.max_wings,
-                     hubs=tuple(hub_name(h) for h in args.hubs or ()), artifacts=parse_artifacts(args.artifacts))
-    result = build(spec, root, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet)
+                     hubs=tuple(hub_name(h) for h in args.hubs or ()), artifacts=parse_artifacts(args.artifacts),
+                     filter=str(Path(args.filter).resolve()) if args.filter else "", recall=args.recall)
+    result = build(spec, root, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet,
+                   screen=screen)
     print(result.summary_line())
+    if result.screening:
+        s = result.screening
+        print(f"filter: {s['accepted']} of {s['draws']} draws passed (P(hover) >= {s['threshold']:.4g}, validation "
+              f"recall {s['recall_target']:g}); every screened draw is in {root}/screening.jsonl")
     index = Dataset(root).index
     if len(index):
         trimmed = int((index["status"] == "ok").sum())
@@ -170,6 +181,12 @@ def register(sub) -> None:
                    help="the design files to write: all (default), learning (all but Geom.stp and cadfile.stl: "
                         "a dataset for the surrogates, ~3x faster), or a comma-separated list such as "
                         "tree,seq,points,output,trims; the files written are identical to a full build's")
+    p.add_argument("--filter", metavar="CKPT", default=None,
+                   help="a hover checkpoint (aircraftverse train --task hover): drawn designs are screened and only "
+                        "those it passes are evaluated (the paper's learned generation filter)")
+    p.add_argument("--recall", type=finite_float(1e-6, 1.0), default=0.9,
+                   help="with --filter: the threshold keeps this share of hovering designs of the checkpoint's "
+                        "validation split (default 0.9)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_build)
 

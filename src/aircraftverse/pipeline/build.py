@@ -43,6 +43,9 @@ class BuildSpec:
     max_wings: int = DEFAULT_CONFIG.max_wings
     hubs: tuple[str, ...] = ()
     artifacts: tuple[str, ...] = DESIGN_FILES
+    #: a generation filter screens drawn designs (``build --filter``): its checkpoint and recall target
+    filter: str = ""
+    recall: float = 0.9
 
     def options(self) -> EvaluateOptions:
         """The per-design evaluation options."""
@@ -60,6 +63,7 @@ class BuildResult:
     skipped: int = 0
     wall_s: float = 0.0
     failures: dict[int, str] = field(default_factory=dict)
+    screening: dict | None = None
 
     def summary_line(self) -> str:
         """One line for the terminal."""
@@ -241,8 +245,37 @@ def _run_dask(spec, batches, root, workers, scheduler, on_done):
             cluster.close()
 
 
+SCREENING = "screening.jsonl"
+#: a filtered build gives up when fewer designs than n pass in this many draws per design
+MAX_DRAWS_PER_DESIGN = 200
+
+
+def screen_draws(spec: BuildSpec, screen, chunk: int = 256) -> tuple[list[int], list[dict]]:
+    """Draw designs k = 1, 2, … of the spec's seed and keep those the ``screen`` passes until ``spec.n`` pass.
+
+    ``screen.probabilities(trees)`` gives P(hover) and ``screen.threshold`` the cut. Returns the accepted
+    k (in order) and one row per screened draw (k, probability, accepted), the side table of the build.
+    """
+    catalog, gen = _state(spec)
+    accepted, rows, k = [], [], 0
+    while len(accepted) < spec.n:
+        if k >= spec.n * MAX_DRAWS_PER_DESIGN:
+            raise AircraftVerseError(f"the filter passed only {len(accepted)} of {k} draws; lower --recall's "
+                                     "threshold or use another checkpoint")
+        ks = list(range(k + 1, k + 1 + chunk))
+        trees = [gen.design(spec.seed, j) for j in ks]
+        for j, p in zip(ks, screen.probabilities(trees)):
+            ok = bool(p >= screen.threshold) and len(accepted) < spec.n
+            rows.append({"k": j, "hover_probability": round(float(p), 6), "accepted": ok})
+            if ok:
+                accepted.append(j)
+        k += chunk
+    last = accepted[-1]
+    return accepted, [r for r in rows if r["k"] <= last]
+
+
 def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", resume: bool = False,
-          quiet: bool = False, finalize: bool = True) -> BuildResult:
+          quiet: bool = False, finalize: bool = True, screen=None) -> BuildResult:
     """Build designs 1…``spec.n`` under ``root``.
 
     Parameters
@@ -261,6 +294,11 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         a non-empty ``root`` holding designs is refused.
     finalize
         Write the index, splits, data card, Croissant metadata and figures at the end.
+    screen
+        A generation filter (``aircraftverse.learn.filter.HoverFilter``): designs are drawn until
+        ``spec.n`` of them pass it, only those are evaluated (design_<k> keeps the draw's k, so its
+        files are those of an unfiltered build), and every screened draw is recorded in
+        ``screening.jsonl``.
     """
     if not 1 <= spec.n <= MAX_DESIGNS:
         raise AircraftVerseError(f"--n must be in 1..{MAX_DESIGNS:,}, got {spec.n:,}")
@@ -282,8 +320,21 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     _check_same_spec(root, spec)
     root.mkdir(parents=True, exist_ok=True)
     clean_temporaries(root)
-    todo = [k for k in range(1, spec.n + 1) if k not in done]
-    result = BuildResult(root=root, skipped=spec.n - len(todo))
+    if screen is not None:
+        import json
+
+        from .._io import write_atomic
+
+        if not quiet:
+            print(f"screening draws with the filter (threshold {screen.threshold:.4g} for recall {spec.recall:g}) ...",
+                  file=sys.stderr, flush=True)
+        selected, table = screen_draws(spec, screen)
+        write_atomic(root / SCREENING, "".join(json.dumps(r) + "\n" for r in table))
+        result_screen = {"draws": len(table), "accepted": len(selected), **screen.describe()}
+    else:
+        selected, result_screen = range(1, spec.n + 1), None
+    todo = [k for k in selected if k not in done]
+    result = BuildResult(root=root, skipped=spec.n - len(todo), screening=result_screen)
     t0 = time.perf_counter()
     progress = None
 

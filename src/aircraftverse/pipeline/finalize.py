@@ -36,6 +36,8 @@ def finalize_dataset(root, spec, result=None) -> dict:
     if result is not None:
         info["last_run"] = {"built": result.built, "failed": result.failed, "skipped": result.skipped,
                             "wall_s": round(result.wall_s, 3)}
+        if result.screening is not None:
+            info["screening"] = result.screening
     write_atomic(root / "build.json", json.dumps(info, indent=1))
     write_atomic(root / "DATACARD.md", datacard(df, spec, info))
     write_atomic(root / "croissant.json", json.dumps(croissant(root, df, spec), indent=1))

@@ -1,0 +1,179 @@
+"""``aircraftverse train``, ``predict`` and ``benchmark``: the surrogate models from the command line."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+from ..errors import AircraftVerseError
+from ._options import positive_int
+from ._output import check_file, check_folder
+
+CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "state_dict.pt", "metrics.json", "curve.png")
+BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
+                   "learning_curve.png")
+
+
+def _epoch_printer(total: int):
+    """An ``on_epoch`` callback: a tqdm bar on a terminal, else a line every 10 epochs."""
+    state = {"bar": None}
+    if sys.stderr.isatty():
+        try:
+            from tqdm import tqdm
+
+            state["bar"] = tqdm(total=total, unit="epoch", file=sys.stderr, leave=False)
+        except ImportError:  # pragma: no cover
+            pass
+
+    def on_epoch(epoch, train_loss, val_loss, elapsed_s):
+        bar = state["bar"]
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(loss=f"{train_loss:.4g}", val=f"{val_loss:.4g}", refresh=False)
+        elif epoch % 10 == 0:
+            print(f"epoch {epoch}: train loss {train_loss:.4g}, validation loss {val_loss:.4g}, {elapsed_s:.0f} s",
+                  file=sys.stderr, flush=True)
+
+    on_epoch.close = lambda: state["bar"] is not None and state["bar"].close()
+    return on_epoch
+
+
+def _cmd_train(args) -> int:
+    from ..learn.data import load_learning_set
+    from ..learn.models import get_profile
+    from ..learn.tasks import get_task
+    from ..learn.train import check_model_task, train, write_checkpoint
+
+    out = check_folder(args.out, CHECKPOINT_FILES, force=args.force)
+    task, profile = get_task(args.task), get_profile(args.profile)
+    check_model_task(args.model, task)
+    data = load_learning_set(args.data, limit=args.limit, quiet=args.quiet)
+    printer = None if args.quiet else _epoch_printer(profile.torch_epochs)
+    try:
+        outcome = train(data, task, args.model, profile, seed=args.seed, on_epoch=printer)
+    finally:
+        if printer is not None:
+            printer.close()
+    write_checkpoint(outcome, out, data)
+    m = outcome.metrics
+    shown = ", ".join(f"{s} {k} {v:.4f}" for s in ("val", "test") for k, v in m.get(s, {}).items())
+    print(f"{args.model} on {task.name}: {shown} ({outcome.train_seconds:.1f} s; {outcome.counts['train']} training "
+          f"designs) -> {out}")
+    return 0
+
+
+def _design_args(items) -> list[Path]:
+    from ..design.load import SEQ, TREE
+
+    paths = []
+    for item in items:
+        p = Path(item)
+        if not p.exists():
+            raise AircraftVerseError("no such file or folder", file=str(p))
+        if p.is_dir() and not any((p / n).is_file() for n in (TREE, SEQ)):
+            inner = sorted((q for q in p.iterdir() if q.is_dir() and (q / TREE).is_file()), key=lambda q: q.name)
+            if not inner:
+                raise AircraftVerseError(f"folder has no {TREE} and no design folders", file=str(p))
+            paths += inner
+        else:
+            paths.append(p)
+    return paths
+
+
+def _cmd_predict(args) -> int:
+    from .._io import write_atomic
+    from ..learn.predict import load_predictors, predict_designs
+
+    out = Path(args.out)
+    kind = out.suffix.lower().lstrip(".")
+    if kind not in ("csv", "parquet"):
+        raise AircraftVerseError("--out: expected a file name ending in .csv or .parquet", file=str(out))
+    check_file(out, kind, force=args.force)
+    models = load_predictors(args.model)
+    frame = predict_designs(_design_args(args.designs), models)
+    if kind == "csv":
+        write_atomic(out, frame.to_csv(index=False, float_format="%.6g"))
+    else:
+        import io
+
+        buf = io.BytesIO()
+        frame.to_parquet(buf, index=False)
+        write_atomic(out, buf.getvalue())
+    if not args.quiet:
+        print(frame.to_string(index=False, max_rows=20, float_format=lambda v: f"{v:.4g}"))
+    print(f"wrote {len(frame)} predictions to {out}", file=sys.stderr)
+    return 0
+
+
+def _cmd_benchmark(args) -> int:
+    from ..learn.benchmark import BENCHMARK_TASKS, run_benchmark
+    from ..learn.data import load_learning_set
+    from ..learn.models import MODEL_NAMES, get_profile
+    from ..learn.tasks import get_task
+
+    out = check_folder(args.out, BENCHMARK_FILES, force=args.force)
+    profile = get_profile(args.profile)
+    models = tuple(args.models or MODEL_NAMES)
+    for m in models:
+        if m not in MODEL_NAMES:
+            raise AircraftVerseError(f"--models: unknown model {m!r}; expected some of: {', '.join(MODEL_NAMES)}")
+    tasks = tuple(get_task(t).name for t in (args.tasks or BENCHMARK_TASKS))
+    data = load_learning_set(args.data, limit=args.limit, quiet=args.quiet)
+    command = "aircraftverse " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] \
+        else f"aircraftverse benchmark --data {args.data} --out {args.out} --profile {args.profile}"
+    say = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
+    report = run_benchmark(data, out, profile, models=models, tasks=tasks, seed=args.seed, resume=not args.restart,
+                           progress=say, command=command)
+    print(f"{len(report['results'])} results on {report['n_designs']} designs -> {out}/benchmark.md")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the ``train``, ``predict`` and ``benchmark`` subcommands."""
+    from ..learn.models import MODEL_NAMES, PROFILES
+    from ..learn.tasks import TASKS
+
+    p = sub.add_parser("train", help="train a surrogate model of one task on a dataset",
+                       description="Train one model (the paper's baselines, gradient boosting, or ours) for one task "
+                                   "on the dataset's training split, pick the best epoch on the validation split, "
+                                   "and write the checkpoint, metrics.json and curve.png.")
+    p.add_argument("--data", required=True, metavar="DIR", help="dataset folder (ours or the original layout)")
+    p.add_argument("--task", required=True, choices=list(TASKS), help="what to predict")
+    p.add_argument("--model", required=True, choices=list(MODEL_NAMES), help="which model")
+    p.add_argument("--profile", choices=list(PROFILES), default="quick",
+                   help="training budget: quick (seconds) or full (the benchmark's) (default quick)")
+    p.add_argument("--out", required=True, metavar="CKPT_DIR", help="checkpoint folder to write")
+    p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
+    p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")
+    p.add_argument("--force", action="store_true", help="write into a folder that holds other files")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("predict", help="predict hover, hover time, mass, distance, speed and interference of designs",
+                       description="Predict the performance of designs with the surrogate models (default: the "
+                                   "predictors shipped in the package) without running geometry or physics.")
+    p.add_argument("designs", nargs="+", metavar="DESIGN",
+                   help="design folders, design_tree.json / design_seq.json files, or folders of design folders")
+    p.add_argument("--model", metavar="DIR", default=None,
+                   help="a checkpoint folder, or a folder of per-task checkpoints (default: the shipped predictors)")
+    p.add_argument("--out", required=True, metavar="FILE", help="predictions.csv or predictions.parquet")
+    p.add_argument("--force", action="store_true", help="replace an existing file that is not an earlier output")
+    p.add_argument("-q", "--quiet", action="store_true", help="do not print the table")
+    p.set_defaults(func=_cmd_predict)
+
+    p = sub.add_parser("benchmark", help="run every model on every task and write the benchmark report",
+                       description="Train and test every model on every task of the dataset's fixed split and write "
+                                   "benchmark.md (the paper's Table 1 layout), benchmark.json, ROC/PR figures and a "
+                                   "learning curve. Resumable: finished (task, model) cells are kept.")
+    p.add_argument("--data", required=True, metavar="DIR", help="dataset folder")
+    p.add_argument("--out", required=True, metavar="DIR", help="report folder (e.g. docs/benchmark)")
+    p.add_argument("--profile", choices=list(PROFILES), default="full", help="training budget (default full)")
+    p.add_argument("--models", nargs="+", metavar="MODEL", help=f"models to run (default all: {', '.join(MODEL_NAMES)})")
+    p.add_argument("--tasks", nargs="+", metavar="TASK", help="tasks to run (default all)")
+    p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
+    p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")
+    p.add_argument("--restart", action="store_true", help="forget finished cells and start over")
+    p.add_argument("--force", action="store_true", help="write into a folder that holds other files")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=_cmd_benchmark)

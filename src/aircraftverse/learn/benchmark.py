@@ -1,0 +1,280 @@
+"""The AircraftVerse benchmark: every model on every task of a dataset's fixed split, as a report.
+
+Results are appended to ``results.jsonl`` in the output folder as each (task, model) finishes, so
+an interrupted run continues where it stopped (``resume``); the report files are written from
+them at the end: ``benchmark.json``, ``benchmark.md``, ``roc_pr_<task>.png`` and
+``learning_curve.png``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import platform
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._io import write_atomic
+from ..errors import AircraftVerseError
+from .data import LearningSet
+from .models import MODEL_NAMES, POINT_TASKS, Profile
+from .tasks import TASKS, Task
+from .train import split_indices, train
+
+#: the benchmark's tasks, in the table's column order
+BENCHMARK_TASKS = ("hover", "hover_time", "mass", "max_distance", "interference", "max_speed", "interference_count")
+#: the paper's Table 1 (test split; R² from the paper's text, accuracy/F1 as printed): task → (model, metric, value)
+PAPER = {
+    "hover": [("transformer", "accuracy", 0.9004), ("lstm", "accuracy", 0.8838), ("dgcnn", "accuracy", 0.8380)],
+    "hover_time": [("transformer", "r2", 0.6778)],
+    "mass": [("transformer", "r2", 0.9974)],
+    "max_distance": [("transformer", "r2", 0.6900)],
+    "interference": [("dgcnn", "f1", 0.9758), ("transformer", "f1", 0.8270), ("lstm", "f1", 0.8184)],
+}
+#: the targets of the issue for the best model: task → (metric, value)
+TARGETS = {"hover": [("accuracy", 0.95), ("roc_auc", 0.98)], "hover_time": [("r2", 0.90)], "mass": [("r2", 0.999)],
+           "max_distance": [("r2", 0.90)], "interference": [("f1", 0.98)]}
+LEARNING_CURVE_SIZES = (1000, 3000, 10000)
+RESULTS = "results.jsonl"
+
+
+@dataclass(frozen=True)
+class Run:
+    """One (task, model) cell of the benchmark."""
+
+    task: str
+    model: str
+
+
+def plan(models=MODEL_NAMES, tasks=BENCHMARK_TASKS) -> list[Run]:
+    """The cells to run: every model on every task it applies to (point-cloud models: hover and interference)."""
+    return [Run(t, m) for t in tasks for m in models if m not in ("pointnet", "dgcnn") or t in POINT_TASKS]
+
+
+def _load_results(path: Path, key: dict) -> dict:
+    done = {}
+    if path.is_file():
+        for line in path.read_text(encoding="utf-8").splitlines():
+            try:
+                row = json.loads(line)
+            except ValueError:
+                continue  # a line cut by an interruption
+            if all(row.get(k) == v for k, v in key.items()):
+                done[(row["task"], row["model"], row.get("train_size"))] = row
+    return done
+
+
+def _append(path: Path, row: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(json.dumps(row, allow_nan=False) + "\n")
+        f.flush()
+
+
+def _clean(metrics: dict) -> dict:
+    return {k: (None if v is None or not np.isfinite(v) else round(float(v), 6)) for k, v in metrics.items()}
+
+
+def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAMES, tasks=BENCHMARK_TASKS,
+                  seed: int = 0, resume: bool = True, learning_curve_model: str = "ours", progress=None,
+                  command: str = "") -> dict:
+    """Run the benchmark and write its report into ``out``; returns the ``benchmark.json`` data."""
+    out = Path(out)
+    key = {"dataset": str(data.root), "profile": profile.name, "seed": seed, "n_designs": len(data)}
+    results_path = out / RESULTS
+    done = _load_results(results_path, key) if resume else {}
+    if not resume and results_path.exists():
+        results_path.unlink()
+    curves = {}
+    for run in plan(models, tasks):
+        if (run.task, run.model, None) in done:
+            continue
+        task = TASKS[run.task]
+        if progress:
+            progress(f"{run.model} on {run.task}")
+        outcome = train(data, task, run.model, profile, seed=seed)
+        row = {**key, "task": run.task, "model": run.model, "train_size": None,
+               "metrics": _clean(outcome.metrics.get("test", {})), "val_metrics": _clean(outcome.metrics.get("val", {})),
+               "train_seconds": round(outcome.train_seconds, 3), "counts": outcome.counts, "note": outcome.log.note,
+               "best_step": outcome.log.best_step}
+        if task.is_classification and outcome.test_prediction is not None:
+            row["test_truth"] = outcome.test_truth.astype(int).tolist()
+            row["test_probability"] = [round(float(p), 5) for p in outcome.test_prediction]
+        _append(results_path, row)
+        done[(run.task, run.model, None)] = row
+    if learning_curve_model in models:
+        for t in tasks:
+            curves[t] = _learning_curve(data, TASKS[t], learning_curve_model, profile, seed, done, key, results_path,
+                                        progress)
+    report = _report(data, profile, done, key, command, seed)
+    write_atomic(out / "benchmark.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
+    write_atomic(out / "benchmark.md", markdown(report, curves, learning_curve_model))
+    for t in ("hover", "interference"):
+        rows = [r for (task, _, size), r in done.items() if task == t and size is None and "test_probability" in r]
+        if rows:
+            write_atomic(out / f"roc_pr_{t}.png", roc_pr_png(rows, TASKS[t]))
+    if any(curves.values()):
+        write_atomic(out / "learning_curve.png", learning_curve_png(curves, learning_curve_model))
+    return report
+
+
+def _learning_curve(data, task: Task, model: str, profile, seed, done, key, results_path, progress) -> list:
+    """(training designs, test headline metric) of ``model`` on growing prefixes of the training split."""
+    train_all = data.indices("train")
+    points = []
+    for size in [s for s in LEARNING_CURVE_SIZES if s < len(train_all)]:
+        cell = (task.name, model, size)
+        if cell not in done:
+            if progress:
+                progress(f"learning curve: {model} on {task.name} with {size} designs")
+            rng = np.random.default_rng(seed)
+            subset = np.sort(rng.permutation(train_all)[:size])
+            try:
+                split_indices(data, task, subset)
+            except AircraftVerseError:
+                continue
+            outcome = train(data, task, model, profile, seed=seed, train_idx=subset)
+            row = {**key, "task": task.name, "model": model, "train_size": size,
+                   "metrics": _clean(outcome.metrics.get("test", {})), "train_seconds": round(outcome.train_seconds, 3)}
+            _append(results_path, row)
+            done[cell] = row
+        points.append((size, done[cell]["metrics"].get(task.metrics[0])))
+    full = done.get((task.name, model, None))
+    if full:
+        points.append((full["counts"]["train"], full["metrics"].get(task.metrics[0])))
+    return points
+
+
+def _report(data, profile, done, key, command, seed) -> dict:
+    results = []
+    for (task, model, size), row in sorted(done.items(), key=lambda kv: (BENCHMARK_TASKS.index(kv[0][0])
+                                                                         if kv[0][0] in BENCHMARK_TASKS else 99,
+                                                                         kv[0][1], kv[0][2] or 0)):
+        if size is not None:
+            continue
+        for metric, value in row["metrics"].items():
+            results.append({"task": task, "model": model, "metric": metric, "value": value,
+                            "train_seconds": row["train_seconds"]})
+    counts = next((r["counts"] for r in done.values() if r.get("counts")), {})
+    return {"dataset": str(data.root), "split": {"rule": "aircraftverse.pipeline.index.split_of (sha256 of seed 0 and "
+                                                         "the design id; 70/10/20)", **counts},
+            "profile": profile.name, "seed": seed, "n_designs": len(data), "command": command,
+            "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, CPU only",
+            "date": time.strftime("%Y-%m-%d"), "results": results,
+            "learning_curves": [{"task": t, "model": m, "train_size": s, "metrics": r["metrics"]}
+                                for (t, m, s), r in done.items() if s is not None]}
+
+
+def _value(report, task, model, metric):
+    return next((r["value"] for r in report["results"] if r["task"] == task and r["model"] == model
+                 and r["metric"] == metric), None)
+
+
+def _fmt(v, digits=4):
+    return "–" if v is None else f"{v:.{digits}f}"
+
+
+def markdown(report: dict, curves: dict, curve_model: str) -> str:
+    """The report as Markdown: the paper's Table 1 layout with our rows, the paper's figures, the targets."""
+    cols = [("hover", "accuracy", "hover acc"), ("hover", "roc_auc", "hover AUC"),
+            ("hover_time", "r2", "hover time R²"), ("mass", "r2", "mass R²"), ("max_distance", "r2", "distance R²"),
+            ("interference", "f1", "interf. F1"), ("max_speed", "r2", "max speed R²"),
+            ("interference_count", "r2", "interf. count R²")]
+    models = [m for m in MODEL_NAMES if any(r["model"] == m for r in report["results"])]
+    seconds = {}
+    for r in report["results"]:
+        seconds.setdefault(r["model"], {})[r["task"]] = r["train_seconds"]
+    lines = [f"# AircraftVerse benchmark ({report['n_designs']:,} designs, profile {report['profile']})", "",
+             "Produced by:", "", "```", report["command"] or "aircraftverse benchmark ...", "```", "",
+             f"Dataset `{report['dataset']}`; split {report['split']}; {report['machine']}; {report['date']}.",
+             "Metrics on the test split, global over the split, in original units. `trivial` is the majority "
+             "class / training mean.", "",
+             "| model | " + " | ".join(c[2] for c in cols) + " | train s (all tasks) |",
+             "|---|" + "---|" * (len(cols) + 1)]
+    for m in models:
+        cells = [_fmt(_value(report, t, m, k)) for t, k, _ in cols]
+        lines.append(f"| {m} | " + " | ".join(cells) + f" | {sum(seconds.get(m, {}).values()):,.0f} |")
+    paper = {(t, k): max(v for _, mk, v in PAPER.get(t, []) if mk == k) for t, k, _ in cols
+             if any(mk == k for _, mk, _ in PAPER.get(t, []))}
+    lines.append("| paper (best of Table 1) | " + " | ".join(_fmt(paper.get((t, k))) for t, k, _ in cols) + " | |")
+    lines += ["", "Paper Table 1 rows for reference: "
+              + "; ".join(f"{t}: " + ", ".join(f"{m} {k} {v}" for m, k, v in rows) for t, rows in PAPER.items()), ""]
+    lines += ["## Targets (best model on the test split)", "", "| task | metric | target | best | model | met |",
+              "|---|---|---|---|---|---|"]
+    for t, items in TARGETS.items():
+        for k, target in items:
+            vals = [(v, m) for m in models if m != "trivial" and (v := _value(report, t, m, k)) is not None]
+            if not vals:
+                lines.append(f"| {t} | {k} | {target} | – | – | not run |")
+                continue
+            best, bm = max(vals)
+            ok = "yes" if best >= target else f"no ({best - target:+.4f})"
+            lines.append(f"| {t} | {k} | {target} | {best:.4f} | {bm} | {ok} |")
+    if any(curves.values()):
+        lines += ["", f"## Learning curve ({curve_model})", "", "| task | " + " | ".join(
+            str(s) for s in sorted({s for c in curves.values() for s, _ in c})) + " |", "|---|" + "---|" * len(
+            {s for c in curves.values() for s, _ in c})]
+        sizes = sorted({s for c in curves.values() for s, _ in c})
+        for t, c in curves.items():
+            d = dict(c)
+            lines.append(f"| {t} ({TASKS[t].metrics[0]}) | " + " | ".join(_fmt(d.get(s)) for s in sizes) + " |")
+        lines += ["", "![learning curve](learning_curve.png)"]
+    lines += ["", "![hover ROC/PR](roc_pr_hover.png) ![interference ROC/PR](roc_pr_interference.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
+def roc_pr_png(rows: list, task: Task) -> bytes:
+    """ROC and precision-recall curves of every model's test probabilities for a classification task."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from sklearn.metrics import precision_recall_curve, roc_curve
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for r in rows:
+        y, p = np.asarray(r["test_truth"]), np.asarray(r["test_probability"])
+        if len(np.unique(y)) < 2:
+            continue
+        fpr, tpr, _ = roc_curve(y, p)
+        prec, rec, _ = precision_recall_curve(y, p)
+        auc = r["metrics"].get("roc_auc")
+        a.plot(fpr, tpr, label=f"{r['model']} (AUC {auc:.3f})" if auc is not None else r["model"])
+        b.plot(rec, prec, label=r["model"])
+    a.plot([0, 1], [0, 1], color="grey", ls=":")
+    a.set(xlabel="false positive rate", ylabel="true positive rate", title=f"ROC: {task.description}")
+    b.set(xlabel="recall", ylabel="precision", title=f"precision-recall: {task.name}")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def learning_curve_png(curves: dict, model: str) -> bytes:
+    """Test headline metric against the number of training designs, one line per task."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for t, pts in curves.items():
+        pts = [(s, v) for s, v in pts if v is not None]
+        if pts:
+            ax.plot(*zip(*pts), "o-", label=f"{t} ({TASKS[t].metrics[0]})")
+    ax.set_xscale("log")
+    ax.set(xlabel="training designs", ylabel="test metric", title=f"learning curve: {model}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    plt.close(fig)
+    return buf.getvalue()

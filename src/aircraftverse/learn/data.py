@@ -1,0 +1,230 @@
+"""What the surrogates read of designs (tokens, tabular features, point clouds) and of a dataset (labels, splits).
+
+Nothing here runs the geometry solids/mass or physics stages: a design's inputs come from its tree,
+sequence and netlist files, the catalog and the placement of its parts (and ``pointCloud.npy``
+for the point-cloud models).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AircraftVerseError
+
+#: ``output.json`` keys kept as labels
+LABEL_COLUMNS = ("Mass", "Hover_Time", "Max_Distance", "Max_Speed", "Interferences")
+#: point-cloud coordinates are divided by this (mm → m), so that a model still sees the size
+POINT_SCALE_MM = 1000.0
+
+
+@dataclass
+class DesignInputs:
+    """The model inputs of ``n`` designs.
+
+    Attributes
+    ----------
+    names
+        Design (folder) names.
+    sequences
+        The ``design_seq.json`` entries of each design (for the token normaliser).
+    token_rows, token_offsets
+        All raw tokens ``X`` stacked as a sparse (Σ L_i, 749) matrix; design i is rows
+        ``token_offsets[i]:token_offsets[i+1]``.
+    features
+        (n, F) tabular features (:data:`aircraftverse.learn.features.FEATURE_NAMES`).
+    folders
+        Design folders (for ``pointCloud.npy``), or None where a design came from a file.
+    """
+
+    names: list[str]
+    sequences: list[list]
+    token_rows: object
+    token_offsets: np.ndarray
+    features: np.ndarray
+    folders: list[Path | None] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def tokens(self, i: int) -> np.ndarray:
+        """Raw tokens ``X`` (L_i, 749) float32 of design ``i``."""
+        a, b = self.token_offsets[i], self.token_offsets[i + 1]
+        return self.token_rows[a:b].toarray().astype(np.float32)
+
+    def subset(self, idx) -> "DesignInputs":
+        """The designs at positions ``idx``."""
+        import scipy.sparse as sp
+
+        idx = np.asarray(idx, dtype=int)
+        blocks = [self.token_rows[self.token_offsets[i]:self.token_offsets[i + 1]] for i in idx]
+        lengths = np.array([self.token_offsets[i + 1] - self.token_offsets[i] for i in idx], dtype=np.int64)
+        rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, self.token_rows.shape[1]))
+        return DesignInputs([self.names[i] for i in idx], [self.sequences[i] for i in idx], rows,
+                            np.concatenate([[0], np.cumsum(lengths)]), self.features[idx],
+                            [self.folders[i] for i in idx] if self.folders else [])
+
+    def lengths(self) -> np.ndarray:
+        """Number of tokens of each design."""
+        return np.diff(self.token_offsets)
+
+    def point_clouds(self, n_points: int, seed: int = 0) -> np.ndarray:
+        """(n, n_points, 3) float32 point clouds in metres (``pointCloud.npy`` / 1000), sub-sampled with a seed."""
+        out = np.zeros((len(self), n_points, 3), dtype=np.float32)
+        for i, folder in enumerate(self.folders or [None] * len(self)):
+            path = None if folder is None else Path(folder) / "pointCloud.npy"
+            if path is None or not path.is_file():
+                raise AircraftVerseError("no pointCloud.npy: the point-cloud models need it",
+                                         file=str(path or self.names[i]))
+            pts = np.load(path).astype(np.float32)
+            if pts.ndim != 2 or pts.shape[1] != 3 or not len(pts):
+                raise AircraftVerseError(f"expected an (N, 3) point cloud, got shape {pts.shape}", file=str(path))
+            rng = np.random.default_rng([seed, i])
+            pick = rng.choice(len(pts), n_points, replace=len(pts) < n_points)
+            out[i] = pts[pick] / POINT_SCALE_MM
+        return out
+
+
+def _read_design(path: Path, tokenizer, catalog):
+    from .._io import read_json
+    from ..design.load import SEQ, read_netlist, read_tree
+    from .features import features
+
+    path = Path(path)
+    tree = read_tree(path)
+    netlist = read_netlist(path)
+    seq_file = path / SEQ if path.is_dir() and (path / SEQ).is_file() else None
+    if seq_file is not None:
+        entries = read_json(seq_file)
+    else:
+        from ..design.sequence import to_sequence
+
+        entries = to_sequence(tree)
+    x = tokenizer.encode(entries, file=str(seq_file or path))
+    return entries, x, features(tree, netlist, catalog)
+
+
+def inputs_of_trees(trees, catalog=None, tokenizer=None) -> DesignInputs:
+    """The inputs of design trees in memory (netlists compiled, sequences flattened)."""
+    import scipy.sparse as sp
+
+    from ..catalog import Catalog
+    from ..design.compile import compile_netlist
+    from ..design.sequence import to_sequence
+    from .features import FEATURE_NAMES, features
+
+    catalog = catalog or Catalog.load()
+    tokenizer = tokenizer or _tokenizer(catalog)
+    seqs = [to_sequence(t) for t in trees]
+    blocks = [sp.csr_matrix(tokenizer.encode(s)) for s in seqs]
+    feats = [features(t, compile_netlist(t, catalog), catalog) for t in trees]
+    lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
+    rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim))
+    return DesignInputs([t.name for t in trees], seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),
+                        np.array(feats, dtype=np.float64).reshape(len(feats), len(FEATURE_NAMES)), [None] * len(trees))
+
+
+_TOKENIZERS: dict = {}
+
+
+def _tokenizer(catalog):
+    """One tokenizer per catalog object (building one reads the corpus attributes)."""
+    from .tokenizer import Tokenizer
+
+    key = id(catalog)
+    if key not in _TOKENIZERS:
+        _TOKENIZERS[key] = Tokenizer(catalog=catalog)
+    return _TOKENIZERS[key]
+
+
+def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None) -> DesignInputs:
+    """The inputs of design folders or ``design_tree.json`` / ``design_seq.json`` files, in order."""
+    import scipy.sparse as sp
+
+    from ..catalog import Catalog
+    from .features import FEATURE_NAMES
+
+    catalog = catalog or Catalog.load()
+    tokenizer = tokenizer or _tokenizer(catalog)
+    names, seqs, blocks, feats, folders = [], [], [], [], []
+    for path in paths:
+        path = Path(path)
+        entries, x, f = _read_design(path, tokenizer, catalog)
+        names.append(path.name if path.is_dir() else path.parent.name if path.parent.name else path.stem)
+        seqs.append(entries)
+        blocks.append(sp.csr_matrix(x))
+        feats.append(f)
+        folders.append(path if path.is_dir() else path.parent)
+        if progress is not None:
+            progress(1)
+    lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
+    rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim))
+    return DesignInputs(names, seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),
+                        np.array(feats, dtype=np.float64).reshape(len(feats), len(FEATURE_NAMES)), folders)
+
+
+@dataclass
+class LearningSet:
+    """A dataset's designs with their inputs, labels (``output.json`` values) and fixed split."""
+
+    root: Path
+    inputs: DesignInputs
+    outputs: dict[str, np.ndarray]
+    split: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.inputs)
+
+    def indices(self, split: str) -> np.ndarray:
+        """Positions of the designs of one split (``train``, ``val``, ``test``)."""
+        return np.flatnonzero(self.split == split)
+
+
+def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> LearningSet:
+    """The evaluated designs of a dataset folder (this project's or the original layout) with labels and split.
+
+    Designs whose evaluation failed, or that have no ``output.json``, are left out. ``limit`` keeps
+    the first designs only (by k).
+    """
+    from ..pipeline.dataset import Dataset
+
+    root = Path(root)
+    ds = Dataset(root)
+    index = ds.index
+    if "status" in index:
+        index = index[~index["status"].astype(str).str.startswith("failed")]
+    if "Hover_Time" not in index or not len(index):
+        raise AircraftVerseError("the dataset has no evaluated designs (no output.json labels)", file=str(root))
+    index = index[index["Hover_Time"].notna()]
+    if "k" in index:
+        index = index.sort_values("k")
+    if limit is not None:
+        index = index.head(limit)
+    if not len(index):
+        raise AircraftVerseError("the dataset has no designs with labels (output.json)", file=str(root))
+    folders = [root / str(f) for f in index["folder"]]
+    missing = [f for f in folders if not f.is_dir()]
+    if missing:
+        raise AircraftVerseError(f"{len(missing)} indexed design folders are missing (first {missing[0].name})",
+                                 file=str(root))
+    bar = _bar(len(folders), quiet)
+    inputs = read_design_inputs(folders, progress=None if bar is None else bar.update)
+    if bar is not None:
+        bar.close()
+    outputs = {c: index[c].to_numpy(dtype=np.float64) for c in LABEL_COLUMNS if c in index}
+    split = index["split"].astype(str).to_numpy() if "split" in index else np.array(["train"] * len(index))
+    return LearningSet(root, inputs, outputs, split)
+
+
+def _bar(total: int, quiet: bool):
+    import sys
+
+    if quiet or not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return None
+    return tqdm(total=total, unit="design", desc="reading designs", leave=False)

@@ -1,0 +1,501 @@
+"""The surrogate models: trivial, gradient-boosted trees, the paper's sequence and point-cloud baselines, and ours.
+
+Every model has the same life: ``fit`` on the training split (the validation split picks the best
+epoch / number of trees), ``predict`` on :class:`~aircraftverse.learn.data.DesignInputs` (a
+probability for a classification task, a value in the task's unit for a regression), ``save`` to a
+checkpoint folder without pickled code (LightGBM text models, torch state dicts, JSON) and
+:func:`load_model` back.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AircraftVerseError
+from .data import DesignInputs
+from .tasks import Task
+
+CHECKPOINT_FORMAT = "aircraftverse.surrogate/1"
+MODEL_NAMES = ("trivial", "gbm", "transformer", "lstm", "pointnet", "dgcnn", "ours")
+#: the tasks a point-cloud model is trained for (the paper's GCNN: hover and interference only)
+POINT_TASKS = ("hover", "interference")
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Training budget of a run: ``quick`` (CI, seconds) or ``full`` (the benchmark on this 2-core machine)."""
+
+    name: str
+    gbm_rounds: int
+    gbm_leaves: int
+    torch_epochs: int
+    torch_seconds: float
+    transformer: dict
+    lstm: dict
+    point_points: int
+    pointnet: dict
+    dgcnn: dict
+    batch_size: int
+    point_batch_size: int
+    threads: int = 1
+
+
+PROFILES = {
+    "quick": Profile("quick", gbm_rounds=200, gbm_leaves=15, torch_epochs=80, torch_seconds=6.0,
+                     transformer=dict(d_model=32, nhead=2, d_hid=64, nlayers=2, dropout=0.1),
+                     lstm=dict(emsize=32, hidden=32), point_points=128,
+                     pointnet=dict(emb_dims=64, widths=(32, 64), dropout=0.1),
+                     dgcnn=dict(k=8, emb_dims=64, widths=(16, 16, 32, 32)),
+                     batch_size=64, point_batch_size=32),
+    # the paper's architectures; epochs bounded by a time budget per model and task (2 cores, no GPU)
+    "full": Profile("full", gbm_rounds=4000, gbm_leaves=63, torch_epochs=1000, torch_seconds=420.0,
+                    transformer=dict(d_model=200, nhead=2, d_hid=512, nlayers=8, dropout=0.2),
+                    lstm=dict(emsize=200, hidden=512), point_points=512,
+                    pointnet=dict(emb_dims=1024, widths=(64, 128), dropout=0.3),
+                    dgcnn=dict(k=20, emb_dims=512, widths=(64, 64, 128, 256)),
+                    batch_size=256, point_batch_size=32, threads=2),
+}
+
+
+def get_profile(name: str) -> Profile:
+    """The profile of a name; an unknown one is a user error."""
+    if name not in PROFILES:
+        raise AircraftVerseError(f"unknown profile {name!r}; expected one of: {', '.join(PROFILES)}")
+    return PROFILES[name]
+
+
+@dataclass
+class TrainLog:
+    """What a fit did: loss per epoch (or per 50 trees), best step, seconds."""
+
+    train_loss: list[float] = field(default_factory=list)
+    val_loss: list[float] = field(default_factory=list)
+    best_step: int = -1
+    seconds: float = 0.0
+    step_name: str = "epoch"
+    note: str = ""
+
+
+class Surrogate:
+    """Base class: a model of one task."""
+
+    name = "base"
+    needs_points = False
+
+    def __init__(self, task: Task, profile: Profile, seed: int = 0):
+        self.task, self.profile, self.seed = task, profile, seed
+
+    # subclasses implement _fit, predict, _save, _load
+    def fit(self, train: DesignInputs, y_train, val: DesignInputs, y_val) -> TrainLog:
+        """Train on ``train`` (labels ``y_train``), selecting on ``val``; returns the log."""
+        t0 = time.perf_counter()
+        y_val = np.asarray(y_val, float)
+        log = self._fit(train, np.asarray(y_train, float), val, y_val)
+        log.seconds = time.perf_counter() - t0
+        if self.task.is_classification and len(val):  # kept for recall thresholds (the generation filter)
+            p = self.predict(val)[y_val > 0]
+            self.val_positive_probabilities = sorted(round(float(v), 6) for v in p)
+        return log
+
+    def config(self) -> dict:
+        """What :func:`load_model` needs besides the weights (JSON data)."""
+        return {}
+
+    def save(self, folder) -> None:
+        """Write the weights into ``folder`` (the caller writes ``model.json``)."""
+        self._save(Path(folder))
+
+    def _fit(self, train, y_train, val, y_val) -> TrainLog:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def predict(self, inputs: DesignInputs) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _save(self, folder: Path) -> None:
+        pass
+
+    def _load(self, folder: Path, config: dict) -> None:
+        pass
+
+
+class TrivialModel(Surrogate):
+    """The majority class (as a probability: the training share of positives) or the training mean."""
+
+    name = "trivial"
+
+    def _fit(self, train, y_train, val, y_val):
+        self.value = float(np.mean(y_train)) if len(y_train) else 0.0
+        if self.task.is_classification:
+            self.value = 1.0 if self.value > 0.5 else 0.0
+        return TrainLog(step_name="-", note="majority class" if self.task.is_classification else "training mean")
+
+    def predict(self, inputs):
+        return np.full(len(inputs), self.value)
+
+    def config(self):
+        return {"value": self.value}
+
+    def _load(self, folder, config):
+        self.value = float(config["value"])
+
+
+def _lgb():
+    try:
+        import lightgbm
+    except ImportError:  # pragma: no cover - in the learn extra
+        raise AircraftVerseError("the gbm and ours models need LightGBM: pip install 'aircraftverse[learn]'") from None
+    return lightgbm
+
+
+def _booster_params(task_kind: str, profile: Profile, seed: int) -> dict:
+    return {"objective": "binary" if task_kind == "classification" else "regression",
+            "learning_rate": 0.03, "num_leaves": profile.gbm_leaves, "min_data_in_leaf": 5,
+            "feature_fraction": 0.9, "bagging_fraction": 0.9, "bagging_freq": 1, "lambda_l2": 1.0,
+            "seed": seed, "deterministic": True, "force_row_wise": True, "num_threads": profile.threads, "verbose": -1}
+
+
+def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: TrainLog | None = None):
+    """A LightGBM booster with early stopping on the validation rows (the number of trees is the 'epoch')."""
+    lgb = _lgb()
+    train = lgb.Dataset(x, y, free_raw_data=False)
+    sets, names = [train], ["train"]
+    if len(yv):
+        sets.append(lgb.Dataset(xv, yv, reference=train))
+        names.append("val")
+    record: dict = {}
+    callbacks = [lgb.record_evaluation(record)]
+    if len(yv):
+        callbacks.append(lgb.early_stopping(max(50, profile.gbm_rounds // 20), verbose=False))
+    booster = lgb.train(_booster_params(kind, profile, seed), train, num_boost_round=profile.gbm_rounds,
+                        valid_sets=sets, valid_names=names, callbacks=callbacks)
+    if log is not None:
+        metric = next(iter(record.get("train", {"": []})), None)
+        if metric:
+            log.train_loss = [float(v) for v in record["train"][metric][::10]]
+            log.val_loss = [float(v) for v in record.get("val", {}).get(metric, [])[::10]]
+            log.step_name = f"10 trees ({metric})"
+        log.best_step = int(booster.best_iteration or booster.current_iteration())
+    return booster
+
+
+def _load_booster(path: Path):
+    lgb = _lgb()
+    if not path.is_file():
+        raise AircraftVerseError("checkpoint file missing", file=str(path))
+    try:
+        return lgb.Booster(model_str=path.read_text(encoding="utf-8"))
+    except Exception as err:  # LightGBM raises LightGBMError / ValueError on a damaged model
+        raise AircraftVerseError(f"not a readable LightGBM model ({type(err).__name__})", file=str(path)) from None
+
+
+class GBMModel(Surrogate):
+    """LightGBM on the tabular features (:mod:`aircraftverse.learn.features`)."""
+
+    name = "gbm"
+
+    def _fit(self, train, y_train, val, y_val):
+        log = TrainLog()
+        self.booster = _train_booster(train.features, y_train, val.features, y_val, self.task.kind, self.profile,
+                                      self.seed, log)
+        return log
+
+    def predict(self, inputs):
+        return np.asarray(self.booster.predict(inputs.features), dtype=np.float64)
+
+    def _save(self, folder):
+        (folder / "booster.txt").write_text(self.booster.model_to_string(), encoding="utf-8")
+
+    def _load(self, folder, config):
+        self.booster = _load_booster(folder / "booster.txt")
+
+
+#: zero-inflated targets: 0 unless the design hovers (hover_time) or trims at some speed (distance, speed)
+_GATES = {"hover_time": "Hover_Time", "max_distance": "Max_Distance", "max_speed": "Max_Speed"}
+
+
+class OursModel(Surrogate):
+    """Ours: physics features + gradient boosting, shaped by what the labels are.
+
+    * Zero-inflated targets (hover time, max distance, max speed are 0 when nothing trims) are a
+      hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor trained on the
+      positive designs only (the product is the MSE-optimal prediction).
+    * Mass is learnt as the ratio to the closed-form mass estimate of the features (so the trees
+      only correct the estimate's 5–10 % bias per part mix).
+    * Classification tasks: boosting with more trees and leaves than the ``gbm`` baseline.
+    """
+
+    name = "ours"
+
+    def _fit(self, train, y_train, val, y_val):
+        from .features import FEATURE_NAMES
+
+        log = TrainLog()
+        params = Profile(**{**asdict(self.profile), "gbm_leaves": self.profile.gbm_leaves * 2,
+                            "gbm_rounds": self.profile.gbm_rounds * 2})
+        self.mode = "plain"
+        if self.task.name in _GATES:
+            self.mode = "hurdle"
+            pos, pos_v = y_train > 0, y_val > 0
+            self.gate = _train_booster(train.features, pos.astype(float), val.features, pos_v.astype(float),
+                                       "classification", params, self.seed, log)
+            if pos.sum() < 5:
+                raise AircraftVerseError(f"too few designs with {self.task.column} > 0 in the training split "
+                                         f"({int(pos.sum())}) to fit the {self.task.name} model")
+            self.booster = _train_booster(train.features[pos], y_train[pos], val.features[pos_v], y_val[pos_v],
+                                          "regression", params, self.seed + 1)
+            log.note = "hurdle: P(y>0) x E[y | y>0]"
+        elif self.task.name == "mass":
+            self.mode = "ratio"
+            self._est = FEATURE_NAMES.index("mass_estimate_kg")
+            ratio = y_train / np.maximum(train.features[:, self._est], 1e-6)
+            ratio_v = y_val / np.maximum(val.features[:, self._est], 1e-6)
+            self.booster = _train_booster(train.features, ratio, val.features, ratio_v, "regression", params,
+                                          self.seed, log)
+            log.note = "ratio to the closed-form mass estimate"
+        else:
+            self.booster = _train_booster(train.features, y_train, val.features, y_val, self.task.kind, params,
+                                          self.seed, log)
+        return log
+
+    def predict(self, inputs):
+        x = inputs.features
+        if self.mode == "hurdle":
+            p = self.gate.predict(x)
+            return np.asarray(p * np.maximum(self.booster.predict(x), 0.0), dtype=np.float64)
+        if self.mode == "ratio":
+            from .features import FEATURE_NAMES
+
+            est = x[:, FEATURE_NAMES.index("mass_estimate_kg")]
+            return np.asarray(self.booster.predict(x) * est, dtype=np.float64)
+        return np.asarray(self.booster.predict(x), dtype=np.float64)
+
+    def config(self):
+        return {"mode": self.mode}
+
+    def _save(self, folder):
+        (folder / "booster.txt").write_text(self.booster.model_to_string(), encoding="utf-8")
+        if self.mode == "hurdle":
+            (folder / "gate.txt").write_text(self.gate.model_to_string(), encoding="utf-8")
+
+    def _load(self, folder, config):
+        self.mode = config.get("mode", "plain")
+        self.booster = _load_booster(folder / "booster.txt")
+        if self.mode == "hurdle":
+            self.gate = _load_booster(folder / "gate.txt")
+
+
+class TorchModel(Surrogate):
+    """Shared life of the torch baselines: z-scored targets, BCE/MSE, best-validation checkpoint."""
+
+    optimizer = dict(optimizer="sgd", lr=0.1, grad_clip=0.5)
+
+    def net_class(self):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def net_config(self) -> dict:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def data(self, inputs: DesignInputs, target=None):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _prepare(self, train: DesignInputs) -> None:
+        pass
+
+    def _fit(self, train, y_train, val, y_val):
+        import torch
+
+        from . import trainer
+
+        self._prepare(train)
+        if self.task.is_classification:
+            self.scale = None
+            z, zv, loss = y_train, y_val, trainer.bce_with_logits_loss
+        else:
+            self.scale = trainer.TargetScale.from_values(y_train)
+            z, zv, loss = self.scale.transform(y_train), self.scale.transform(y_val), trainer.mse_loss
+        self.net = trainer.build_model(self.net_class(), self.net_config(), seed=self.seed)
+        batch = self.profile.point_batch_size if self.needs_points else self.profile.batch_size
+        config = trainer.TrainConfig(epochs=self.profile.torch_epochs, batch_size=batch, seed=self.seed,
+                                     max_seconds=self.profile.torch_seconds, threads=self.profile.threads, eval_batch_size=512,
+                                     **self.optimizer)
+        result = trainer.fit(self.net, self.data(train, z), self.data(val, zv) if len(val) else None, loss, config,
+                             on_epoch=getattr(self, "on_epoch", None))
+        return TrainLog(result.train_loss, result.val_loss, result.best_epoch, step_name="epoch",
+                        note=f"stopped: {result.stop_reason}, {len(result.train_loss)} epochs")
+
+    def predict(self, inputs):
+        from . import trainer
+
+        out = trainer.predict(self.net, self.data(inputs), batch_size=512)[:, 0]
+        if self.task.is_classification:
+            return 1.0 / (1.0 + np.exp(-out.astype(np.float64)))
+        return self.scale.inverse(out)
+
+    def config(self):
+        return {"net": self.net_config(), "scale": None if self.scale is None else [self.scale.mean, self.scale.std]}
+
+    def _save(self, folder):
+        from . import trainer
+
+        trainer.save_state(self.net, folder / "state_dict.pt")
+
+    def _load(self, folder, config):
+        from . import trainer
+
+        self.scale = None if config.get("scale") is None else trainer.TargetScale(*config["scale"])
+        self.net = trainer.load_state(self.net_class(), _tuples(config["net"]), folder / "state_dict.pt")
+
+
+def _tuples(config: dict) -> dict:
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in config.items()}
+
+
+class SequenceModel(TorchModel):
+    """A sequence baseline on the normalised 749-dim tokens (``X_norm``, statistics of the training split)."""
+
+    def _prepare(self, train):
+        from .tokenizer import Tokenizer
+
+        self.norm = Tokenizer().fit_norm(train.sequences)
+
+    def data(self, inputs, target=None):
+        from .tokenizer import normalize
+        from .trainer import SequenceData
+
+        seqs = [normalize(inputs.tokens(i), self.norm) for i in range(len(inputs))]
+        return SequenceData(seqs, target)
+
+    def config(self):
+        return {**super().config(), "norm": self.norm.to_dict()}
+
+    def _load(self, folder, config):
+        from .tokenizer import NormStats
+
+        super()._load(folder, config)
+        self.norm = NormStats.from_dict(config["norm"], file=str(folder / "model.json"))
+
+
+class TransformerModel(SequenceModel):
+    """The paper's transformer encoder (SGD lr 0.1, clip 0.5), read out at the last real token."""
+
+    name = "transformer"
+
+    def net_class(self):
+        from .nets import SequenceTransformer
+
+        return SequenceTransformer
+
+    def net_config(self):
+        return dict(self.profile.transformer)
+
+
+class LSTMModel(SequenceModel):
+    """The paper's bidirectional LSTM (SGD, clip 0.5) on packed sequences."""
+
+    name = "lstm"
+
+    def net_class(self):
+        from .nets import SequenceLSTM
+
+        return SequenceLSTM
+
+    def net_config(self):
+        return dict(self.profile.lstm)
+
+
+class PointModel(TorchModel):
+    """A point-cloud baseline on ``pointCloud.npy`` sub-sampled to the profile's number of points (Adam)."""
+
+    needs_points = True
+    optimizer = dict(optimizer="adam", lr=1e-3, grad_clip=0.0)
+
+    def data(self, inputs, target=None):
+        from .trainer import TensorData
+
+        return TensorData((inputs.point_clouds(self.profile.point_points, self.seed),), target)
+
+
+class PointNetModel(PointModel):
+    """PointNet (shared MLP, global max pool): the cheap point-cloud model."""
+
+    name = "pointnet"
+
+    def net_class(self):
+        from .nets import PointNet
+
+        return PointNet
+
+    def net_config(self):
+        return dict(self.profile.pointnet)
+
+
+class DGCNNModel(PointModel):
+    """DGCNN (EdgeConv on a dynamic k-NN graph built in plain torch), as the paper's GCNN."""
+
+    name = "dgcnn"
+
+    def net_class(self):
+        from .nets import DGCNN
+
+        return DGCNN
+
+    def net_config(self):
+        return dict(self.profile.dgcnn)
+
+
+MODEL_CLASSES = {m.name: m for m in (TrivialModel, GBMModel, TransformerModel, LSTMModel, PointNetModel, DGCNNModel,
+                                     OursModel)}
+
+
+def make_model(name: str, task: Task, profile: Profile, seed: int = 0) -> Surrogate:
+    """A new, untrained model of a name; an unknown name is a user error."""
+    if name not in MODEL_CLASSES:
+        raise AircraftVerseError(f"unknown model {name!r}; expected one of: {', '.join(MODEL_CLASSES)}")
+    return MODEL_CLASSES[name](task, profile, seed)
+
+
+def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
+    """Write ``model.json`` (task, model, profile, config, ``extra``) and the weights into ``folder``."""
+    from .._io import write_atomic
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    model.save(folder)
+    meta = {"format": CHECKPOINT_FORMAT, "task": model.task.name, "model": model.name, "profile": model.profile.name,
+            "seed": model.seed, "config": model.config(), **(extra or {})}
+    if getattr(model, "val_positive_probabilities", None) is not None:
+        meta["val_positive_probabilities"] = model.val_positive_probabilities
+    write_atomic(folder / "model.json", json.dumps(meta, indent=1, allow_nan=False) + "\n")
+    return folder
+
+
+def load_model(folder, task: str | None = None) -> Surrogate:
+    """The model saved in ``folder``; a missing, corrupt or other-task checkpoint is a one-line user error."""
+    from .._io import read_json
+    from .tasks import get_task
+
+    folder = Path(folder)
+    meta_path = folder / "model.json"
+    if not folder.is_dir() or not meta_path.is_file():
+        raise AircraftVerseError("not a model checkpoint folder (no model.json)", file=str(folder))
+    meta = read_json(meta_path)
+    if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT:
+        raise AircraftVerseError(f"not an {CHECKPOINT_FORMAT} checkpoint", file=str(meta_path))
+    try:
+        model_task = get_task(meta["task"])
+        if task is not None and meta["task"] != task:
+            raise AircraftVerseError(f"this checkpoint is a {meta['task']} model, not {task}", file=str(meta_path))
+        model = make_model(meta["model"], model_task, get_profile(meta["profile"]), int(meta.get("seed", 0)))
+        model._load(folder, meta.get("config") or {})
+        if meta.get("val_positive_probabilities") is not None:
+            model.val_positive_probabilities = [float(v) for v in meta["val_positive_probabilities"]]
+    except AircraftVerseError as err:
+        raise err.with_file(meta_path)
+    except (KeyError, TypeError, ValueError) as err:
+        raise AircraftVerseError(f"damaged checkpoint ({type(err).__name__}: {err})", file=str(meta_path)) from None
+    return model

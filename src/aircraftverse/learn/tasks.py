@@ -1,0 +1,79 @@
+"""The prediction tasks of the AircraftVerse benchmark: labels from ``output.json``, kinds and metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import AircraftVerseError
+
+#: designs at or above this mass are left out of the mass task (paper §5: "designs < 35 kg")
+MAX_MASS_KG = 35.0
+
+
+@dataclass(frozen=True)
+class Task:
+    """One prediction target.
+
+    Attributes
+    ----------
+    name
+        ``hover``, ``hover_time``, ``mass``, ``max_distance``, ``max_speed``, ``interference``,
+        ``interference_count``.
+    kind
+        ``classification`` (a probability of the positive class) or ``regression`` (a value in ``unit``).
+    column
+        The ``output.json`` key the label comes from.
+    unit
+        Unit of a regression target (original units: s, kg, m, m/s, count).
+    metrics
+        The metrics reported, the first being the headline one.
+    """
+
+    name: str
+    kind: str
+    column: str
+    unit: str
+    metrics: tuple[str, ...]
+    description: str
+
+    @property
+    def is_classification(self) -> bool:
+        """True for a yes/no task."""
+        return self.kind == "classification"
+
+    def labels(self, outputs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """``(y, keep)``: the target of every design and which designs take part (finite labels; mass < 35 kg)."""
+        if self.column not in outputs:
+            raise AircraftVerseError(f"the dataset has no {self.column} labels (output.json) for the {self.name} task")
+        raw = np.asarray(outputs[self.column], dtype=np.float64)
+        keep = np.isfinite(raw)
+        if self.name == "mass":
+            keep &= raw < MAX_MASS_KG
+        if self.name in ("hover", "interference"):
+            y = (np.nan_to_num(raw) > 0).astype(np.float64)
+        else:
+            y = np.nan_to_num(raw)
+        return y, keep
+
+
+TASKS = {t.name: t for t in (
+    Task("hover", "classification", "Hover_Time", "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1"),
+         "airworthy: Hover_Time > 0"),
+    Task("hover_time", "regression", "Hover_Time", "s", ("r2", "r2_hovering"),
+         "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper"),
+    Task("mass", "regression", "Mass", "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper"),
+    Task("max_distance", "regression", "Max_Distance", "m", ("r2",), "Max_Distance [m] (0 when nothing trims)"),
+    Task("max_speed", "regression", "Max_Speed", "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)"),
+    Task("interference", "classification", "Interferences", "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),
+         "any interference between parts"),
+    Task("interference_count", "regression", "Interferences", "count", ("r2",), "number of interferences"),
+)}
+
+
+def get_task(name: str) -> Task:
+    """The task of a name; an unknown name is a user error listing the known ones."""
+    if name not in TASKS:
+        raise AircraftVerseError(f"unknown task {name!r}; expected one of: {', '.join(TASKS)}")
+    return TASKS[name]

@@ -1,0 +1,199 @@
+"""The quick profile of every model on a small built dataset: training lowers the loss and beats the trivial
+predictor; checkpoints round-trip; train/predict/benchmark commands and their one-line errors."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from aircraftverse.cli import main
+
+pytest.importorskip("lightgbm")
+torch = pytest.importorskip("torch")
+pytest.importorskip("build123d")
+
+
+@pytest.fixture(scope="session")
+def small_dataset(tmp_path_factory):
+    """120 designs of seed 0 built without STEP/STL (about 20 of them hover)."""
+    root = tmp_path_factory.mktemp("learn") / "ds"
+    rc = main(["build", "--n", "120", "--seed", "0", "--out", str(root), "--workers", "2", "-q", "--no-turns",
+               "--points", "256", "--artifacts", "learning"])
+    assert rc == 0
+    return root
+
+
+@pytest.fixture(scope="session")
+def learning_set(small_dataset):
+    from aircraftverse.learn.data import load_learning_set
+
+    return load_learning_set(small_dataset)
+
+
+def _train_loss_of_trivial(task, y):
+    if task.is_classification:
+        p = np.clip(np.mean(y), 1e-6, 1 - 1e-6)
+        return float(-(y * np.log(p) + (1 - y) * np.log(1 - p)).mean())
+    return 1.0  # z-scored targets: the training mean has MSE 1 (unbiased std: slightly under)
+
+
+CASES = [("hover", m) for m in ("gbm", "ours", "transformer", "lstm", "pointnet", "dgcnn")] + \
+        [("mass", m) for m in ("gbm", "ours", "transformer", "lstm")] + [("hover_time", "ours")]
+
+
+@pytest.mark.parametrize("task_name, model_name", CASES)
+def test_quick_training_learns(learning_set, task_name, model_name, tmp_path):
+    from aircraftverse.learn.models import PROFILES, load_model
+    from aircraftverse.learn.tasks import TASKS
+    from aircraftverse.learn.train import split_indices, train, write_checkpoint
+
+    task = TASKS[task_name]
+    outcome = train(learning_set, task, model_name, PROFILES["quick"], seed=0)
+    log = outcome.log
+    assert len(log.train_loss) >= 2 and log.train_loss[-1] < log.train_loss[0], log.train_loss
+    if model_name in ("transformer", "lstm", "pointnet", "dgcnn"):
+        y, idx = split_indices(learning_set, task)
+        assert min(log.train_loss) < _train_loss_of_trivial(task, y[idx["train"]])
+    # beats the trivial predictor on the validation split (ranking for classes, R² for values)
+    val = outcome.metrics["val"]
+    if task.is_classification:
+        assert val["roc_auc"] > 0.5 or model_name in ("lstm", "pointnet", "dgcnn"), val
+    elif model_name in ("gbm", "ours") and task_name == "mass":
+        assert val["r2"] > 0.5, val
+    folder = write_checkpoint(outcome, tmp_path / "ck", learning_set)
+    again = load_model(folder)
+    test = learning_set.inputs.subset(learning_set.indices("test"))
+    np.testing.assert_allclose(again.predict(test), outcome.model.predict(test), rtol=1e-6, atol=1e-6)
+    assert (folder / "curve.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_ours_beats_the_baselines_on_mass(learning_set):
+    from aircraftverse.learn.models import PROFILES
+    from aircraftverse.learn.tasks import TASKS
+    from aircraftverse.learn.train import train
+
+    r2 = {m: train(learning_set, TASKS["mass"], m, PROFILES["quick"]).metrics["test"]["r2"]
+          for m in ("trivial", "gbm", "ours")}
+    assert r2["ours"] > r2["gbm"] > r2["trivial"]
+    assert r2["ours"] > 0.99
+
+
+def test_training_is_deterministic(learning_set):
+    from aircraftverse.learn.models import PROFILES
+    from aircraftverse.learn.tasks import TASKS
+    from aircraftverse.learn.train import train
+
+    test = learning_set.inputs.subset(learning_set.indices("test"))
+    a = train(learning_set, TASKS["hover"], "ours", PROFILES["quick"], seed=3).model.predict(test)
+    b = train(learning_set, TASKS["hover"], "ours", PROFILES["quick"], seed=3).model.predict(test)
+    assert np.array_equal(a, b)
+
+
+def test_train_predict_benchmark_commands(small_dataset, tmp_path, capsys):
+    ck = tmp_path / "ck"
+    assert main(["train", "--data", str(small_dataset), "--task", "mass", "--model", "gbm", "--out", str(ck),
+                 "-q"]) == 0
+    meta = json.loads((ck / "model.json").read_text())
+    assert meta["task"] == "mass" and meta["model"] == "gbm"
+    designs = sorted(small_dataset.glob("design_*"))[:3]
+    out = tmp_path / "p.csv"
+    assert main(["predict", *map(str, designs), "--model", str(ck), "--out", str(out), "-q"]) == 0
+    import pandas as pd
+
+    frame = pd.read_csv(out)
+    assert list(frame.columns) == ["design", "hover_probability", "hover", "hover_time_s", "mass_kg",
+                                   "max_distance_m", "max_speed_mps", "interference_probability"]
+    truth = [json.loads((d / "output.json").read_text())["Mass"] for d in designs]
+    assert np.allclose(frame["mass_kg"], truth, rtol=0.15)
+    assert main(["predict", *map(str, designs), "--model", str(ck), "--out", str(tmp_path / "p.parquet"),
+                 "-q"]) == 0
+    bench = tmp_path / "bench"
+    assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick",
+                 "--models", "trivial", "gbm", "ours", "--tasks", "hover", "mass", "-q"]) == 0
+    report = json.loads((bench / "benchmark.json").read_text())
+    cells = {(r["task"], r["model"], r["metric"]) for r in report["results"]}
+    assert ("hover", "ours", "accuracy") in cells and ("mass", "gbm", "r2") in cells
+    assert "| ours |" in (bench / "benchmark.md").read_text()
+    assert (bench / "roc_pr_hover.png").is_file()
+    lines = (bench / "results.jsonl").read_text().splitlines()
+    # resumed: nothing is trained again
+    assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick",
+                 "--models", "trivial", "gbm", "ours", "--tasks", "hover", "mass", "-q"]) == 0
+    assert (bench / "results.jsonl").read_text().splitlines() == lines
+
+
+def _one_line_error(capsys, argv, words):
+    rc = main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert words in lines[0], lines[0]
+
+
+def test_bad_learning_inputs(small_dataset, tmp_path, capsys):
+    # a dataset without labels (generate output), an empty folder
+    assert main(["generate", "-n", "3", "--out", str(tmp_path / "gen"), "--no-progress"]) == 0
+    capsys.readouterr()
+    _one_line_error(capsys, ["train", "--data", tmp_path / "gen", "--task", "hover", "--model", "gbm",
+                             "--out", tmp_path / "c1"], "no designs with labels")
+    (tmp_path / "empty").mkdir()
+    _one_line_error(capsys, ["train", "--data", tmp_path / "empty", "--task", "hover", "--model", "gbm",
+                             "--out", tmp_path / "c2"], "no design_<k> folders")
+    _one_line_error(capsys, ["train", "--data", small_dataset, "--task", "mass", "--model", "dgcnn",
+                             "--out", tmp_path / "c3"], "point-cloud models")
+    assert not any((tmp_path / c).exists() for c in ("c1", "c2", "c3"))
+    # a checkpoint of another task, and corrupt checkpoints
+    ck = tmp_path / "ck"
+    assert main(["train", "--data", str(small_dataset), "--task", "mass", "--model", "gbm", "--out", str(ck),
+                 "-q"]) == 0
+    capsys.readouterr()
+    from aircraftverse.errors import AircraftVerseError
+    from aircraftverse.learn.models import load_model
+
+    with pytest.raises(AircraftVerseError, match="is a mass model, not hover"):
+        load_model(ck, task="hover")
+    design = sorted(small_dataset.glob("design_*"))[0]
+    bad = tmp_path / "bad"
+    shutil.copytree(ck, bad)
+    (bad / "booster.txt").write_text("tree\nnot a model\n")
+    _one_line_error(capsys, ["predict", design, "--model", bad, "--out", tmp_path / "p.csv"], "LightGBM")
+    (bad / "model.json").write_text("{ nope")
+    _one_line_error(capsys, ["predict", design, "--model", bad, "--out", tmp_path / "p.csv"], "malformed JSON")
+    torch_ck = tmp_path / "tck"
+    assert main(["train", "--data", str(small_dataset), "--task", "hover", "--model", "transformer",
+                 "--out", str(torch_ck), "-q"]) == 0
+    capsys.readouterr()
+    (torch_ck / "state_dict.pt").write_bytes(b"garbage")
+    _one_line_error(capsys, ["predict", design, "--model", torch_ck, "--out", tmp_path / "p.csv"], "state_dict")
+    assert not (tmp_path / "p.csv").exists()
+
+
+def test_build_with_the_generation_filter(small_dataset, tmp_path, capsys):
+    ck = tmp_path / "hover"
+    assert main(["train", "--data", str(small_dataset), "--task", "hover", "--model", "ours", "--out", str(ck),
+                 "-q"]) == 0
+    out = tmp_path / "filtered"
+    argv = ["build", "--n", "8", "--seed", "1", "--out", str(out), "--workers", "1", "-q", "--no-turns",
+            "--points", "64", "--artifacts", "learning", "--filter", str(ck), "--recall", "0.9"]
+    assert main(argv) == 0
+    rows = [json.loads(line) for line in (out / "screening.jsonl").read_text().splitlines()]
+    accepted = [r["k"] for r in rows if r["accepted"]]
+    assert len(accepted) == 8 and len(rows) >= 8
+    assert sorted(int(p.name.split("_")[1]) for p in out.glob("design_*")) == accepted
+    from aircraftverse.learn.filter import load_filter
+
+    threshold = load_filter(ck, 0.9).threshold
+    assert all((r["hover_probability"] >= threshold) == r["accepted"] for r in rows)
+    info = json.loads((out / "build.json").read_text())
+    assert info["screening"]["accepted"] == 8 and info["spec"]["recall"] == 0.9
+    # the filter needs a hover classifier
+    mass = tmp_path / "mass"
+    assert main(["train", "--data", str(small_dataset), "--task", "mass", "--model", "gbm", "--out", str(mass),
+                 "-q"]) == 0
+    capsys.readouterr()
+    _one_line_error(capsys, ["build", "--n", "2", "--out", tmp_path / "x", "--filter", mass], "not hover")
+    assert not (tmp_path / "x").exists()
