@@ -124,7 +124,7 @@ def _cmd_benchmark(args) -> int:
         else f"aircraftverse benchmark --data {args.data} --out {args.out} --profile {args.profile}"
     say = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
     report = run_benchmark(data, out, profile, models=models, tasks=tasks, seed=args.seed, resume=not args.restart,
-                           progress=say, command=command)
+                           progress=say, command=command, save_models=args.save_models)
     print(f"{len(report['results'])} results on {report['n_designs']} designs -> {out}/benchmark.md")
     return 0
 
@@ -174,6 +174,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
     p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")
     p.add_argument("--restart", action="store_true", help="forget finished cells and start over")
+    p.add_argument("--save-models", metavar="DIR", default=None,
+                   help="also keep every trained checkpoint as DIR/<model>/<task>/ (e.g. to ship the best ones)")
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_benchmark)

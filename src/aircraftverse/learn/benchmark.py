@@ -50,8 +50,9 @@ class Run:
 
 
 def plan(models=MODEL_NAMES, tasks=BENCHMARK_TASKS) -> list[Run]:
-    """The cells to run: every model on every task it applies to (point-cloud models: hover and interference)."""
-    return [Run(t, m) for t in tasks for m in models if m not in ("pointnet", "dgcnn") or t in POINT_TASKS]
+    """The cells to run, model by model (the cheap models first, so that an interrupted run has them):
+    every model on every task it applies to (point-cloud models: hover and interference)."""
+    return [Run(t, m) for m in models for t in tasks if m not in ("pointnet", "dgcnn") or t in POINT_TASKS]
 
 
 def _load_results(path: Path, key: dict) -> dict:
@@ -80,8 +81,11 @@ def _clean(metrics: dict) -> dict:
 
 def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAMES, tasks=BENCHMARK_TASKS,
                   seed: int = 0, resume: bool = True, learning_curve_model: str = "ours", progress=None,
-                  command: str = "") -> dict:
-    """Run the benchmark and write its report into ``out``; returns the ``benchmark.json`` data."""
+                  command: str = "", save_models=None) -> dict:
+    """Run the benchmark and write its report into ``out``; returns the ``benchmark.json`` data.
+
+    ``save_models`` (a folder) keeps the checkpoint of every trained cell as ``<folder>/<model>/<task>/``.
+    """
     out = Path(out)
     key = {"dataset": str(data.root), "profile": profile.name, "seed": seed, "n_designs": len(data)}
     results_path = out / RESULTS
@@ -89,26 +93,46 @@ def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAME
     if not resume and results_path.exists():
         results_path.unlink()
     curves = {}
-    for run in plan(models, tasks):
-        if (run.task, run.model, None) in done:
-            continue
-        task = TASKS[run.task]
-        if progress:
-            progress(f"{run.model} on {run.task}")
-        outcome = train(data, task, run.model, profile, seed=seed)
-        row = {**key, "task": run.task, "model": run.model, "train_size": None,
-               "metrics": _clean(outcome.metrics.get("test", {})), "val_metrics": _clean(outcome.metrics.get("val", {})),
-               "train_seconds": round(outcome.train_seconds, 3), "counts": outcome.counts, "note": outcome.log.note,
-               "best_step": outcome.log.best_step}
-        if task.is_classification and outcome.test_prediction is not None:
-            row["test_truth"] = outcome.test_truth.astype(int).tolist()
-            row["test_probability"] = [round(float(p), 5) for p in outcome.test_prediction]
-        _append(results_path, row)
-        done[(run.task, run.model, None)] = row
+    fast = [m for m in models if m in ("trivial", "gbm", "ours")]
+    slow = [m for m in models if m not in fast]
+    for run in plan(fast, tasks):
+        _run_cell(run, data, profile, seed, done, key, results_path, progress, save_models)
     if learning_curve_model in models:
         for t in tasks:
             curves[t] = _learning_curve(data, TASKS[t], learning_curve_model, profile, seed, done, key, results_path,
                                         progress)
+    _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model)
+    for run in plan(slow, tasks):
+        _run_cell(run, data, profile, seed, done, key, results_path, progress, save_models)
+        _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model)
+    return _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model)
+
+
+def _run_cell(run: Run, data, profile, seed, done, key, results_path, progress, save_models) -> None:
+    """Train and test one (task, model) cell unless done; append its row to the results file."""
+    if (run.task, run.model, None) in done:
+        return
+    task = TASKS[run.task]
+    if progress:
+        progress(f"{run.model} on {run.task}")
+    outcome = train(data, task, run.model, profile, seed=seed)
+    if save_models is not None:
+        from .train import write_checkpoint
+
+        write_checkpoint(outcome, Path(save_models) / run.model / run.task, data)
+    row = {**key, "task": run.task, "model": run.model, "train_size": None,
+           "metrics": _clean(outcome.metrics.get("test", {})), "val_metrics": _clean(outcome.metrics.get("val", {})),
+           "train_seconds": round(outcome.train_seconds, 3), "counts": outcome.counts, "note": outcome.log.note,
+           "best_step": outcome.log.best_step}
+    if task.is_classification and outcome.test_prediction is not None:
+        row["test_truth"] = outcome.test_truth.astype(int).tolist()
+        row["test_probability"] = [round(float(p), 5) for p in outcome.test_prediction]
+    _append(results_path, row)
+    done[(run.task, run.model, None)] = row
+
+
+def _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model) -> dict:
+    """Write benchmark.json, benchmark.md and the figures from the cells done so far."""
     report = _report(data, profile, done, key, command, seed)
     write_atomic(out / "benchmark.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
     write_atomic(out / "benchmark.md", markdown(report, curves, learning_curve_model))

@@ -200,6 +200,22 @@ FEATURES: tuple = (
     ("n_prop_fuselage_overlaps", "-", "discs whose bounding box meets the fuselage's"),
     ("n_prop_wing_overlaps", "-", "(disc, wing) pairs whose bounding boxes meet"),
     ("n_prop_tube_hits", "-", "(disc, tube) pairs where the tube axis pierces the disc"),
+    ("hover_margin", "-", "largest multiple of the weight the rotors can hold level with near-zero (1 %) moments "
+                          "about the estimated CG, each within its current/power-capped static thrust (LP; 0 if none)"),
+    ("hover_margin_exact", "-", "the same with exactly zero moments and sideways force"),
+    ("hover_margin_free", "-", "the same without the moment equations"),
+    ("hover_margin_pitched_15", "-", "hover_margin with the body pitched 15 deg nose up or down (the larger)"),
+    ("hover_margin_pitched_45", "-", "the same at 45 deg"),
+    ("hover_alloc_power_W", "W", "electrical power of the least-power balanced hover allocation (0 if none)"),
+    ("hover_alloc_current_A", "A", "battery current of that allocation"),
+    ("hover_alloc_time_s", "s", "0.8 capacity / that current (0 when the margin is below 1)"),
+    ("hover_alloc_motor_ratio_max", "-", "largest motor current / MAX_CURRENT in that allocation"),
+    ("hover_alloc_battery_ratio", "-", "battery current of that allocation / continuous limit"),
+    ("ff_drag_area_m2", "m^2", "forward drag area estimate: fuselage frontal area, cargo case, propulsors"),
+    ("ff_max_speed_m_s", "m/s", "fastest speed of 1-50 m/s the rotors + wings can hold (momentum theory)"),
+    ("ff_max_distance_m", "m", "largest speed x endurance over 1-50 m/s (momentum theory estimate)"),
+    ("ff_speed_at_max_distance_m_s", "m/s", "speed of that estimate"),
+    ("ff_power_at_10_m_s_W", "W", "estimated electrical power at 10 m/s (0 when it cannot fly 10 m/s)"),
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
@@ -650,7 +666,145 @@ def _compute(tree, netlist, catalog, asm) -> dict:
         f["n_prop_tube_hits"] = _tube_hits(centres, eff, radii, p0, p1)
     else:
         f["n_prop_tube_hits"] = 0
+
+    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0)
+            for s, pu in zip(statics, pus)]
+    t_cap = np.array([c_[0] for c_ in caps])
+    q_per_t = np.array([c_[1] for c_ in caps])
+    spin = np.array([pu.direction for pu in pus], dtype=float)
+    f.update(_hover_allocation(centres - cg, eff, spin, t_cap, q_per_t, weight, statics, pus, catalog, f))
+    f.update(_forward_flight(f, weight, t_cap, up, asm, catalog))
     return f
+
+
+#: body pitch of the tilted hover margins [deg] (the FDM's trims pitch the body; tilted rotors need it)
+_HOVER_PITCHES_DEG = {"hover_margin_pitched_15": 15.0, "hover_margin_pitched_45": 45.0}
+#: tolerances of the hover LPs: sideways force [share of the weight], moments [share of weight x largest arm]
+_FORCE_TOL, _MOMENT_TOL = 0.01, 0.01
+#: forward-flight estimate: figure of merit of the rotors, propulsive efficiency, usable wing C_L share
+_FIGURE_OF_MERIT, _PROPULSIVE_EFF, _WING_CL_SHARE = 0.6, 0.7, 0.7
+#: fixed drag areas of the estimate: the cargo case (every design carries one) and each propulsor [m^2]
+_CARGO_CASE_DRAG_M2, _PROPULSOR_DRAG_M2 = 0.036, 0.003
+
+
+def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float]:
+    """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m])."""
+    if s.thrust_max_N <= 0.0:
+        return 0.0, 0.0
+    w = np.maximum(s.omega, 1e-9)
+    torque = s.power / w
+    current = torque / motor.kt_Nm_per_A + motor.idle_current_A
+    power = (w / motor.kv_rad_s_per_V + current * motor.resistance_ohm) * current
+    ok = (current <= motor.max_current_A) & (power <= motor.max_power_W if motor.max_power_W > 0 else True)
+    last = int(np.flatnonzero(ok)[-1]) if ok.any() else 0
+    t_cap = float(s.thrust[last])
+    half = int(np.searchsorted(s.thrust, 0.5 * max(t_cap, 1e-9)))
+    half = min(max(half, 1), len(s.thrust) - 1)
+    q_t = float(torque[half] / s.thrust[half]) if s.thrust[half] > 0 else 0.0
+    return t_cap, q_t
+
+
+def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, catalog, f) -> dict:
+    """Hover margin (LP) and the least-power balanced allocation of rotor thrusts (level hover, CAD z down)."""
+    from scipy.optimize import linprog
+
+    out = dict.fromkeys(("hover_margin", "hover_margin_exact", "hover_margin_free", *_HOVER_PITCHES_DEG, "hover_alloc_power_W", "hover_alloc_current_A",
+                         "hover_alloc_time_s", "hover_alloc_motor_ratio_max", "hover_alloc_battery_ratio"), 0.0)
+    n = len(t_cap)
+    if n == 0 or weight <= 0 or not np.any(t_cap > 0):
+        return out
+    force = axes.T                                                  # (3, n): thrust directions
+    moment = np.cross(arms, axes).T - (spin * q_per_t)[None, :] * axes.T
+    target = np.array([0.0, 0.0, -weight])                          # thrust balances the weight (z down)
+    a_full = np.vstack([force, moment])
+    bounds = [(0.0, float(t)) for t in t_cap]
+    # equalities along gravity; the other force components and the moments within a small tolerance
+    # (the CG is an estimate, and the FDM's trim accepts small residual accelerations)
+    tol = np.r_[_FORCE_TOL * weight, _FORCE_TOL * weight, _MOMENT_TOL * weight * max(np.abs(arms).max(), 0.05)
+                * np.ones(3)]
+
+    def margin(a, gravity):
+        g_hat = gravity / weight
+        basis = np.linalg.svd(g_hat[None, :])[2][1:]            # the two force directions across gravity
+        rows = np.vstack([basis @ a[:3], a[3:]])
+        a_ub = np.vstack([np.hstack([rows, np.zeros((len(rows), 1))]), np.hstack([-rows, np.zeros((len(rows), 1))])])
+        b_ub = np.r_[tol[:len(rows)], tol[:len(rows)]]
+        a_eq = np.hstack([(g_hat @ a[:3])[None, :], [[-weight]]])  # thrust along the needed direction = α W
+        res = linprog(np.r_[np.zeros(n), -1.0], A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=[0.0],
+                      bounds=bounds + [(0.0, 10.0)], method="highs")
+        return float(res.x[-1]) if res.status == 0 else 0.0
+
+    res = linprog(np.r_[np.zeros(n), -1.0], A_eq=np.hstack([a_full, -np.r_[target, np.zeros(3)][:, None]]),
+                  b_eq=np.zeros(6), bounds=bounds + [(0.0, 10.0)], method="highs")
+    out["hover_margin_exact"] = float(res.x[-1]) if res.status == 0 else 0.0
+    out["hover_margin"] = margin(a_full, target)
+    out["hover_margin_free"] = margin(force, target)
+    for key, deg in _HOVER_PITCHES_DEG.items():
+        tilt = math.radians(deg)
+        out[key] = max(margin(a_full, weight * np.array([sg * math.sin(tilt), 0.0, -math.cos(tilt)]))
+                       for sg in (-1.0, 1.0))
+    if out["hover_margin"] < 1.0:
+        return out
+    # least power: cost per newton near half thrust (power grows faster than thrust: spread the load)
+    cost = np.array([float(np.interp(0.5 * t, s.thrust, s.power)) / max(0.5 * t, 1e-9) if s is not None and t > 0
+                     else 1e6 for s, t in zip(statics, t_cap)])
+    rows = np.vstack([a_full[:2], a_full[3:]])
+    res = linprog(cost, A_ub=np.vstack([rows, -rows]), b_ub=np.r_[tol[[0, 1, 2, 3, 4]], tol[[0, 1, 2, 3, 4]]],
+                  A_eq=a_full[2:3], b_eq=[-weight], bounds=bounds, method="highs")
+    if res.status != 0:
+        return out
+    cur = pw = ratio = 0.0
+    for s, pu, t in zip(statics, pus, res.x):
+        motor = catalog.motors[pu.motor_choice]
+        i_m, p_m = _hover_point(s, float(t), motor) if s is not None and t > 1e-9 else (motor.idle_current_A, 0.0)
+        cur, pw = cur + i_m, pw + p_m
+        ratio = max(ratio, i_m / motor.max_current_A if motor.max_current_A > 0 else 0.0)
+    c = PROPULSION
+    i_batt = cur / c.esc_efficiency
+    out["hover_alloc_power_W"] = pw / c.esc_efficiency
+    out["hover_alloc_current_A"] = i_batt
+    out["hover_alloc_time_s"] = c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0 / i_batt if i_batt else 0.0
+    out["hover_alloc_motor_ratio_max"] = ratio
+    cont = f["battery_cont_current_A"]
+    out["hover_alloc_battery_ratio"] = i_batt / cont if cont > 0 else 0.0
+    return out
+
+
+def _forward_flight(f, weight, t_cap, up, asm, catalog) -> dict:
+    """Speed, distance and power estimates over 1-50 m/s from momentum theory, a drag area and the wings' lift."""
+    c = PROPULSION
+    rho = c.air_density
+    drag_area = 0.5 * f["fuselage_frontal_area_m2"] + _CARGO_CASE_DRAG_M2 + _PROPULSOR_DRAG_M2 * len(t_cap)
+    out = {"ff_drag_area_m2": drag_area, "ff_max_speed_m_s": 0.0, "ff_max_distance_m": 0.0,
+           "ff_speed_at_max_distance_m_s": 0.0, "ff_power_at_10_m_s_W": 0.0}
+    thrust_avail = float(np.sum(t_cap))
+    disc = max(f["prop_disc_area_m2"], 1e-6)
+    cl = [getattr(catalog.airfoils.get(w.naca[-4:]), "cl_max", 1.0) for w in asm.wings]
+    wing_cl_area = sum(_WING_CL_SHARE * cl_max * 0.5 * (w.chord1_mm + w.chord2_mm) * 1e-3 * w.span_mm * 1e-3
+                       for w, cl_max in zip(asm.wings, cl))
+    energy_J = c.usable_capacity_fraction * f["battery_energy_Wh"] * 3600.0
+    if weight <= 0 or thrust_avail <= 0 or energy_J <= 0:
+        return out
+    best = (0.0, 0.0)
+    for v in np.arange(1.0, 51.0):
+        q = 0.5 * rho * v * v
+        drag = q * drag_area
+        lift = min(q * wing_cl_area, weight)
+        thrust = math.hypot(weight - lift, drag)
+        if thrust > thrust_avail:
+            continue
+        vi = math.sqrt(thrust / (2.0 * rho * disc))                 # hover induced velocity, then Glauert
+        for _ in range(20):
+            vi = thrust / (2.0 * rho * disc * math.sqrt(v * v + vi * vi))
+        power = (thrust * vi / _FIGURE_OF_MERIT + drag * v / _PROPULSIVE_EFF) / c.esc_efficiency
+        out["ff_max_speed_m_s"] = float(v)
+        if v == 10.0:
+            out["ff_power_at_10_m_s_W"] = power
+        dist = v * energy_J / power
+        if dist > best[0]:
+            best = (dist, float(v))
+    out["ff_max_distance_m"], out["ff_speed_at_max_distance_m_s"] = best
+    return out
 
 
 def design_features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> DesignFeatures:

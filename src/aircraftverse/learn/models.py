@@ -53,7 +53,7 @@ PROFILES = {
                      dgcnn=dict(k=8, emb_dims=64, widths=(16, 16, 32, 32)),
                      batch_size=64, point_batch_size=32),
     # the paper's architectures; epochs bounded by a time budget per model and task (2 cores, no GPU)
-    "full": Profile("full", gbm_rounds=4000, gbm_leaves=63, torch_epochs=1000, torch_seconds=420.0,
+    "full": Profile("full", gbm_rounds=4000, gbm_leaves=63, torch_epochs=1000, torch_seconds=150.0,
                     transformer=dict(d_model=200, nhead=2, d_hid=512, nlayers=8, dropout=0.2),
                     lstm=dict(emsize=200, hidden=512), point_points=512,
                     pointnet=dict(emb_dims=1024, widths=(64, 128), dropout=0.3),
@@ -183,6 +183,12 @@ def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: Tr
     return booster
 
 
+def _model_text(booster) -> str:
+    """The booster as LightGBM's text format, cut at the best iteration (the trees after it are never used)."""
+    best = booster.best_iteration or None
+    return booster.model_to_string(num_iteration=best)
+
+
 def _load_booster(path: Path):
     lgb = _lgb()
     if not path.is_file():
@@ -208,7 +214,7 @@ class GBMModel(Surrogate):
         return np.asarray(self.booster.predict(inputs.features), dtype=np.float64)
 
     def _save(self, folder):
-        (folder / "booster.txt").write_text(self.booster.model_to_string(), encoding="utf-8")
+        (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
 
     def _load(self, folder, config):
         self.booster = _load_booster(folder / "booster.txt")
@@ -278,9 +284,9 @@ class OursModel(Surrogate):
         return {"mode": self.mode}
 
     def _save(self, folder):
-        (folder / "booster.txt").write_text(self.booster.model_to_string(), encoding="utf-8")
+        (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
         if self.mode == "hurdle":
-            (folder / "gate.txt").write_text(self.gate.model_to_string(), encoding="utf-8")
+            (folder / "gate.txt").write_text(_model_text(self.gate), encoding="utf-8")
 
     def _load(self, folder, config):
         self.mode = config.get("mode", "plain")
