@@ -110,13 +110,16 @@ def _commands(design, designs, dataset):
         ("build", ["build", "--n", "1", "--out", "OUT", "--workers", "1", "-q", "--no-turns"], "folder"),
         ("stats", ["stats", dataset, "--figure", "OUT"], "file"),
         ("tokenize", ["tokenize", design, "--out", "OUT"], "file"),
+        ("train", ["train", "--data", dataset, "--task", "mass", "--model", "gbm", "--out", "OUT"], "folder"),
+        ("benchmark", ["benchmark", "--data", dataset, "--out", "OUT", "--profile", "quick"], "folder"),
+        ("predict", ["predict", design, "--out", "OUT"], "file"),
     ]
 
 
 COMMAND_NAMES = ["generate", "demo", "convert-file", "convert-folders", "cad", "render", "fly", "fly-plot",
-                 "evaluate", "build", "stats", "tokenize"]
+                 "evaluate", "build", "stats", "tokenize", "train", "benchmark", "predict"]
 #: the output file name a file-writing command gets in the tests
-FILE_NAMES = {"convert-file": "seq.json", "tokenize": "tokens.npy"}
+FILE_NAMES = {"convert-file": "seq.json", "tokenize": "tokens.npy", "predict": "predictions.csv"}
 BAD_OUTPUTS = ["user_folder", "regular_file", "under_file"]
 
 

@@ -205,6 +205,7 @@ FEATURES: tuple = (
     ("hover_margin_exact", "-", "the same with exactly zero moments and sideways force"),
     ("hover_margin_free", "-", "the same without the moment equations"),
     ("hover_margin_pitched_15", "-", "hover_margin with the body pitched 15 deg nose up or down (the larger)"),
+    ("hover_margin_pitched_30", "-", "the same at 30 deg"),
     ("hover_margin_pitched_45", "-", "the same at 45 deg"),
     ("hover_alloc_power_W", "W", "electrical power of the least-power balanced hover allocation (0 if none)"),
     ("hover_alloc_current_A", "A", "battery current of that allocation"),
@@ -678,7 +679,8 @@ def _compute(tree, netlist, catalog, asm) -> dict:
 
 
 #: body pitch of the tilted hover margins [deg] (the FDM's trims pitch the body; tilted rotors need it)
-_HOVER_PITCHES_DEG = {"hover_margin_pitched_15": 15.0, "hover_margin_pitched_45": 45.0}
+_HOVER_PITCHES_DEG = {"hover_margin_pitched_15": 15.0, "hover_margin_pitched_30": 30.0,
+                      "hover_margin_pitched_45": 45.0}
 #: tolerances of the hover LPs: sideways force [share of the weight], moments [share of weight x largest arm]
 _FORCE_TOL, _MOMENT_TOL = 0.01, 0.01
 #: forward-flight estimate: figure of merit of the rotors, propulsive efficiency, usable wing C_L share
