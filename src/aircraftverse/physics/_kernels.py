@@ -1,38 +1,22 @@
-"""The compiled (numba) kernels of the flight dynamics and of the fast trim solver's inner loop.
+"""Optional compiled (numba) kernel of :meth:`Dynamics.evaluate` (accelerations, motor powers and
+speeds, and the analytic control Jacobian) — the inner loop of the fast trim solver.
 
-* :func:`accelerations` / :func:`linearisation` — :meth:`Dynamics.accelerations` and
-  :meth:`Dynamics.linearisation` (motor-speed Newton solve, table lookup, forces, the analytic
-  control Jacobian), one case at a time;
-* :func:`lm_batch` — the fast solver's bounded Levenberg–Marquardt, one start at a time;
-* :func:`residual_jacobian` — the solver's residual vector and Jacobian of a batch of points
-  (the minimax round's linearisation);
-* :func:`minimax_step` — the minimax round's small LP (dense simplex).
-
-Every kernel reads the aircraft from one :class:`~aircraftverse.physics.dynamics.ModelArrays`
-record, the trim problem from one :class:`TrimArrays` record and the solver constants from
-:class:`~aircraftverse.physics.constants.FastSolverSettings`, by name. This is the one
-implementation production code runs; :mod:`.oracle` holds the numpy counterparts that the tests
-compare it with (same formulas, same motor-speed iteration, same forward difference of the wing
-coefficients; they agree to rounding).
-
-When numba does not import (or ``AIRCRAFTVERSE_NO_NUMBA`` is set) the same functions run as plain
-Python (same algorithm, about a hundred times slower). Compilation (~30 s) happens on the first
-call and is cached on disk (``cache=True``).
+The kernel is the same arithmetic as the numpy code of :mod:`.dynamics` and :mod:`.propulsion`
+(same formulas, same motor-speed Newton iteration, same forward difference of the wing
+coefficients), one case at a time, so the two paths agree to rounding (≈1e-12 relative; tested).
+It is used when numba imports and ``AIRCRAFTVERSE_NO_NUMBA`` is not set; otherwise the numpy
+path runs. Compilation (a few seconds) happens on the first call and is cached on disk
+(``cache=True``).
 """
 
 from __future__ import annotations
 
-import logging
 import math
 import os
-from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "TrimArrays", "accelerations", "linearisation", "lm_batch", "residual_jacobian", "minimax_step"]
-
-logger = logging.getLogger(__name__)
-logger.addHandler(logging.NullHandler())
+__all__ = ["AVAILABLE", "evaluate_batch", "lm_batch", "minimax_step"]
 
 AVAILABLE = False
 if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
@@ -42,23 +26,6 @@ if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
         AVAILABLE = True
     except Exception:  # ImportError, or a numba/numpy version mismatch
         AVAILABLE = False
-if not AVAILABLE:  # pragma: no cover - depends on the environment
-    logger.warning("numba is not available (or AIRCRAFTVERSE_NO_NUMBA is set): the flight-dynamics kernels run as "
-                   "plain Python, about 100x slower")
-
-
-class TrimArrays(NamedTuple):
-    """One trim pass's constants, as the LM kernel reads them (built by :class:`~aircraftverse.physics.trim.TrimProblem`)."""
-
-    lo: np.ndarray              #: (n,) lower bounds of [uc..., θ(, φ)] [-, rad]
-    hi: np.ndarray              #: (n,) upper bounds [-, rad]
-    weights: np.ndarray         #: (6,) residual weights of the accelerations [-]
-    w3: float                   #: weight of √P [-]
-    n_ch: int                   #: control channels
-    n_att: int                  #: attitude unknowns (1 straight, 2 turning)
-    tol: float                  #: acceleration tolerance [m/s^2 | rad/s^2]
-    current_limit_A: np.ndarray  #: (Np,) min(I_max, P_max/V_batt)
-
 
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
@@ -125,23 +92,16 @@ def _wing_cl_cd(alpha, a, cl0, cl_max, cl_min, cd0, k, cd_fp):
     return cl, cd0 + k * cl * cl + sep
 
 
-def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, jacobian, scr, vec,
+def _eval_row(C, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, jacobian, scr, vec,
               acc_out, power_out, omega_out, dacc_out, dpow_out, cur_out, dcur_out):
-    """One case of :meth:`Dynamics.linearisation` (accelerations, motor power/speed/current and, with
-    ``jacobian``, the analytic control derivatives); M is the :class:`ModelArrays`, scr (5, Np) and
+    """One case of :meth:`Dynamics.evaluate` (accelerations, motor power/speed/current and, with
+    ``jacobian``, the analytic control derivatives); C is :func:`_constants`, scr (5, Np) and
     vec (≥ 40,) are scratch."""
-    channel, axis, r_cross_n, spin, rot_inertia = M.channel, M.axis, M.r_cross_axis_m, M.spin, M.rotor_inertia_kg_m2
-    diameter, kv, kt, rw, i0 = M.diameter_m, M.kv_rad_s_per_V, M.kt_Nm_per_A, M.resistance_ohm, M.idle_current_A
-    k_thrust, k_power, cp00, volt, eta = M.k_thrust, M.k_power, M.cp00, M.rotor_voltage_V, M.esc_efficiency
-    j_axes, w_axes, ct_tab, cp_tab, nj, nw = M.j_axes, M.omega_axes, M.ct_table, M.cp_table, M.nj, M.nw
-    jac_thrust, jac_torque, h_axis = M.jac_thrust, M.jac_torque, M.h_axis
-    mass, inertia, inv, g, rho = M.mass_kg, M.inertia_kg_m2, M.inertia_inv, M.gravity_m_s2, M.air_density_kg_m3
-    areas, r_fuse, r_pts = M.drag_areas_m2, M.r_drag_m, M.r_drag_points_m
-    r_wing, w_ny, w_nz, w_inc, w_area = M.r_wing_m, M.wing_ny, M.wing_nz, M.wing_incidence_rad, M.wing_area_m2
-    w_a, w_cl0, w_clmax, w_clmin = M.wing_lift_slope_per_rad, M.wing_cl0, M.wing_cl_max, M.wing_cl_min
-    w_cd0, w_k, w_cdfp = M.wing_cd0, M.wing_k, M.wing_cd_flat_plate
-    w_ch1, w_ch2, w_bias1, w_bias2 = M.wing_channel1, M.wing_channel2, M.wing_bias1, M.wing_bias2
-    d_min, d_range, tau_a, wing_channels = M.delta_min_rad, M.delta_range_rad, M.tau_a, M.wing_channels
+    (channel, axis, r_cross_n, spin, rot_inertia, diameter, kv, kt, rw, i0, k_thrust, k_power, cp00,
+     volt, eta, j_axes, w_axes, ct_tab, cp_tab, nj, nw, jac_thrust, jac_torque, h_axis,
+     mass, inertia, inv, g, rho, areas, r_fuse, r_pts,
+     r_wing, w_ny, w_nz, w_inc, w_area, w_a, w_cl0, w_clmax, w_clmin, w_cd0, w_k, w_cdfp,
+     w_ch1, w_ch2, w_bias1, w_bias2, d_min, d_range, tau_a, wing_channels) = C
     n_p = channel.shape[0]
     n_w = r_wing.shape[0]
     n_ch = ucr.shape[0]
@@ -307,7 +267,7 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         mom[1] += rz * fw[0] - rx * fw[2]
         mom[2] += rx * fw[1] - ry * fw[0]
         if jacobian:
-            hh = M.wing_slope_step_rad
+            hh = 1e-7
             cl2, cd2 = _wing_cl_cd(alpha_e + hh, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
             dl = qs * (cl2 - cl) / hh
             dd = qs * (cd2 - cd) / hh
@@ -358,62 +318,51 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
                 dacc_out[k, c] += d_rot[k]
 
 
-def _evaluate_batch(M, uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, iterations, jacobian,
+def _evaluate_batch(C, uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, iterations, jacobian,
                     acc_out, power_out, omega_out, dacc_out, dpow_out, cur_out, dcur_out):
-    n_p = M.channel.shape[0]
+    n_p = C[0].shape[0]
     scr = np.empty((5, n_p))
     vec = np.empty(40)
     for b in range(uc.shape[0]):
         og = omega_guess[b] if use_guess else omega_out[b]
         if jacobian:
-            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, True, scr, vec,
+            _eval_row(C, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, True, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[b], dpow_out[b], cur_out[b], dcur_out[b])
         else:
-            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, False, scr, vec,
+            _eval_row(C, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, False, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[0], dpow_out[0], cur_out[b], dcur_out[0])
 
 
 # ---------------------------------------------------------------------- the fast solver's LM
 
-def _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw):
-    """Residual vector of one evaluated case (:class:`TrimProblem` residuals with the pull, the
-    power offset and, with ``lim_on``, the motor-current hinge)."""
-    weights, w3, n_ch, cur_lim = P.weights, P.w3, P.n_ch, P.current_limit_A
+def _fill_z(z, acc, power, ucr, cur, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim):
+    """Residual vector of trim._jacobian_batch at one evaluated case."""
     for k in range(6):
         z[k] = acc[k] * (aw[k] * weights[k])
     n_p = power.shape[0]
-    m = 6 + n_p
     for i in range(n_p):
-        z[6 + i] = w3 * math.sqrt(abs(power[i]) + S.power_offset_W)
+        z[6 + i] = w3 * math.sqrt(abs(power[i]) + 1.0)
     for c in range(n_ch):
         z[m + c] = sw * (ucr[c] - 0.5)
     if lim_on:
         for i in range(n_p):
-            ex = cur[i] / cur_lim[i] - S.limit_margin
+            ex = cur[i] / cur_lim[i] - 0.98
             z[m + n_ch + i] = lw * ex if ex > 0.0 else 0.0
 
 
-def _work(n_p, n_ch, n, big_m):
-    """Scratch arrays of :func:`_resjac_row`."""
-    return (np.empty((5, n_p)), np.empty(40), np.empty(n_p), np.empty(n_p), np.empty((6, n_ch)), np.empty((n_p, n_ch)),
-            np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m), np.empty(n))
-
-
-def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, acc, om, W):
-    """z (M,), Jᵀ (n, M), acc (6,), ω (Np,) of one point: analytic control columns, forward-difference
-    attitude columns; W is :func:`_work`."""
-    (scr, vec, power, cur, dacc, dpow, dcur, acc2, pow2, om2, cur2, z2, yp) = W
-    n_ch, n_att, hi, weights, w3, cur_lim = P.n_ch, P.n_att, P.hi, P.weights, P.w3, P.current_limit_A
-    step = S.attitude_step_rad
+def _resjac_row(C, y, spd, yaw, og, use_guess, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, step,
+                z, jt, acc, om, S):
+    """z (M,), Jᵀ (n, M), acc (6,), ω (Np,) of one start (trim._jacobian_batch for one row)."""
+    (scr, vec, power, cur, dacc, dpow, dcur, acc2, pow2, om2, cur2, z2, yp) = S
     n_p = power.shape[0]
     m = 6 + n_p
     n = n_ch + n_att
     big_m = z.shape[0]
-    iters = S.newton_warm if use_guess else S.newton_cold
+    iters = 2 if use_guess else 8
     phi = y[n_ch + 1] if n_att == 2 else 0.0
     ucr = y[:n_ch]
-    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur, dcur)
-    _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw)
+    _eval_row(C, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur, dcur)
+    _fill_z(z, acc, power, ucr, cur, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim)
     for j in range(n):
         for k in range(big_m):
             jt[j, k] = 0.0
@@ -421,13 +370,13 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
         for k in range(6):
             jt[c, k] = dacc[k, c] * (aw[k] * weights[k])
         for i in range(n_p):
-            root = math.sqrt(abs(power[i]) + S.power_offset_W)
+            root = math.sqrt(abs(power[i]) + 1.0)
             sg = 1.0 if power[i] > 0.0 else (-1.0 if power[i] < 0.0 else 0.0)
             jt[c, 6 + i] = dpow[i, c] * (w3 * 0.5 * sg / root)
         jt[c, m + c] = sw
         if lim_on:
             for i in range(n_p):
-                if cur[i] / cur_lim[i] - S.limit_margin > 0.0:
+                if cur[i] / cur_lim[i] - 0.98 > 0.0:
                     jt[c, m + n_ch + i] = dcur[i, c] * (lw / cur_lim[i])
     for a in range(n_att):
         for k in range(n):
@@ -435,24 +384,11 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
         h = -step if y[n_ch + a] + step > hi[n_ch + a] else step
         yp[n_ch + a] += h
         php = yp[n_ch + 1] if n_att == 2 else 0.0
-        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, False, scr, vec, acc2, pow2, om2,
+        _eval_row(C, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, False, scr, vec, acc2, pow2, om2,
                   dacc, dpow, cur2, dcur)
-        _fill_z(P, S, z2, acc2, pow2, yp[:n_ch], cur2, aw, sw, lim_on, lw)
+        _fill_z(z2, acc2, pow2, yp[:n_ch], cur2, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim)
         for k in range(big_m):
             jt[n_ch + a, k] = (z2[k] - z[k]) / h
-
-
-def _resjac_batch(M, P, S, y, speeds, yaw, omega_guess, use_guess, sw, z_out, jt_out, acc_out, om_out):
-    """:func:`_resjac_row` of every row of y (acceleration weights 1, no limit hinge)."""
-    n_p = M.channel.shape[0]
-    n = y.shape[1]
-    big_m = z_out.shape[1]
-    W = _work(n_p, P.n_ch, n, big_m)
-    aw = np.ones(6)
-    for b in range(y.shape[0]):
-        og = omega_guess[b] if use_guess else om_out[b]
-        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, False, 0.0, z_out[b], jt_out[b], acc_out[b],
-                    om_out[b], W)
 
 
 def _solve(a, b, x):
@@ -505,14 +441,14 @@ def _amax(acc):
     return m
 
 
-def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc_out, cost_out):
-    """The fast solver's bounded Levenberg–Marquardt, one start at a time (M: ModelArrays, P:
-    TrimArrays, S: FastSolverSettings). Returns the number of single-case evaluations."""
-    lo, hi, n_ch, n_att, tol = P.lo, P.hi, P.n_ch, P.n_att, P.tol
-    n_p = M.channel.shape[0]
+def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_iter, hopeless_gain, hopeless_after,
+               settle_gain, soc_acc, release_acc, sw0, lim_on, lw, cur_lim, big_m, y_out, acc_out, cost_out):
+    """trim._lm_batch, one start at a time. Returns the number of single-case evaluations."""
+    n_p = C[0].shape[0]
     n = n_ch + n_att
     m = 6 + n_p
-    W = _work(n_p, n_ch, n, big_m)
+    S = (np.empty((5, n_p)), np.empty(40), np.empty(n_p), np.empty(n_p), np.empty((6, n_ch)), np.empty((n_p, n_ch)),
+         np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m), np.empty(n))
     y = np.empty(n)
     z = np.empty(big_m)
     jt = np.empty((n, big_m))
@@ -539,7 +475,7 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
     fixed = np.empty(n, dtype=np.bool_)
     zlin = np.empty(big_m)
     evals = 0
-    tol_done = S.done_fraction * tol
+    tol_done = 0.05 * tol
     for s in range(y0.shape[0]):
         spd = speeds[s]
         yr = yaw[s]
@@ -547,11 +483,12 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
             y[k] = min(max(y0[s, k], lo[k]), hi[k])
         for k in range(6):
             aw[k] = 1.0
-        sw = S.surface_weight
-        _resjac_row(M, P, S, y, spd, yr, om, False, aw, sw, lim_on, lw, z, jt, acc, om, W)
+        sw = sw0
+        _resjac_row(C, y, spd, yr, om, False, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, 1e-6,
+                    z, jt, acc, om, S)
         evals += 1 + n_att
         cost = _dot(z, z)
-        lam = S.lambda_start
+        lam = 1e-3
         slow = 0
         for _it in range(max_iter):
             # normal equations, damped
@@ -567,9 +504,9 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                 if a[i, i] > dmax:
                     dmax = a[i, i]
             for i in range(n):
-                a[i, i] += lam * (a[i, i] + S.damping_floor * (1.0 + dmax))
+                a[i, i] += lam * (a[i, i] + 1e-9 * (1.0 + dmax))
             for i in range(n):
-                fixed[i] = (y[i] <= lo[i] + S.bound_tol and g[i] > 0.0) or (y[i] >= hi[i] - S.bound_tol and g[i] < 0.0)
+                fixed[i] = (y[i] <= lo[i] + 1e-12 and g[i] > 0.0) or (y[i] >= hi[i] - 1e-12 and g[i] < 0.0)
             for i in range(n):
                 if fixed[i]:
                     g[i] = 0.0
@@ -597,10 +534,11 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                     v += jt[i, k] * (yt[i] - y[i])
                 zlin[k] = v
             predicted = cost - _dot(zlin, zlin)
-            _resjac_row(M, P, S, yt, spd, yr, om, True, aw, sw, lim_on, lw, zt, jtt, acct, omt, W)
+            _resjac_row(C, yt, spd, yr, om, True, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, 1e-6,
+                        zt, jtt, acct, omt, S)
             evals += 1 + n_att
             ct = _dot(zt, zt)
-            if ct >= cost and _amax(acc) <= S.soc_acc:
+            if ct >= cost and _amax(acc) <= soc_acc:
                 # second-order correction: minimum-norm Gauss-Newton step on the accelerations
                 tr = 0.0
                 for i in range(6):
@@ -610,7 +548,7 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                             v += jtt[k, i] * jtt[k, j]
                         aat[i, j] = v
                     tr += aat[i, i]
-                mu = S.soc_regularisation * (1.0 + tr)
+                mu = 1e-12 * (1.0 + tr)
                 for i in range(6):
                     aat[i, i] += mu
                     r6[i] = zt[i]
@@ -620,7 +558,8 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                         for i in range(6):
                             v += jtt[k, i] * w6[i]
                         yc[k] = min(max(yt[k] - v, lo[k]), hi[k])
-                    _resjac_row(M, P, S, yc, spd, yr, omt, True, aw, sw, lim_on, lw, zc, jc, accc, omc, W)
+                    _resjac_row(C, yc, spd, yr, omt, True, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim,
+                                1e-6, zc, jc, accc, omc, S)
                     evals += 1 + n_att
                     cc = _dot(zc, zc)
                     if cc < ct:
@@ -639,23 +578,23 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                 acc[:] = acct
                 om[:] = omt
                 cost = ct
-                lam = max(lam * S.lambda_down, S.lambda_min)
+                lam = max(lam * 0.2, 1e-12)
             else:
-                lam = lam * S.lambda_up
+                lam = lam * 10.0
             amax = _amax(acc)
             small_acc = amax <= tol_done
-            tiny = predicted <= S.settle_gain * cost
-            settled = ((amax <= tol) and ((ok and gain <= S.settle_gain * ct) or tiny)) or (predicted <= S.min_predicted_gain * cost)
-            stalled = lam > S.lambda_stalled
-            stuck = (not ok) and small_acc and lam > S.lambda_stuck
+            tiny = predicted <= settle_gain * cost
+            settled = ((amax <= tol) and ((ok and gain <= settle_gain * ct) or tiny)) or (predicted <= 1e-12 * cost)
+            stalled = lam > 1e8
+            stuck = (not ok) and small_acc and lam > 1e3
             far = amax > tol
-            if far and max(gain, 0.0) < S.hopeless_gain * cost:
+            if far and max(gain, 0.0) < hopeless_gain * cost:
                 slow += 1
             else:
                 slow = 0
-            hopeless = slow >= S.hopeless_after
+            hopeless = slow >= hopeless_after
             done = settled or stalled or stuck or hopeless
-            if done and amax > tol and amax < S.release_acc and sw > 0.0:
+            if done and amax > tol and amax < release_acc and sw > 0.0:
                 # release the pull towards uc = 0.5; weight up the accelerations over tolerance
                 sw = 0.0
                 for c in range(n_ch):
@@ -663,13 +602,13 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                     for i in range(n):
                         jt[i, m + c] = 0.0
                 for k in range(6):
-                    f = S.release_factor if abs(acc[k]) > tol else 1.0
+                    f = 4.0 if abs(acc[k]) > tol else 1.0
                     aw[k] *= f
                     z[k] *= f
                     for i in range(n):
                         jt[i, k] *= f
                 cost = _dot(z, z)
-                lam = S.lambda_start
+                lam = 1e-3
                 slow = 0
                 done = False
             if done:
@@ -797,9 +736,7 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _eval_row = _jit(_eval_row)
     _evaluate_batch = _jit(_evaluate_batch)
     _fill_z = _jit(_fill_z)
-    _work = _jit(_work)
     _resjac_row = _jit(_resjac_row)
-    _resjac_batch = _jit(_resjac_batch)
     _solve = _jit(_solve)
     _dot = _jit(_dot)
     _amax = _jit(_amax)
@@ -807,77 +744,93 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _minimax_lp = _jit(_minimax_lp)
 
 
-def _f64(x):
-    return np.ascontiguousarray(x, dtype=np.float64)
+def _constants(dyn):
+    """The flat argument tuple of the kernel for one :class:`Dynamics` (cached on it)."""
+    c = getattr(dyn, "_kernel_args", None)
+    if c is not None:
+        return c
+    rs = dyn.rotors
+    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    if dyn.n_wings:
+        wings = (f(dyn.r_wing), f(dyn.w_ny), f(dyn.w_nz), f(dyn.w_incidence), f(dyn.w_area), f(dyn.w_a), f(dyn.w_cl0),
+                 f(dyn.w_clmax), f(dyn.w_clmin), f(dyn.w_cd0), f(dyn.w_k), f(dyn.w_cdfp),
+                 np.ascontiguousarray(dyn.w_ch1, dtype=np.int64), np.ascontiguousarray(dyn.w_ch2, dtype=np.int64),
+                 f(dyn.w_bias1), f(dyn.w_bias2), float(dyn.d_min), float(dyn.d_range), float(dyn.tau_a), f(dyn.wing_channels))
+    else:
+        z = np.zeros(0)
+        zi = np.zeros(0, dtype=np.int64)
+        wings = (np.zeros((0, 3)), z, z, z, z, z, z, z, z, z, z, z, zi, zi, z, z, float(dyn.d_min), float(dyn.d_range),
+                 float(dyn.tau_a), np.zeros((0, dyn.n_controls)))
+    c = (
+        np.ascontiguousarray(rs.channel, dtype=np.int64), f(rs.axis), f(dyn.r_cross_n), f(rs.spin), f(rs.rotor_inertia),
+        f(rs.diameter), f(rs.kv), f(rs.kt), f(rs.rw), f(rs.i0), f(rs.k_thrust), f(rs.k_power), f(rs.cp00),
+        f(dyn.prop_voltage), float(dyn.eta), f(rs.j_axes), f(rs.w_axes), f(rs.ct), f(rs.cp), int(rs.nj), int(rs.nw),
+        f(dyn.jac_thrust), f(dyn.jac_torque), f(dyn.h_axis),
+        float(dyn.mass), f(dyn.inertia), f(dyn.inertia_inv), float(dyn.g), float(dyn.rho), f(dyn.drag_areas),
+        f(dyn.r_fuse), f(dyn.r_drag_pts),
+    ) + wings
+    dyn._kernel_args = c
+    return c
 
 
-def _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian: bool):
-    uc = _f64(uc)
+def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian, currents=False):
+    """The compiled counterpart of ``Dynamics.evaluate(..., jacobian=..., currents=...)`` (not ``full``).
+
+    Returns ``(acc, power, omega)`` (with ``currents`` also ``current``),
+    ``(acc, power, omega, dacc, dpower)`` or with ``jacobian="current"`` also
+    ``(current, dcurrent)``, like :meth:`Dynamics.evaluate`.
+    """
+    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    uc = f(uc)
     b, n_ch = uc.shape
-    n_p = M.channel.shape[0]
+    n_p = dyn.rotors.n
+    jac = bool(jacobian)
     acc = np.empty((b, 6))
     power = np.empty((b, n_p))
     omega = np.empty((b, n_p))
     cur = np.empty((b, n_p))
-    shape3 = (b, n_p, n_ch) if jacobian else (1, n_p, n_ch)
-    dacc = np.empty((b, 6, n_ch) if jacobian else (1, 6, n_ch))
+    shape3 = (b, n_p, n_ch) if jac else (1, n_p, n_ch)
+    dacc = np.empty((b, 6, n_ch) if jac else (1, 6, n_ch))
     dpow = np.empty(shape3)
     dcur = np.empty(shape3)
     use_guess = omega_guess is not None
-    og = _f64(omega_guess) if use_guess else omega
-    _evaluate_batch(M, uc, _f64(theta), _f64(phi), _f64(speed), _f64(yaw_rate), og, use_guess, int(iterations), jacobian,
+    og = f(omega_guess) if use_guess else omega
+    _evaluate_batch(_constants(dyn), uc, f(theta), f(phi), f(speed), f(yaw_rate), og, use_guess, int(iterations), jac,
                     acc, power, omega, dacc, dpow, cur, dcur)
-    return acc, power, omega, cur, dacc, dpow, dcur
+    if not jac:
+        return (acc, power, omega, cur) if currents else (acc, power, omega)
+    if jacobian == "current":
+        return acc, power, omega, dacc, dpow, cur, dcur
+    return acc, power, omega, dacc, dpow
 
 
-def accelerations(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations):
-    """``(acc (B, 6), power (B, Np), omega (B, Np), current (B, Np))`` of a batch of cases (see
-    :meth:`~aircraftverse.physics.dynamics.Dynamics.accelerations`)."""
-    return _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, False)[:4]
-
-
-def linearisation(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations):
-    """``(acc, power, omega, current, dacc (B, 6, n_ch), dpower (B, Np, n_ch), dcurrent (B, Np, n_ch))``
-    (see :meth:`~aircraftverse.physics.dynamics.Dynamics.linearisation`)."""
-    return _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, True)
-
-
-def lm_batch(M, P: TrimArrays, S, y0, speeds, yaw, *, max_iter: int, limit_weight=None):
-    """The fast solver's Levenberg–Marquardt from every row of y0 (S: the solver settings).
-
-    Returns ``(y (B, n), acc (B, 6), cost (B,), evaluations)``.
-    """
-    y0 = _f64(y0)
+def lm_batch(problem, y0, speeds, *, max_iter, hopeless_gain, hopeless_after, settle_gain, soc_acc, release_acc,
+             limit_weight, surface_weight):
+    """The compiled counterpart of ``trim._lm_batch`` (same algorithm, one start at a time)."""
+    dyn = problem.dyn
+    y0 = np.ascontiguousarray(y0, dtype=np.float64)
+    speeds = np.ascontiguousarray(speeds, dtype=np.float64)
     s_count, n = y0.shape
+    n_att = n - problem.n_ch
     lim_on = limit_weight is not None
-    big_m = 6 + M.channel.shape[0] + P.n_ch + (M.channel.shape[0] if lim_on else 0)
+    big_m = problem.m + problem.surface_channels.size + (problem.n_prop if lim_on else 0)
     y = np.empty((s_count, n))
     acc = np.empty((s_count, 6))
     cost = np.empty(s_count)
-    evals = _lm_kernel(M, P, S, y0, _f64(speeds), _f64(yaw), int(max_iter), lim_on,
-                       float(limit_weight) if lim_on else 0.0, int(big_m), y, acc, cost)
-    return y, acc, cost, int(evals)
-
-
-def residual_jacobian(M, P: TrimArrays, S, y, speeds, yaw, omega_guess, surface_weight: float):
-    """Residuals z (B, M), Jᵀ (B, n, M), accelerations (B, 6) and motor speeds (B, Np) of points y
-    (B, n), with the pull ``surface_weight`` and without the limit hinge (M = 6 + Np + n_ch)."""
-    y = _f64(y)
-    b, n = y.shape
-    n_p = M.channel.shape[0]
-    big_m = 6 + n_p + P.n_ch
-    z = np.empty((b, big_m))
-    jt = np.empty((b, n, big_m))
-    acc = np.empty((b, 6))
-    om = np.empty((b, n_p))
-    use_guess = omega_guess is not None
-    og = _f64(omega_guess) if use_guess else om
-    _resjac_batch(M, P, S, y, _f64(speeds), _f64(yaw), og, use_guess, float(surface_weight), z, jt, acc, om)
-    return z, jt, acc, om
+    yaw = np.ascontiguousarray(problem.yaw_rate(speeds), dtype=np.float64)
+    evals = _lm_kernel(_constants(dyn), y0, speeds, yaw, np.ascontiguousarray(problem.lo, dtype=np.float64),
+                       np.ascontiguousarray(problem.hi, dtype=np.float64), np.ascontiguousarray(problem.weights, dtype=np.float64),
+                       float(problem.w3), int(problem.n_ch), int(n_att), float(problem.tol), int(max_iter), float(hopeless_gain),
+                       int(hopeless_after), float(settle_gain), float(soc_acc), float(release_acc), float(surface_weight),
+                       lim_on, float(limit_weight) if lim_on else 0.0,
+                       np.ascontiguousarray(problem.current_limit, dtype=np.float64), int(big_m), y, acc, cost)
+    problem.evaluations += int(evals)
+    return y, acc, cost
 
 
 def minimax_step(jac, acc, lo, hi):
     """The step d (n,) minimising max |acc + jac·d| within lo ≤ d ≤ hi, and that maximum (or None)."""
     d = np.empty(jac.shape[1])
-    t = _minimax_lp(_f64(jac), _f64(acc), _f64(lo), _f64(hi), d)
+    t = _minimax_lp(np.ascontiguousarray(jac, dtype=np.float64), np.ascontiguousarray(acc, dtype=np.float64),
+                    np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64), d)
     return (d, t) if t == t else (None, None)
