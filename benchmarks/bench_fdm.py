@@ -28,15 +28,15 @@ SHARED = ROOT / ".." / "shared"
 
 
 def models(names):
-    from aircraftverse.physics import AircraftModel, model_from_design
+    from aircraftverse.physics import design_model, model_from_namelist_file
 
     inp = SHARED / "reference" / "swri_fdm_example" / "fdm_input_8prop.inp"
     if inp.is_file():
-        yield "swri_8prop", AircraftModel.from_namelist(inp)
+        yield "swri_8prop", model_from_namelist_file(inp)
     for name in names:
         folder = SHARED / "reference" / "aircraftverse" / name
         if folder.is_dir():
-            yield name, model_from_design(folder, fit_reference_drag=True)[0]
+            yield name, design_model(folder, fit_reference_drag=True).model
 
 
 def main() -> int:
@@ -47,7 +47,7 @@ def main() -> int:
     ap.add_argument("--designs", default="design_1,design_2,design_3,design_10,design_11,design_12,design_14")
     args = ap.parse_args()
     from aircraftverse.physics import _kernels, sweep
-    from aircraftverse.physics.dynamics import dynamics_of
+    from aircraftverse.physics.oracle import NumpyTrimProblem
 
     numpy_too = _kernels.AVAILABLE and not args.no_numpy
     print(f"kernel: {'numba' if _kernels.AVAILABLE else 'numpy only'}")
@@ -72,13 +72,8 @@ def main() -> int:
         full_all.append(full_ms)
         extra = ""
         if numpy_too:
-            dyn = dynamics_of(model)
-            dyn.use_kernel = False
-            try:
-                np_ms, _ = timed(model, max(1, args.repeat // 2))
-                np_full, _ = timed(model, 1, turns=True)
-            finally:
-                dyn.use_kernel = True
+            np_ms, _ = timed(model, max(1, args.repeat // 2), problem_type=NumpyTrimProblem)
+            np_full, _ = timed(model, 1, turns=True, problem_type=NumpyTrimProblem)
             np_all.append(np_ms)
             np_full_all.append(np_full)
             extra = f" {np_ms:8.1f} {np_full:9.1f}"

@@ -33,7 +33,7 @@ def main() -> int:
     ap.add_argument("--designs", default="design_1,design_2,design_3,design_10,design_11,design_12,design_14")
     args = ap.parse_args()
 
-    from aircraftverse.physics import model_from_design, sweep, trim_range
+    from aircraftverse.physics import design_model, sweep, trim_range
 
     warnings.simplefilter("ignore")   # SLSQP's finite-difference warnings near bounds
     total = inside_total = pick_total = 0
@@ -43,8 +43,8 @@ def main() -> int:
         if not folder.is_dir():
             continue
         t0 = time.perf_counter()
-        model, extras = model_from_design(folder, fit_reference_drag=True)
-        ref = extras["reference"]["trims"]
+        dm = design_model(folder, fit_reference_drag=True)
+        model, ref = dm.model, dm.reference.trims
         ours = sweep(model).trims_array()
         rows = [v for v in range(ref.shape[0]) if ref[v].any()]
         inside, outside = 0, []

@@ -9,9 +9,9 @@ from physref import DESIGNS, SHARED, SWRI, need  # noqa: F401
 
 @pytest.fixture(scope="session")
 def swri_model():
-    from aircraftverse.physics import AircraftModel
+    from aircraftverse.physics import model_from_namelist_file
 
-    return AircraftModel.from_namelist(need(SWRI / "fdm_input_8prop.inp"))
+    return model_from_namelist_file(need(SWRI / "fdm_input_8prop.inp"))
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.physics import model_from_design, trim_range
+from aircraftverse.physics import design_model, trim_range
 from aircraftverse.physics.trim import TrimProblem
 
 from physref import DESIGNS, need
@@ -18,8 +18,8 @@ ROUNDING = 5e-4
 def test_reference_hover_lies_in_our_trim_family(name):
     """design_10 (−7 %) and design_12 (+3 %) hover at other members of a wide family than ours;
     design_2's family is narrow (70.7–71.4 A) and still holds the reference's 71.38 A."""
-    model, extras = model_from_design(need(DESIGNS / name))
-    ref = extras["reference"]["trims"][0]
+    dm = design_model(need(DESIGNS / name))
+    model, ref = dm.model, dm.reference.trims[0]
     cur = trim_range(model, 0.0, polish=False)
     power = trim_range(model, 0.0, quantity="power", polish=False)
     assert cur.contains(ref[7], ROUNDING), (ref[7], cur.low, cur.high)
@@ -33,11 +33,11 @@ def test_trim_range_ends_are_valid_trims(swri_model):
     r = trim_range(swri_model, 36.0, polish=False)
     problem = TrimProblem(swri_model)
     for y in (r.y_low, r.y_high):
-        out = problem.full(y[None], np.array([36.0]))
-        assert np.abs(out["acc"]).max() <= problem.tol
-        assert np.all(out["current"] <= problem.current_limit)
+        out = problem.state(y[None], np.array([36.0]))
+        assert np.abs(out.acc).max() <= problem.tol
+        assert np.all(out.motor_current_A <= problem.current_limit_A)
     fast = next(p for p in sweep(swri_model, speeds=[36.0]).straight.points)
-    assert r.low <= fast.current <= r.high
+    assert r.low <= fast.current_A <= r.high
     assert r.width > 1.0   # 36 m/s is over-actuated (8 rotors, flaps): a real family
 
 

@@ -77,4 +77,4 @@ def test_swri_example_reads(swri_model):
     assert m.wings[0].lift_slope_per_rad == pytest.approx(0.101 * 180 / math.pi)
     assert [p.channel for p in m.propellers] == [3, 3, 1, 1, 2, 2, 0, 0]
     assert np.allclose(m.propellers[0].axis, [1, 0, 0])
-    assert m.weight_n == pytest.approx(59.2283745, rel=1e-7)  # "Downward force (N) = mg" (printed in single precision)
+    assert m.weight_N == pytest.approx(59.2283745, rel=1e-7)  # "Downward force (N) = mg" (printed in single precision)

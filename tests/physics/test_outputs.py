@@ -61,7 +61,7 @@ def test_reference_solver_trims_hover_like_fast():
     ref = sweep(m, speeds=[0.0, 2.0], solver="reference").straight.points
     for a, b in zip(fast, ref):
         assert a.is_valid and b.is_valid
-        assert a.current == pytest.approx(b.current, rel=0.01)
+        assert a.current_A == pytest.approx(b.current_A, rel=0.01)
 
 
 def test_fly_cli_on_namelist(tmp_path, capsys):

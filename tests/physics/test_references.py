@@ -10,39 +10,38 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.physics import model_from_design, sweep
+from aircraftverse.physics import design_model, sweep
 
 from physref import DESIGNS, need
 
 
 def _hover(name, **kw):
-    model, extras = model_from_design(need(DESIGNS / name), **kw)
-    report = sweep(model, speeds=[0.0])
-    return report, extras["reference"]
+    dm = design_model(need(DESIGNS / name), **kw)
+    return sweep(dm.model, speeds=[0.0]), dm.reference
 
 
 @pytest.mark.parametrize("name, tol", [("design_1", 0.001), ("design_3", 0.01), ("design_2", 0.015)])
 def test_hover_current_power_and_time(name, tol):
     report, ref = _hover(name)
     h = report.trims_array()[0]
-    r = ref["trims"][0]
+    r = ref.trims[0]
     assert h[7] == pytest.approx(r[7], rel=tol), f"{name} hover current"
     assert h[8] == pytest.approx(r[8], rel=tol), f"{name} hover power"
-    assert report.output_json()["Hover_Time"] == pytest.approx(ref["output"]["Hover_Time"], rel=tol), f"{name} Hover_Time"
+    assert report.output_json()["Hover_Time"] == pytest.approx(ref.output["Hover_Time"], rel=tol), f"{name} Hover_Time"
     assert h[4] == pytest.approx(r[4], abs=0.01 * r[4]), f"{name} hover thrust = m·g"
 
 
 @pytest.mark.parametrize("name", ["design_11", "design_14"])
 def test_designs_that_cannot_hover(name):
     report, ref = _hover(name)
-    assert ref["output"]["Hover_Time"] == 0
+    assert ref.output["Hover_Time"] == 0
     assert report.output_json()["Hover_Time"] == 0
 
 
 def test_design_1_forward_flight_with_fitted_drag():
-    model, extras = model_from_design(need(DESIGNS / "design_1"), fit_reference_drag=True)
-    ours = sweep(model).trims_array()
-    ref = extras["reference"]["trims"]
+    dm = design_model(need(DESIGNS / "design_1"), fit_reference_drag=True)
+    ours = sweep(dm.model).trims_array()
+    ref = dm.reference.trims
     common = [v for v in range(51) if ref[v].any() and ours[v].any()]
     assert set(np.flatnonzero(ref.any(axis=1))) <= set(common)
     for v in common:

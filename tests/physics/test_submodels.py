@@ -59,8 +59,8 @@ def test_inertia_tensor_uses_entries_as_given():
 
 def _pair(cp=0.05, ct=0.1):
     table = PropellerTable(j=[0.0, 1.0], omega_rad_s=[100.0, 2000.0], ct=[[ct, ct], [ct, ct]], cp=[[cp, cp], [cp, cp]])
-    motor = Motor("m", kv_rpm_per_v=500.0, kt=60 / (2 * math.pi * 500), resistance_ohm=0.05, idle_current_a=1.0,
-                  max_current_a=40.0, max_power_w=800.0)
+    motor = Motor("m", kv_rpm_per_V=500.0, kt_Nm_per_A=60 / (2 * math.pi * 500), resistance_ohm=0.05, idle_current_A=1.0,
+                  max_current_A=40.0, max_power_W=800.0)
     prop = Propeller("p", [0, 0, 0], [0, 0, -1], 1, 0.3, table, motor, channel=0)
     return prop, table, motor
 
@@ -73,28 +73,28 @@ def test_single_motor_propeller_pair_at_hover_by_hand():
     v_batt, uc = 14.8, 0.6
     op = motor_operating_point(rs, np.array([[uc]]), np.array([[0.0]]), np.array([v_batt]), 0.95)
     kv = 500 * 2 * math.pi / 60
-    rw, i0, kt = 0.05, 1.0, motor.kt
+    rw, i0, kt = 0.05, 1.0, motor.kt_Nm_per_A
     v_m = (v_batt - rw * i0) * uc + rw * i0
     # (kt/rw)(v_m - w/kv - rw i0) = cp rho d^5 w^2 / (2 pi)^3
     a2 = cp * rho * d**5 / (2 * math.pi) ** 3
     b1 = kt / (rw * kv)
     c0 = kt / rw * (v_m - rw * i0)
     w = (-b1 + math.sqrt(b1**2 + 4 * a2 * c0)) / (2 * a2)
-    assert op["omega"][0, 0] == pytest.approx(w, rel=1e-10)
+    assert op.omega_rad_s[0, 0] == pytest.approx(w, rel=1e-10)
     n = w / (2 * math.pi)
-    assert op["thrust"][0, 0] == pytest.approx(ct * rho * n**2 * d**4, rel=1e-10)
+    assert op.thrust_N[0, 0] == pytest.approx(ct * rho * n**2 * d**4, rel=1e-10)
     i = (v_m - w / kv) / rw
-    assert op["current"][0, 0] == pytest.approx(i, rel=1e-10)
-    assert op["power"][0, 0] == pytest.approx(v_m * i / 0.95, rel=1e-10)
+    assert op.current_A[0, 0] == pytest.approx(i, rel=1e-10)
+    assert op.power_W[0, 0] == pytest.approx(v_m * i / 0.95, rel=1e-10)
     # torque balance: motor torque equals shaft torque
-    assert kt * (i - i0) == pytest.approx(op["torque"][0, 0], rel=1e-8)
+    assert kt * (i - i0) == pytest.approx(op.torque_Nm[0, 0], rel=1e-8)
 
 
 def test_motor_off_at_zero_throttle():
     prop, _, _ = _pair()
     rs = RotorSet([prop], ct_scale=0.9, cp_scale=1.1, air_density=1.225)
     op = motor_operating_point(rs, np.array([[0.0]]), np.array([[5.0]]), np.array([14.8]), 0.95)
-    assert op["omega"][0, 0] == 0 and op["thrust"][0, 0] == 0 and op["current"][0, 0] == 0
+    assert op.omega_rad_s[0, 0] == 0 and op.thrust_N[0, 0] == 0 and op.current_A[0, 0] == 0
 
 
 def test_rotorset_lookup_matches_catalog_table_scaled():
@@ -127,9 +127,9 @@ def test_hover_force_balance_of_a_symmetric_quad():
     lo, hi = 0.05, 1.0
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        acc = dyn.evaluate(np.full((1, 4), mid), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1))[0][0]
+        acc = dyn.accelerations(np.full((1, 4), mid), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)).acc[0]
         lo, hi = (lo, mid) if acc[2] < 0 else (mid, hi)
-    out = dyn.evaluate(np.full((1, 4), mid), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), full=True)
-    assert out["thrust"].sum() == pytest.approx(2.0 * 9.80, rel=1e-9)
-    assert np.abs(out["acc"][0]).max() < 1e-8  # symmetric: no moments either
-    assert out["battery_current"][0, 0] == pytest.approx(out["current"][0].sum() / 0.95)
+    out = dyn.state(np.full((1, 4), mid), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1))
+    assert out.motor_thrust_N.sum() == pytest.approx(2.0 * 9.80, rel=1e-9)
+    assert np.abs(out.acc[0]).max() < 1e-8  # symmetric: no moments either
+    assert out.battery_current_A[0, 0] == pytest.approx(out.motor_current_A[0].sum() / 0.95)

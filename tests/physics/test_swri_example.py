@@ -20,19 +20,18 @@ def test_model_reproduces_the_printed_trim_states(swri_model, swri_output):
     dyn = dynamics_of(swri_model)
     p, trims = _trim_points(swri_output, 0)
     for t in trims:
-        out = dyn.evaluate(np.array([t["controls"]]), np.array([math.radians(t["pitch_deg"])]), np.zeros(1),
-                           np.array([t["speed"]]), np.zeros(1), full=True)
+        out = dyn.state(np.array([t["controls"]]), np.array([math.radians(t["pitch_deg"])]), np.zeros(1),
+                        np.array([t["speed"]]), np.zeros(1))
         case = f"straight V = {t['speed']:g} m/s"
-        rpm = out["omega"][0] * 60 / (2 * math.pi)
+        rpm = out.omega_rad_s[0] * 60 / (2 * math.pi)
         assert rpm == pytest.approx(np.array(t["rpm"]), rel=2e-5), case
-        assert out["thrust"][0] == pytest.approx(np.array(t["thrust"]), rel=1e-4, abs=1e-4), case
-        assert out["current"][0] / 0.95 == pytest.approx(np.array(t["motor_amps"]), rel=1e-4), case
-        assert out["battery_current"][0].sum() == pytest.approx(t["battery_current"], abs=2e-3), case
-        assert out["total_power"][0] == pytest.approx(t["motor_power"], abs=2e-3), case
-        wing_load = np.hypot(out["wing_lift"][0], out["wing_drag"][0])
-        assert wing_load == pytest.approx(np.array(t["wing_load"]), abs=1e-4), case
+        assert out.motor_thrust_N[0] == pytest.approx(np.array(t["thrust"]), rel=1e-4, abs=1e-4), case
+        assert out.motor_current_A[0] / 0.95 == pytest.approx(np.array(t["motor_amps"]), rel=1e-4), case
+        assert out.battery_current_A[0].sum() == pytest.approx(t["battery_current"], abs=2e-3), case
+        assert out.total_power_W[0] == pytest.approx(t["motor_power"], abs=2e-3), case
+        assert out.wing_load_N[0] == pytest.approx(np.array(t["wing_load"]), abs=1e-4), case
         # accelerations at the printed (rounded) state agree to 2e-4 m/s^2 (and rad/s^2)
-        assert np.abs(out["acc"][0] - np.array(t["acc"])).max() < 2e-4, case
+        assert np.abs(out.acc[0] - np.array(t["acc"])).max() < 2e-4, case
 
 
 def test_straight_sweep_matches_the_original_table(swri_report, swri_output):
@@ -43,16 +42,16 @@ def test_straight_sweep_matches_the_original_table(swri_report, swri_output):
     errors = {}
     for v, r in ref.items():
         p = ours[v]
-        errors[v] = max(abs(p.current / r[7] - 1), abs(p.total_power / r[8] - 1), abs(p.thrust / r[4] - 1),
-                        abs(p.flight_time / r[1] - 1))
+        errors[v] = max(abs(p.current_A / r[7] - 1), abs(p.total_power_W / r[8] - 1), abs(p.thrust_N / r[4] - 1),
+                        abs(p.flight_time_s / r[1] - 1))
     within_1pct = [v for v, e in errors.items() if e <= 0.01]
     # measured: 41 of 43 speeds within 1 %; 31 m/s (near wing stall) and 36 m/s (an outlier
     # of the original's own table, see its frac_amp) within 3 %
     assert len(within_1pct) >= 40, {v: round(100 * e, 2) for v, e in errors.items() if e > 0.01}
     assert max(errors.values()) < 0.03, {v: round(100 * e, 2) for v, e in errors.items() if e > 0.01}
     hover = ours[0.0]
-    assert hover.flight_time == pytest.approx(731.932617, rel=1e-5)
-    assert hover.current == pytest.approx(90.50, abs=0.01) and hover.total_power == pytest.approx(1112.96, abs=0.01)
+    assert hover.flight_time_s == pytest.approx(731.932617, rel=1e-5)
+    assert hover.current_A == pytest.approx(90.50, abs=0.01) and hover.total_power_W == pytest.approx(1112.96, abs=0.01)
 
 
 def test_turning_passes_trim_what_the_original_trimmed(swri_report, swri_output):
@@ -84,10 +83,10 @@ def test_model_reproduces_the_printed_turning_trim_accelerations(swri_model, swr
         theta = np.radians([t["pitch_deg"] for t in trims])
         phi = np.radians([t["roll_deg"] for t in trims])
         v = np.array([t["speed"] for t in trims])
-        out = dyn.evaluate(uc, theta, phi, v, v / r, full=True)
-        err = np.abs(out["acc"] - np.array([t["acc"] for t in trims]))
+        out = dyn.state(uc, theta, phi, v, v / r)
+        err = np.abs(out.acc - np.array([t["acc"] for t in trims]))
         assert err.max() < 2e-5, (r, err.max(axis=0))
-        rpm = out["omega"] * 60 / (2 * math.pi)
+        rpm = out.omega_rad_s * 60 / (2 * math.pi)
         assert rpm == pytest.approx(np.array([t["rpm"] for t in trims]), rel=2e-5)
 
 
@@ -101,8 +100,8 @@ def test_turning_sweep_matches_the_original_tables(swri_report, swri_output):
         for v, r in ref.items():
             if v in ours:
                 p = ours[v]
-                errs.append(max(abs(p.current / r[8] - 1), abs(p.total_power / r[9] - 1), abs(p.thrust / r[5] - 1),
-                                abs(p.flight_time / r[1] - 1)))
+                errs.append(max(abs(p.current_A / r[8] - 1), abs(p.total_power_W / r[9] - 1), abs(p.thrust_N / r[5] - 1),
+                                abs(p.flight_time_s / r[1] - 1)))
         within.append(sum(e <= 0.01 for e in errs) / len(ref))
         medians.append(float(np.median(errs)))
     # measured: R = +500 m 42/43 within 1 % (max 1.01 %); R = -300 m 29/40 (the original's own

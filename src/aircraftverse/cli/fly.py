@@ -46,20 +46,20 @@ def register(subparsers) -> None:
 
 def _load(path: Path):
     from ..design.load import read_checked_netlist
-    from ..physics.designs import model_from_design
-    from ..physics.model import AircraftModel
+    from ..physics import design_model, model_from_namelist_file
 
     if not path.exists():
         raise PhysicsError("no such file or folder", file=str(path))
     if path.is_file() and path.suffix.lower() in (".inp", ".nml", ".namelist"):
-        return AircraftModel.from_namelist(path), {"interferences": 0}
+        return model_from_namelist_file(path), {"interferences": 0}
     if path.is_file() and path.suffix.lower() != ".json":
         text = path.read_text(encoding="utf-8", errors="replace").lstrip()
         if text.startswith("&"):
-            return AircraftModel.from_namelist(path), {"interferences": 0}
+            return model_from_namelist_file(path), {"interferences": 0}
         raise PhysicsError("expected a design JSON, a design folder or an SwRI namelist (*.inp)", file=str(path))
     read_checked_netlist(path)
-    return model_from_design(path, interferences=True)
+    dm = design_model(path, count_interferences=True)
+    return dm.model, {"interferences": dm.interferences}
 
 
 def plot_trims(report, fmt: str = "png") -> bytes:

@@ -7,35 +7,54 @@ the CAD frame (mm, z down) are converted at the boundary. Read in this order:
 * :mod:`.model` — :class:`AircraftModel` and its parts (frozen data);
 * :mod:`.namelist` — SwRI ``&aircraft_data`` input files → model;
 * :mod:`.designs` — AircraftVerse designs (geometry + catalog) → model;
-* :mod:`.propulsion`, :mod:`.aero`, :mod:`.dynamics` — the physics (vectorised);
-* :mod:`.trim` — the trim solvers (fast batched Levenberg–Marquardt, reference Nelder–Mead);
+* :mod:`.propulsion`, :mod:`.aero`, :mod:`.dynamics` — the physics (vectorised; accelerations,
+  linearisation and full state, each its own function and record);
+* :mod:`._kernels` — the compiled (numba) kernels of the dynamics and of the fast solver's inner loop;
+* :mod:`.trim` — the trim solvers (fast Levenberg–Marquardt with its rounds, reference Nelder–Mead);
+* :mod:`.oracle` — numpy counterparts of the compiled kernels (the tests' oracle; not used in production);
 * :mod:`.family` — the range of a quantity over all valid trims at one speed (over-actuated designs);
 * :mod:`.sweep` — speed sweeps → ``trims.npy``, ``output.json``, the JSON record;
 * :mod:`.swri_output` — reader of the original program's printed output (validation).
 
 Example
 -------
->>> from aircraftverse.physics import AircraftModel, sweep          # doctest: +SKIP
->>> model = AircraftModel.from_namelist("fdm_input_8prop.inp")      # doctest: +SKIP
+>>> from aircraftverse.physics import model_from_namelist_file, sweep   # doctest: +SKIP
+>>> model = model_from_namelist_file("fdm_input_8prop.inp")            # doctest: +SKIP
 >>> report = sweep(model, turns=True)                               # doctest: +SKIP
 >>> report.output_json()["Hover_Time"]                              # doctest: +SKIP
 731.93...
 """
 
-from .constants import DEFAULT_SETTINGS, FDMSettings
-from .designs import fit_drag_areas, model_from_assembly, model_from_design
-from .dynamics import Dynamics, dynamics_of
+import warnings
+
+from .constants import DEFAULT_SETTINGS, FAST_SOLVER, FastSolverSettings, FDMSettings
+from .designs import (DesignModel, ReferenceValues, design_model, fit_drag_areas, model_from_assembly, model_from_design,
+                      model_from_netlist, read_reference)
+from .dynamics import Accelerations, Dynamics, FlightState, Linearisation, dynamics_of
 from .family import TrimRange, trim_range, trim_ranges
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
 from .namelist import model_from_namelist, model_from_namelist_file, parse_namelist
 from .sweep import OUTPUT_KEYS, TRIMS_COLUMNS, FlightReport, TrimPass, TrimPoint, sweep
 from .swri_output import read_fdm_output
-from .trim import TrimProblem, TrimSolution, solve_pass
+from .trim import TrimProblem, TrimSolution, fast_pass, solve_pass
 
 __all__ = [
-    "AircraftModel", "Battery", "DEFAULT_SETTINGS", "Dynamics", "FDMSettings", "FlightReport", "Motor",
-    "OUTPUT_KEYS", "Propeller", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
-    "dynamics_of", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
-    "model_from_design", "model_from_namelist", "model_from_namelist_file", "parse_namelist",
-    "read_fdm_output", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
+    "Accelerations", "AircraftModel", "Battery", "DEFAULT_SETTINGS", "DesignModel", "Dynamics", "FAST_SOLVER", "FDMSettings",
+    "FastSolverSettings", "FlightReport", "FlightState", "Linearisation", "Motor", "OUTPUT_KEYS", "Propeller",
+    "ReferenceValues", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
+    "design_model", "dynamics_of", "fast_pass", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
+    "model_from_design", "model_from_namelist", "model_from_namelist_file", "model_from_netlist", "parse_namelist",
+    "read_fdm_output", "read_reference", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
 ]
+
+
+def _from_namelist(cls, path, *, table_loader=None, settings: FDMSettings = DEFAULT_SETTINGS) -> AircraftModel:
+    """Deprecated: :func:`~aircraftverse.physics.namelist.model_from_namelist_file`."""
+    warnings.warn("AircraftModel.from_namelist is deprecated; use aircraftverse.physics.model_from_namelist_file",
+                  DeprecationWarning, stacklevel=2)
+    return model_from_namelist_file(path, table_loader=table_loader, settings=settings)
+
+
+# Kept for the callers outside physics until they move to model_from_namelist_file. Attached here
+# (not in .model) so that .model imports nothing of .namelist: the import circle is gone.
+AircraftModel.from_namelist = classmethod(_from_namelist)

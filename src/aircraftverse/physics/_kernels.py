@@ -1,22 +1,38 @@
-"""Optional compiled (numba) kernel of :meth:`Dynamics.evaluate` (accelerations, motor powers and
-speeds, and the analytic control Jacobian) — the inner loop of the fast trim solver.
+"""The compiled (numba) kernels of the flight dynamics and of the fast trim solver's inner loop.
 
-The kernel is the same arithmetic as the numpy code of :mod:`.dynamics` and :mod:`.propulsion`
-(same formulas, same motor-speed Newton iteration, same forward difference of the wing
-coefficients), one case at a time, so the two paths agree to rounding (≈1e-12 relative; tested).
-It is used when numba imports and ``AIRCRAFTVERSE_NO_NUMBA`` is not set; otherwise the numpy
-path runs. Compilation (a few seconds) happens on the first call and is cached on disk
-(``cache=True``).
+* :func:`accelerations` / :func:`linearisation` — :meth:`Dynamics.accelerations` and
+  :meth:`Dynamics.linearisation` (motor-speed Newton solve, table lookup, forces, the analytic
+  control Jacobian), one case at a time;
+* :func:`lm_batch` — the fast solver's bounded Levenberg–Marquardt, one start at a time;
+* :func:`residual_jacobian` — the solver's residual vector and Jacobian of a batch of points
+  (the minimax round's linearisation);
+* :func:`minimax_step` — the minimax round's small LP (dense simplex).
+
+Every kernel reads the aircraft from one :class:`~aircraftverse.physics.dynamics.ModelArrays`
+record, the trim problem from one :class:`TrimArrays` record and the solver constants from
+:class:`~aircraftverse.physics.constants.FastSolverSettings`, by name. This is the one
+implementation production code runs; :mod:`.oracle` holds the numpy counterparts that the tests
+compare it with (same formulas, same motor-speed iteration, same forward difference of the wing
+coefficients; they agree to rounding).
+
+When numba does not import (or ``AIRCRAFTVERSE_NO_NUMBA`` is set) the same functions run as plain
+Python (same algorithm, about a hundred times slower). Compilation (~30 s) happens on the first
+call and is cached on disk (``cache=True``).
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import os
+from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "evaluate_batch", "lm_batch", "minimax_step"]
+__all__ = ["AVAILABLE", "TrimArrays", "flat", "accelerations", "linearisation", "lm_batch", "residual_jacobian", "minimax_step"]
+
+logger = logging.getLogger(__name__)
+logger.addHandler(logging.NullHandler())
 
 AVAILABLE = False
 if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
@@ -26,6 +42,23 @@ if not os.environ.get("AIRCRAFTVERSE_NO_NUMBA"):
         AVAILABLE = True
     except Exception:  # ImportError, or a numba/numpy version mismatch
         AVAILABLE = False
+if not AVAILABLE:  # pragma: no cover - depends on the environment
+    logger.warning("numba is not available (or AIRCRAFTVERSE_NO_NUMBA is set): the flight-dynamics kernels run as "
+                   "plain Python, about 100x slower")
+
+
+class TrimArrays(NamedTuple):
+    """One trim pass's constants, as the LM kernel reads them (built by :class:`~aircraftverse.physics.trim.TrimProblem`)."""
+
+    lo: np.ndarray              #: (n,) lower bounds of [uc..., θ(, φ)] [-, rad]
+    hi: np.ndarray              #: (n,) upper bounds [-, rad]
+    weights: np.ndarray         #: (6,) residual weights of the accelerations [-]
+    w3: float                   #: weight of √P [-]
+    n_ch: int                   #: control channels
+    n_att: int                  #: attitude unknowns (1 straight, 2 turning)
+    tol: float                  #: acceleration tolerance [m/s^2 | rad/s^2]
+    current_limit_A: np.ndarray  #: (Np,) min(I_max, P_max/V_batt)
+
 
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
@@ -92,16 +125,30 @@ def _wing_cl_cd(alpha, a, cl0, cl_max, cl_min, cd0, k, cd_fp):
     return cl, cd0 + k * cl * cl + sep
 
 
-def _eval_row(C, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, jacobian, scr, vec,
+def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, jacobian, scr, vec,
               acc_out, power_out, omega_out, dacc_out, dpow_out, cur_out, dcur_out):
-    """One case of :meth:`Dynamics.evaluate` (accelerations, motor power/speed/current and, with
-    ``jacobian``, the analytic control derivatives); C is :func:`_constants`, scr (5, Np) and
-    vec (≥ 40,) are scratch."""
-    (channel, axis, r_cross_n, spin, rot_inertia, diameter, kv, kt, rw, i0, k_thrust, k_power, cp00,
-     volt, eta, j_axes, w_axes, ct_tab, cp_tab, nj, nw, jac_thrust, jac_torque, h_axis,
-     mass, inertia, inv, g, rho, areas, r_fuse, r_pts,
-     r_wing, w_ny, w_nz, w_inc, w_area, w_a, w_cl0, w_clmax, w_clmin, w_cd0, w_k, w_cdfp,
-     w_ch1, w_ch2, w_bias1, w_bias2, d_min, d_range, tau_a, wing_channels) = C
+    """One case of :meth:`Dynamics.linearisation` (accelerations, motor power/speed/current and, with
+    ``jacobian``, the analytic control derivatives); M is the :class:`ModelArrays` (as a plain
+    tuple, :func:`flat`), scr (5, Np) and vec (≥ 40,) are scratch."""
+    # unpacked in ModelArrays field order, each local named as its field (a test checks this):
+    # tuple unpacking compiles to faster code than attribute access on the record (~10 %)
+    (channel, axis, r_cross_axis_m, spin, rotor_inertia_kg_m2, diameter_m, kv_rad_s_per_V, kt_Nm_per_A,
+     resistance_ohm, idle_current_A, k_thrust, k_power, cp00, rotor_voltage_V, esc_efficiency, j_axes,
+     omega_axes, ct_table, cp_table, nj, nw, jac_thrust, jac_torque, h_axis, rotor_channels, rotor_batteries,
+     mass_kg, inertia_kg_m2, inertia_inv, gravity_m_s2, air_density_kg_m3, drag_areas_m2, r_drag_m,
+     r_drag_points_m, r_wing_m, wing_ny, wing_nz, wing_incidence_rad, wing_area_m2, wing_lift_slope_per_rad,
+     wing_cl0, wing_cl_max, wing_cl_min, wing_cd0, wing_k, wing_cd_flat_plate, wing_channel1, wing_channel2,
+     wing_bias1, wing_bias2, delta_min_rad, delta_range_rad, tau_a, wing_channels, wing_slope_step_rad) = M
+    r_cross_n, rot_inertia, diameter, kv, kt = r_cross_axis_m, rotor_inertia_kg_m2, diameter_m, kv_rad_s_per_V, kt_Nm_per_A
+    rw, i0, volt, eta = resistance_ohm, idle_current_A, rotor_voltage_V, esc_efficiency
+    w_axes, ct_tab, cp_tab = omega_axes, ct_table, cp_table
+    mass, inertia, inv, g, rho = mass_kg, inertia_kg_m2, inertia_inv, gravity_m_s2, air_density_kg_m3
+    areas, r_fuse, r_pts = drag_areas_m2, r_drag_m, r_drag_points_m
+    r_wing, w_ny, w_nz, w_inc, w_area = r_wing_m, wing_ny, wing_nz, wing_incidence_rad, wing_area_m2
+    w_a, w_cl0, w_clmax, w_clmin = wing_lift_slope_per_rad, wing_cl0, wing_cl_max, wing_cl_min
+    w_cd0, w_k, w_cdfp = wing_cd0, wing_k, wing_cd_flat_plate
+    w_ch1, w_ch2, w_bias1, w_bias2 = wing_channel1, wing_channel2, wing_bias1, wing_bias2
+    d_min, d_range = delta_min_rad, delta_range_rad
     n_p = channel.shape[0]
     n_w = r_wing.shape[0]
     n_ch = ucr.shape[0]
@@ -267,7 +314,7 @@ def _eval_row(C, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         mom[1] += rz * fw[0] - rx * fw[2]
         mom[2] += rx * fw[1] - ry * fw[0]
         if jacobian:
-            hh = 1e-7
+            hh = wing_slope_step_rad
             cl2, cd2 = _wing_cl_cd(alpha_e + hh, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
             dl = qs * (cl2 - cl) / hh
             dd = qs * (cd2 - cd) / hh
@@ -318,51 +365,64 @@ def _eval_row(C, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
                 dacc_out[k, c] += d_rot[k]
 
 
-def _evaluate_batch(C, uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, iterations, jacobian,
+def _evaluate_batch(M, uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, iterations, jacobian,
                     acc_out, power_out, omega_out, dacc_out, dpow_out, cur_out, dcur_out):
-    n_p = C[0].shape[0]
+    n_p = power_out.shape[1]
     scr = np.empty((5, n_p))
     vec = np.empty(40)
     for b in range(uc.shape[0]):
         og = omega_guess[b] if use_guess else omega_out[b]
         if jacobian:
-            _eval_row(C, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, True, scr, vec,
+            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, True, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[b], dpow_out[b], cur_out[b], dcur_out[b])
         else:
-            _eval_row(C, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, False, scr, vec,
+            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, False, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[0], dpow_out[0], cur_out[b], dcur_out[0])
 
 
 # ---------------------------------------------------------------------- the fast solver's LM
 
-def _fill_z(z, acc, power, ucr, cur, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim):
-    """Residual vector of trim._jacobian_batch at one evaluated case."""
+def _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw):
+    """Residual vector of one evaluated case (:class:`TrimProblem` residuals with the pull, the
+    power offset and, with ``lim_on``, the motor-current hinge)."""
+    (lo, hi, weights, w3, n_ch, n_att, tol, current_limit_A) = P     # TrimArrays field order (tested)
+    cur_lim = current_limit_A
     for k in range(6):
         z[k] = acc[k] * (aw[k] * weights[k])
     n_p = power.shape[0]
+    m = 6 + n_p
     for i in range(n_p):
-        z[6 + i] = w3 * math.sqrt(abs(power[i]) + 1.0)
+        z[6 + i] = w3 * math.sqrt(abs(power[i]) + S.power_offset_W)
     for c in range(n_ch):
         z[m + c] = sw * (ucr[c] - 0.5)
     if lim_on:
         for i in range(n_p):
-            ex = cur[i] / cur_lim[i] - 0.98
+            ex = cur[i] / cur_lim[i] - S.limit_margin
             z[m + n_ch + i] = lw * ex if ex > 0.0 else 0.0
 
 
-def _resjac_row(C, y, spd, yaw, og, use_guess, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, step,
-                z, jt, acc, om, S):
-    """z (M,), Jᵀ (n, M), acc (6,), ω (Np,) of one start (trim._jacobian_batch for one row)."""
-    (scr, vec, power, cur, dacc, dpow, dcur, acc2, pow2, om2, cur2, z2, yp) = S
+def _work(n_p, n_ch, n, big_m):
+    """Scratch arrays of :func:`_resjac_row`."""
+    return (np.empty((5, n_p)), np.empty(40), np.empty(n_p), np.empty(n_p), np.empty((6, n_ch)), np.empty((n_p, n_ch)),
+            np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m), np.empty(n))
+
+
+def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, acc, om, W):
+    """z (M,), Jᵀ (n, M), acc (6,), ω (Np,) of one point: analytic control columns, forward-difference
+    attitude columns; W is :func:`_work`."""
+    (scr, vec, power, cur, dacc, dpow, dcur, acc2, pow2, om2, cur2, z2, yp) = W
+    (lo, hi, weights, w3, n_ch, n_att, tol, current_limit_A) = P     # TrimArrays field order (tested)
+    cur_lim = current_limit_A
+    step = S.attitude_step_rad
     n_p = power.shape[0]
     m = 6 + n_p
     n = n_ch + n_att
     big_m = z.shape[0]
-    iters = 2 if use_guess else 8
+    iters = S.newton_warm if use_guess else S.newton_cold
     phi = y[n_ch + 1] if n_att == 2 else 0.0
     ucr = y[:n_ch]
-    _eval_row(C, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur, dcur)
-    _fill_z(z, acc, power, ucr, cur, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim)
+    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur, dcur)
+    _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw)
     for j in range(n):
         for k in range(big_m):
             jt[j, k] = 0.0
@@ -370,13 +430,13 @@ def _resjac_row(C, y, spd, yaw, og, use_guess, n_ch, n_att, hi, weights, aw, w3,
         for k in range(6):
             jt[c, k] = dacc[k, c] * (aw[k] * weights[k])
         for i in range(n_p):
-            root = math.sqrt(abs(power[i]) + 1.0)
+            root = math.sqrt(abs(power[i]) + S.power_offset_W)
             sg = 1.0 if power[i] > 0.0 else (-1.0 if power[i] < 0.0 else 0.0)
             jt[c, 6 + i] = dpow[i, c] * (w3 * 0.5 * sg / root)
         jt[c, m + c] = sw
         if lim_on:
             for i in range(n_p):
-                if cur[i] / cur_lim[i] - 0.98 > 0.0:
+                if cur[i] / cur_lim[i] - S.limit_margin > 0.0:
                     jt[c, m + n_ch + i] = dcur[i, c] * (lw / cur_lim[i])
     for a in range(n_att):
         for k in range(n):
@@ -384,11 +444,24 @@ def _resjac_row(C, y, spd, yaw, og, use_guess, n_ch, n_att, hi, weights, aw, w3,
         h = -step if y[n_ch + a] + step > hi[n_ch + a] else step
         yp[n_ch + a] += h
         php = yp[n_ch + 1] if n_att == 2 else 0.0
-        _eval_row(C, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, False, scr, vec, acc2, pow2, om2,
+        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, False, scr, vec, acc2, pow2, om2,
                   dacc, dpow, cur2, dcur)
-        _fill_z(z2, acc2, pow2, yp[:n_ch], cur2, aw, weights, w3, sw, m, n_ch, lim_on, lw, cur_lim)
+        _fill_z(P, S, z2, acc2, pow2, yp[:n_ch], cur2, aw, sw, lim_on, lw)
         for k in range(big_m):
             jt[n_ch + a, k] = (z2[k] - z[k]) / h
+
+
+def _resjac_batch(M, P, S, y, speeds, yaw, omega_guess, use_guess, sw, z_out, jt_out, acc_out, om_out):
+    """:func:`_resjac_row` of every row of y (acceleration weights 1, no limit hinge)."""
+    n_p = om_out.shape[1]
+    n = y.shape[1]
+    big_m = z_out.shape[1]
+    W = _work(n_p, P.n_ch, n, big_m)
+    aw = np.ones(6)
+    for b in range(y.shape[0]):
+        og = omega_guess[b] if use_guess else om_out[b]
+        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, False, 0.0, z_out[b], jt_out[b], acc_out[b],
+                    om_out[b], W)
 
 
 def _solve(a, b, x):
@@ -441,14 +514,14 @@ def _amax(acc):
     return m
 
 
-def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_iter, hopeless_gain, hopeless_after,
-               settle_gain, soc_acc, release_acc, sw0, lim_on, lw, cur_lim, big_m, y_out, acc_out, cost_out):
-    """trim._lm_batch, one start at a time. Returns the number of single-case evaluations."""
-    n_p = C[0].shape[0]
+def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc_out, cost_out):
+    """The fast solver's bounded Levenberg–Marquardt, one start at a time (M: ModelArrays, P:
+    TrimArrays, S: FastSolverSettings). Returns the number of single-case evaluations."""
+    (lo, hi, weights, w3, n_ch, n_att, tol, current_limit_A) = P     # TrimArrays field order (tested)
+    n_p = current_limit_A.shape[0]
     n = n_ch + n_att
     m = 6 + n_p
-    S = (np.empty((5, n_p)), np.empty(40), np.empty(n_p), np.empty(n_p), np.empty((6, n_ch)), np.empty((n_p, n_ch)),
-         np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m), np.empty(n))
+    W = _work(n_p, n_ch, n, big_m)
     y = np.empty(n)
     z = np.empty(big_m)
     jt = np.empty((n, big_m))
@@ -475,7 +548,7 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
     fixed = np.empty(n, dtype=np.bool_)
     zlin = np.empty(big_m)
     evals = 0
-    tol_done = 0.05 * tol
+    tol_done = S.done_fraction * tol
     for s in range(y0.shape[0]):
         spd = speeds[s]
         yr = yaw[s]
@@ -483,12 +556,11 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
             y[k] = min(max(y0[s, k], lo[k]), hi[k])
         for k in range(6):
             aw[k] = 1.0
-        sw = sw0
-        _resjac_row(C, y, spd, yr, om, False, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, 1e-6,
-                    z, jt, acc, om, S)
+        sw = S.surface_weight
+        _resjac_row(M, P, S, y, spd, yr, om, False, aw, sw, lim_on, lw, z, jt, acc, om, W)
         evals += 1 + n_att
         cost = _dot(z, z)
-        lam = 1e-3
+        lam = S.lambda_start
         slow = 0
         for _it in range(max_iter):
             # normal equations, damped
@@ -504,9 +576,9 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                 if a[i, i] > dmax:
                     dmax = a[i, i]
             for i in range(n):
-                a[i, i] += lam * (a[i, i] + 1e-9 * (1.0 + dmax))
+                a[i, i] += lam * (a[i, i] + S.damping_floor * (1.0 + dmax))
             for i in range(n):
-                fixed[i] = (y[i] <= lo[i] + 1e-12 and g[i] > 0.0) or (y[i] >= hi[i] - 1e-12 and g[i] < 0.0)
+                fixed[i] = (y[i] <= lo[i] + S.bound_tol and g[i] > 0.0) or (y[i] >= hi[i] - S.bound_tol and g[i] < 0.0)
             for i in range(n):
                 if fixed[i]:
                     g[i] = 0.0
@@ -534,11 +606,10 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                     v += jt[i, k] * (yt[i] - y[i])
                 zlin[k] = v
             predicted = cost - _dot(zlin, zlin)
-            _resjac_row(C, yt, spd, yr, om, True, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim, 1e-6,
-                        zt, jtt, acct, omt, S)
+            _resjac_row(M, P, S, yt, spd, yr, om, True, aw, sw, lim_on, lw, zt, jtt, acct, omt, W)
             evals += 1 + n_att
             ct = _dot(zt, zt)
-            if ct >= cost and _amax(acc) <= soc_acc:
+            if ct >= cost and _amax(acc) <= S.soc_acc:
                 # second-order correction: minimum-norm Gauss-Newton step on the accelerations
                 tr = 0.0
                 for i in range(6):
@@ -548,7 +619,7 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                             v += jtt[k, i] * jtt[k, j]
                         aat[i, j] = v
                     tr += aat[i, i]
-                mu = 1e-12 * (1.0 + tr)
+                mu = S.soc_regularisation * (1.0 + tr)
                 for i in range(6):
                     aat[i, i] += mu
                     r6[i] = zt[i]
@@ -558,8 +629,7 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                         for i in range(6):
                             v += jtt[k, i] * w6[i]
                         yc[k] = min(max(yt[k] - v, lo[k]), hi[k])
-                    _resjac_row(C, yc, spd, yr, omt, True, n_ch, n_att, hi, weights, aw, w3, sw, lim_on, lw, cur_lim,
-                                1e-6, zc, jc, accc, omc, S)
+                    _resjac_row(M, P, S, yc, spd, yr, omt, True, aw, sw, lim_on, lw, zc, jc, accc, omc, W)
                     evals += 1 + n_att
                     cc = _dot(zc, zc)
                     if cc < ct:
@@ -578,23 +648,23 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                 acc[:] = acct
                 om[:] = omt
                 cost = ct
-                lam = max(lam * 0.2, 1e-12)
+                lam = max(lam * S.lambda_down, S.lambda_min)
             else:
-                lam = lam * 10.0
+                lam = lam * S.lambda_up
             amax = _amax(acc)
             small_acc = amax <= tol_done
-            tiny = predicted <= settle_gain * cost
-            settled = ((amax <= tol) and ((ok and gain <= settle_gain * ct) or tiny)) or (predicted <= 1e-12 * cost)
-            stalled = lam > 1e8
-            stuck = (not ok) and small_acc and lam > 1e3
+            tiny = predicted <= S.settle_gain * cost
+            settled = ((amax <= tol) and ((ok and gain <= S.settle_gain * ct) or tiny)) or (predicted <= S.min_predicted_gain * cost)
+            stalled = lam > S.lambda_stalled
+            stuck = (not ok) and small_acc and lam > S.lambda_stuck
             far = amax > tol
-            if far and max(gain, 0.0) < hopeless_gain * cost:
+            if far and max(gain, 0.0) < S.hopeless_gain * cost:
                 slow += 1
             else:
                 slow = 0
-            hopeless = slow >= hopeless_after
+            hopeless = slow >= S.hopeless_after
             done = settled or stalled or stuck or hopeless
-            if done and amax > tol and amax < release_acc and sw > 0.0:
+            if done and amax > tol and amax < S.release_acc and sw > 0.0:
                 # release the pull towards uc = 0.5; weight up the accelerations over tolerance
                 sw = 0.0
                 for c in range(n_ch):
@@ -602,13 +672,13 @@ def _lm_kernel(C, y0, speeds, yaw, lo, hi, weights, w3, n_ch, n_att, tol, max_it
                     for i in range(n):
                         jt[i, m + c] = 0.0
                 for k in range(6):
-                    f = 4.0 if abs(acc[k]) > tol else 1.0
+                    f = S.release_factor if abs(acc[k]) > tol else 1.0
                     aw[k] *= f
                     z[k] *= f
                     for i in range(n):
                         jt[i, k] *= f
                 cost = _dot(z, z)
-                lam = 1e-3
+                lam = S.lambda_start
                 slow = 0
                 done = False
             if done:
@@ -736,7 +806,9 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _eval_row = _jit(_eval_row)
     _evaluate_batch = _jit(_evaluate_batch)
     _fill_z = _jit(_fill_z)
+    _work = _jit(_work)
     _resjac_row = _jit(_resjac_row)
+    _resjac_batch = _jit(_resjac_batch)
     _solve = _jit(_solve)
     _dot = _jit(_dot)
     _amax = _jit(_amax)
@@ -744,93 +816,86 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _minimax_lp = _jit(_minimax_lp)
 
 
-def _constants(dyn):
-    """The flat argument tuple of the kernel for one :class:`Dynamics` (cached on it)."""
-    c = getattr(dyn, "_kernel_args", None)
-    if c is not None:
-        return c
-    rs = dyn.rotors
-    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
-    if dyn.n_wings:
-        wings = (f(dyn.r_wing), f(dyn.w_ny), f(dyn.w_nz), f(dyn.w_incidence), f(dyn.w_area), f(dyn.w_a), f(dyn.w_cl0),
-                 f(dyn.w_clmax), f(dyn.w_clmin), f(dyn.w_cd0), f(dyn.w_k), f(dyn.w_cdfp),
-                 np.ascontiguousarray(dyn.w_ch1, dtype=np.int64), np.ascontiguousarray(dyn.w_ch2, dtype=np.int64),
-                 f(dyn.w_bias1), f(dyn.w_bias2), float(dyn.d_min), float(dyn.d_range), float(dyn.tau_a), f(dyn.wing_channels))
-    else:
-        z = np.zeros(0)
-        zi = np.zeros(0, dtype=np.int64)
-        wings = (np.zeros((0, 3)), z, z, z, z, z, z, z, z, z, z, z, zi, zi, z, z, float(dyn.d_min), float(dyn.d_range),
-                 float(dyn.tau_a), np.zeros((0, dyn.n_controls)))
-    c = (
-        np.ascontiguousarray(rs.channel, dtype=np.int64), f(rs.axis), f(dyn.r_cross_n), f(rs.spin), f(rs.rotor_inertia),
-        f(rs.diameter), f(rs.kv), f(rs.kt), f(rs.rw), f(rs.i0), f(rs.k_thrust), f(rs.k_power), f(rs.cp00),
-        f(dyn.prop_voltage), float(dyn.eta), f(rs.j_axes), f(rs.w_axes), f(rs.ct), f(rs.cp), int(rs.nj), int(rs.nw),
-        f(dyn.jac_thrust), f(dyn.jac_torque), f(dyn.h_axis),
-        float(dyn.mass), f(dyn.inertia), f(dyn.inertia_inv), float(dyn.g), float(dyn.rho), f(dyn.drag_areas),
-        f(dyn.r_fuse), f(dyn.r_drag_pts),
-    ) + wings
-    dyn._kernel_args = c
-    return c
+def _f64(x):
+    return np.ascontiguousarray(x, dtype=np.float64)
 
 
-def evaluate_batch(dyn, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian, currents=False):
-    """The compiled counterpart of ``Dynamics.evaluate(..., jacobian=..., currents=...)`` (not ``full``).
+def flat(M) -> tuple:
+    """The :class:`~aircraftverse.physics.dynamics.ModelArrays` record as the plain tuple the kernels
+    take (numba dispatches a plain tuple faster than a NamedTuple; the kernels unpack it in field
+    order). :class:`~aircraftverse.physics.dynamics.Dynamics` builds it once, as ``kernel_arrays``."""
+    return tuple(M)
 
-    Returns ``(acc, power, omega)`` (with ``currents`` also ``current``),
-    ``(acc, power, omega, dacc, dpower)`` or with ``jacobian="current"`` also
-    ``(current, dcurrent)``, like :meth:`Dynamics.evaluate`.
-    """
-    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
-    uc = f(uc)
+
+def _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, jacobian: bool):
+    uc = _f64(uc)
     b, n_ch = uc.shape
-    n_p = dyn.rotors.n
-    jac = bool(jacobian)
+    n_p = M[0].shape[0]             # ModelArrays.channel
     acc = np.empty((b, 6))
     power = np.empty((b, n_p))
     omega = np.empty((b, n_p))
     cur = np.empty((b, n_p))
-    shape3 = (b, n_p, n_ch) if jac else (1, n_p, n_ch)
-    dacc = np.empty((b, 6, n_ch) if jac else (1, 6, n_ch))
+    shape3 = (b, n_p, n_ch) if jacobian else (1, n_p, n_ch)
+    dacc = np.empty((b, 6, n_ch) if jacobian else (1, 6, n_ch))
     dpow = np.empty(shape3)
     dcur = np.empty(shape3)
     use_guess = omega_guess is not None
-    og = f(omega_guess) if use_guess else omega
-    _evaluate_batch(_constants(dyn), uc, f(theta), f(phi), f(speed), f(yaw_rate), og, use_guess, int(iterations), jac,
-                    acc, power, omega, dacc, dpow, cur, dcur)
-    if not jac:
-        return (acc, power, omega, cur) if currents else (acc, power, omega)
-    if jacobian == "current":
-        return acc, power, omega, dacc, dpow, cur, dcur
-    return acc, power, omega, dacc, dpow
+    og = _f64(omega_guess) if use_guess else omega
+    _evaluate_batch(M, uc, _f64(theta), _f64(phi), _f64(speed), _f64(yaw_rate), og, use_guess, int(iterations),
+                    jacobian, acc, power, omega, dacc, dpow, cur, dcur)
+    return acc, power, omega, cur, dacc, dpow, dcur
 
 
-def lm_batch(problem, y0, speeds, *, max_iter, hopeless_gain, hopeless_after, settle_gain, soc_acc, release_acc,
-             limit_weight, surface_weight):
-    """The compiled counterpart of ``trim._lm_batch`` (same algorithm, one start at a time)."""
-    dyn = problem.dyn
-    y0 = np.ascontiguousarray(y0, dtype=np.float64)
-    speeds = np.ascontiguousarray(speeds, dtype=np.float64)
+def accelerations(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations):
+    """``(acc (B, 6), power (B, Np), omega (B, Np), current (B, Np))`` of a batch of cases (see
+    :meth:`~aircraftverse.physics.dynamics.Dynamics.accelerations`); M is :func:`flat` of the
+    aircraft's ModelArrays, as in every kernel below."""
+    return _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, False)[:4]
+
+
+def linearisation(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations):
+    """``(acc, power, omega, current, dacc (B, 6, n_ch), dpower (B, Np, n_ch), dcurrent (B, Np, n_ch))``
+    (see :meth:`~aircraftverse.physics.dynamics.Dynamics.linearisation`)."""
+    return _evaluate(M, uc, theta, phi, speed, yaw_rate, omega_guess, iterations, True)
+
+
+def lm_batch(M, P: TrimArrays, S, y0, speeds, yaw, *, max_iter: int, limit_weight=None):
+    """The fast solver's Levenberg–Marquardt from every row of y0 (S: the solver settings).
+
+    Returns ``(y (B, n), acc (B, 6), cost (B,), evaluations)``.
+    """
+    y0 = _f64(y0)
     s_count, n = y0.shape
-    n_att = n - problem.n_ch
     lim_on = limit_weight is not None
-    big_m = problem.m + problem.surface_channels.size + (problem.n_prop if lim_on else 0)
+    n_p = M[0].shape[0]             # ModelArrays.channel
+    big_m = 6 + n_p + P.n_ch + (n_p if lim_on else 0)
     y = np.empty((s_count, n))
     acc = np.empty((s_count, 6))
     cost = np.empty(s_count)
-    yaw = np.ascontiguousarray(problem.yaw_rate(speeds), dtype=np.float64)
-    evals = _lm_kernel(_constants(dyn), y0, speeds, yaw, np.ascontiguousarray(problem.lo, dtype=np.float64),
-                       np.ascontiguousarray(problem.hi, dtype=np.float64), np.ascontiguousarray(problem.weights, dtype=np.float64),
-                       float(problem.w3), int(problem.n_ch), int(n_att), float(problem.tol), int(max_iter), float(hopeless_gain),
-                       int(hopeless_after), float(settle_gain), float(soc_acc), float(release_acc), float(surface_weight),
-                       lim_on, float(limit_weight) if lim_on else 0.0,
-                       np.ascontiguousarray(problem.current_limit, dtype=np.float64), int(big_m), y, acc, cost)
-    problem.evaluations += int(evals)
-    return y, acc, cost
+    evals = _lm_kernel(M, P, S, y0, _f64(speeds), _f64(yaw), int(max_iter), lim_on,
+                       float(limit_weight) if lim_on else 0.0, int(big_m), y, acc, cost)
+    return y, acc, cost, int(evals)
+
+
+def residual_jacobian(M, P: TrimArrays, S, y, speeds, yaw, omega_guess, surface_weight: float):
+    """Residuals z (B, M), Jᵀ (B, n, M), accelerations (B, 6) and motor speeds (B, Np) of points y
+    (B, n), with the pull ``surface_weight`` and without the limit hinge (M = 6 + Np + n_ch)."""
+    y = _f64(y)
+    b, n = y.shape
+    n_p = M[0].shape[0]             # ModelArrays.channel
+    big_m = 6 + n_p + P.n_ch
+    z = np.empty((b, big_m))
+    jt = np.empty((b, n, big_m))
+    acc = np.empty((b, 6))
+    om = np.empty((b, n_p))
+    use_guess = omega_guess is not None
+    og = _f64(omega_guess) if use_guess else om
+    _resjac_batch(M, P, S, y, _f64(speeds), _f64(yaw), og, use_guess, float(surface_weight), z, jt, acc, om)
+    return z, jt, acc, om
 
 
 def minimax_step(jac, acc, lo, hi):
     """The step d (n,) minimising max |acc + jac·d| within lo ≤ d ≤ hi, and that maximum (or None)."""
     d = np.empty(jac.shape[1])
-    t = _minimax_lp(np.ascontiguousarray(jac, dtype=np.float64), np.ascontiguousarray(acc, dtype=np.float64),
-                    np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64), d)
+    t = _minimax_lp(_f64(jac), _f64(acc), _f64(lo), _f64(hi), d)
     return (d, t) if t == t else (None, None)

@@ -1,15 +1,19 @@
 """Physical constants, SwRI FDM defaults and numerical tolerances of the flight-dynamics model.
 
-Every number the physics uses that is not a property of one aircraft lives here, in one frozen
-dataclass :class:`FDMSettings` (fdm-spec §1.1). All values are SI unless the name says otherwise.
+Every number the physics uses that is not a property of one aircraft lives here: the FDM's
+constants and tolerances in one frozen dataclass :class:`FDMSettings` (fdm-spec §1.1), and the
+fast trim solver's constants in one record :class:`FastSolverSettings`, read by name by the
+Python orchestration (:mod:`.trim`), the compiled kernel (:mod:`._kernels`) and the numpy
+oracle (:mod:`.oracle`). All values are SI unless the name says otherwise.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
-__all__ = ["FDMSettings", "DEFAULT_SETTINGS", "DEG", "RPM_TO_RAD_S", "MM"]
+__all__ = ["FDMSettings", "DEFAULT_SETTINGS", "FastSolverSettings", "FAST_SOLVER", "DEG", "RPM_TO_RAD_S", "MM"]
 
 #: One degree [rad].
 DEG = math.pi / 180.0
@@ -103,3 +107,115 @@ class FDMSettings:
 
 #: The SwRI FDM defaults as used for AircraftVerse.
 DEFAULT_SETTINGS = FDMSettings()
+
+
+class FastSolverSettings(NamedTuple):
+    """Constants of the fast trim solver (:mod:`.trim`), defined once.
+
+    A ``NamedTuple`` so that the compiled kernel (numba nopython mode) reads the same record by
+    name as the Python rounds and the numpy oracle. Units: accelerations in [m/s^2 | rad/s^2];
+    everything else is dimensionless unless the name says otherwise.
+
+    Attributes
+    ----------
+    surface_weight
+        Weight of ``(uc − 0.5)`` of every channel in the residuals: the pull towards the
+        original's start point [-].
+    power_offset_W
+        Added to every motor power under the square root of the power residual, so that √P is
+        differentiable at 0 (the minimiser of Σz² is unchanged) [W].
+    attitude_step_rad
+        Forward-difference step of the attitude (θ, φ) columns of the Jacobian [rad].
+    newton_cold, newton_warm
+        Motor-speed Newton steps from the quadratic start, and from the previous iterate's
+        speeds [-].
+    first_iterations, later_iterations
+        LM iteration limit of the first round, and of the rounds after it (starts from
+        neighbouring trims, restarts, smoothing, limit round) [-].
+    lambda_start, lambda_down, lambda_up, lambda_min
+        Levenberg–Marquardt damping: start value (also after a release), factor on an accepted
+        step, factor on a rejected step, lower bound [-].
+    lambda_stalled, lambda_stuck
+        A start stops when λ exceeds ``lambda_stalled``; near a trim (max |acc| ≤
+        ``done_fraction``·tolerance) already when a step is rejected with λ above
+        ``lambda_stuck`` [-].
+    damping_floor
+        Relative floor of the damped diagonal: ``λ·(A_ii + damping_floor·(1 + max A_ii))`` [-].
+    bound_tol
+        A variable this close to a bound, pushed outwards by the gradient, is held fixed [-].
+    min_predicted_gain
+        A start at a local minimum stops when the linear model predicts less than this fraction
+        of the cost as gain [-].
+    settle_gain
+        A trimmed start stops when one step lowers its cost by less than this fraction [-].
+    done_fraction
+        See ``lambda_stuck`` [-].
+    hopeless_gain, hopeless_after
+        Far from a trim, a start is abandoned after ``hopeless_after`` consecutive iterations
+        that each gain less than ``hopeless_gain`` of the cost [-].
+    soc_acc
+        Rejected steps from a point with max |acc| at most this get the second-order
+        correction [m/s^2 | rad/s^2].
+    soc_regularisation
+        Relative Tikhonov term of the correction's 6×6 normal equations [-].
+    release_acc
+        A start that stops short of a trim with max |acc| below this drops the pull towards
+        uc = 0.5 [m/s^2 | rad/s^2].
+    release_factor
+        ... and its accelerations over tolerance are weighted up by this factor [-].
+    limit_weight
+        Weight of the motor-current hinge residual of the limit round [-].
+    limit_margin
+        The hinge starts at this fraction of the motor-current limit min(I_max, P_max/V_batt) [-].
+    smooth_same_branch
+        The smoothing round skips a neighbour's trim closer than this (max-norm) to a speed's
+        own [-, rad].
+    restart_window_m_s
+        Restarts at every open speed at most this far from a trimmed one (when there is one) [m/s].
+    restart_stride
+        ... and at every ``restart_stride``-th open speed farther out [-].
+    minimax_acc
+        Open speeds next to a trim whose best max |acc| is below this get the minimax round
+        [m/s^2 | rad/s^2].
+    minimax_iterations
+        Iterations of the minimax round [-].
+    minimax_trust
+        Initial trust region of the minimax round's steps (halved on a rejected step) [-, rad].
+    """
+
+    surface_weight: float = 2e-2
+    power_offset_W: float = 1.0
+    attitude_step_rad: float = 1e-6
+    newton_cold: int = 8
+    newton_warm: int = 2
+    first_iterations: int = 40
+    later_iterations: int = 20
+    lambda_start: float = 1e-3
+    lambda_down: float = 0.2
+    lambda_up: float = 10.0
+    lambda_min: float = 1e-12
+    lambda_stalled: float = 1e8
+    lambda_stuck: float = 1e3
+    damping_floor: float = 1e-9
+    bound_tol: float = 1e-12
+    min_predicted_gain: float = 1e-12
+    settle_gain: float = 1e-4
+    done_fraction: float = 0.05
+    hopeless_gain: float = 0.02
+    hopeless_after: int = 3
+    soc_acc: float = 0.1
+    soc_regularisation: float = 1e-12
+    release_acc: float = 2.0
+    release_factor: float = 4.0
+    limit_weight: float = 1.0
+    limit_margin: float = 0.98
+    smooth_same_branch: float = 0.05
+    restart_window_m_s: float = 5.0
+    restart_stride: int = 4
+    minimax_acc: float = 0.1
+    minimax_iterations: int = 6
+    minimax_trust: float = 0.05
+
+
+#: The fast solver's constants (one record for the rounds, the compiled kernel and the oracle).
+FAST_SOLVER = FastSolverSettings()

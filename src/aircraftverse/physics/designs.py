@@ -19,11 +19,19 @@ reference ``Mass`` of a dataset design). Body drag areas and centre come from ``
 given, else from the geometry stage's SwRI primitive drag model
 (:func:`aircraftverse.geometry.drag.drag_areas`, as the dataset pipeline uses);
 :func:`fit_drag_areas` fits X and Z to a reference ``trims.npy`` for validation.
+
+Entry points: :func:`model_from_assembly` (a placed design: what the pipeline has),
+:func:`model_from_netlist` (a netlist plus the already-read :class:`ReferenceValues` of an
+AircraftVerse folder), and the thin file-reading wrapper :func:`design_model` (a folder or a
+design file: reads the design, ``output.json`` and ``trims.npy``, then calls
+:func:`model_from_netlist`).
 """
 
 from __future__ import annotations
 
 import logging
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
@@ -33,7 +41,8 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_design", "fit_drag_areas"]
+__all__ = ["model_from_assembly", "model_from_netlist", "design_model", "read_reference", "ReferenceValues", "DesignModel",
+           "model_from_design", "fit_drag_areas"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -42,12 +51,12 @@ logger.addHandler(logging.NullHandler())
 def _motor(rec) -> Motor:
     return Motor(
         name=rec.name,
-        kv_rpm_per_v=rec.kv_rpm_per_V,
-        kt=rec.kt_Nm_per_A,
+        kv_rpm_per_V=rec.kv_rpm_per_V,
+        kt_Nm_per_A=rec.kt_Nm_per_A,
         resistance_ohm=rec.resistance_ohm,
-        idle_current_a=rec.idle_current_A,
-        max_current_a=rec.max_current_A,
-        max_power_w=rec.max_power_W,
+        idle_current_A=rec.idle_current_A,
+        max_current_A=rec.max_current_A,
+        max_power_W=rec.max_power_W,
     )
 
 
@@ -133,70 +142,15 @@ def model_from_assembly(
             d = drag_areas(asm)
             drag_areas_m2 = (d.X_fuseuu, d.Y_fusevv, d.Z_fuseww)
             drag_center_m = d.center_m if drag_center_m is None else drag_center_m
-        batts = [c for c in netlist.components if c.type == "Battery"]
-        if not batts:
-            raise PhysicsError("design has no battery", file=source or None)
-        recs = [catalog.batteries[b.choice] for b in batts]
-        battery = Battery(
-            name="+".join(r.name for r in recs),
-            voltage_v=float(np.mean([r.voltage_V for r in recs])),
-            capacity_mah=float(recs[0].capacity_mAh),
-            c_continuous=float(recs[0].cont_discharge_rate_C),
-            c_peak=float(recs[0].peak_discharge_rate_C),
-        )
-        props = []
-        for k, pu in enumerate(asm.propulsors):
-            prec = catalog.propellers[pu.propeller_choice]
-            mrec = catalog.motors[pu.motor_choice]
-            axis = np.asarray(pu.thrust_axis, dtype=float) * pu.direction * pu.prop_type
-            d_m = prec.diameter_m
-            props.append(
-                Propeller(
-                    name=pu.propeller,
-                    position_m=np.asarray(pu.position_mm, dtype=float) * MM,
-                    axis=axis / np.linalg.norm(axis),
-                    spin=1 if pu.direction >= 0 else -1,
-                    diameter_m=d_m,
-                    table=prec.table,
-                    motor=_motor(mrec),
-                    channel=k,
-                    battery=0,
-                    rotor_inertia_kg_m2=prec.mass_kg * d_m**2 / 12.0,
-                    table_name=str(prec.performance_file),
-                )
-            )
-        wings = []
-        for i, w in enumerate(asm.wings):
-            foil = catalog.airfoils[w.naca]
-            span = w.span_mm * MM
-            c1, c2 = w.chord1_mm * MM, w.chord2_mm * MM
-            area = 0.5 * (c1 + c2) * span
-            a_deg = foil.cl_alpha_per_deg
-            wings.append(
-                Wing(
-                    name=w.name,
-                    position_m=np.asarray(w.position_mm, dtype=float) * MM,
-                    normal=np.asarray(w.normal, dtype=float),
-                    area_m2=area,
-                    lift_slope_per_rad=a_deg * 180.0 / np.pi,
-                    cl0=-a_deg * foil.alpha_zero_lift_deg,
-                    cl_max=foil.cl_max,
-                    cl_min=-foil.cl_max,
-                    cd0=foil.cd_min,
-                    k=wing_induced_drag_factor(span, area, min(c1, c2) / max(c1, c2)),
-                    max_load_n=float(w.load),
-                    channel=len(props) + i,
-                    span_m=span,
-                    chord_m=0.5 * (c1 + c2),
-                )
-            )
+        battery = _battery(netlist, catalog, source)
+        props = _propellers(asm, catalog)
         return AircraftModel(
             name=str(asm.name),
             mass_kg=float(mass_kg),
             cg_m=np.asarray(cg_m, dtype=float),
             inertia_kg_m2=np.asarray(inertia_kg_m2, dtype=float),
             propellers=props,
-            wings=wings,
+            wings=_wings(asm, catalog, first_channel=len(props)),
             batteries=[battery],
             drag_areas_m2=np.asarray(drag_areas_m2, dtype=float),
             drag_center_m=None if drag_center_m is None else np.asarray(drag_center_m, dtype=float),
@@ -209,70 +163,220 @@ def model_from_assembly(
         raise PhysicsError(f"cannot build the flight model: {err}", file=source or None) from None
 
 
-def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
-                      settings=DEFAULT_SETTINGS, interferences: bool = False):
-    """Model of a design given as a folder (``design_low_level.json`` or ``design_tree.json``) or file.
+def _battery(netlist, catalog, source: str) -> Battery:
+    """The batteries of the netlist as one: mean voltage, one pack's capacity (module docstring)."""
+    batts = [c for c in netlist.components if c.type == "Battery"]
+    if not batts:
+        raise PhysicsError("design has no battery", file=source or None)
+    recs = [catalog.batteries[b.choice] for b in batts]
+    return Battery(
+        name="+".join(r.name for r in recs),
+        voltage_V=float(np.mean([r.voltage_V for r in recs])),
+        capacity_mAh=float(recs[0].capacity_mAh),
+        cont_discharge_rate_C=float(recs[0].cont_discharge_rate_C),
+        peak_discharge_rate_C=float(recs[0].peak_discharge_rate_C),
+    )
+
+
+def _propellers(asm, catalog) -> list:
+    """One :class:`Propeller` per propulsor, channel k for the k-th (netlist order)."""
+    props = []
+    for k, pu in enumerate(asm.propulsors):
+        prec = catalog.propellers[pu.propeller_choice]
+        mrec = catalog.motors[pu.motor_choice]
+        axis = np.asarray(pu.thrust_axis, dtype=float) * pu.direction * pu.prop_type
+        d_m = prec.diameter_m
+        props.append(
+            Propeller(
+                name=pu.propeller,
+                position_m=np.asarray(pu.position_mm, dtype=float) * MM,
+                axis=axis / np.linalg.norm(axis),
+                spin=1 if pu.direction >= 0 else -1,
+                diameter_m=d_m,
+                table=prec.table,
+                motor=_motor(mrec),
+                channel=k,
+                battery=0,
+                rotor_inertia_kg_m2=prec.mass_kg * d_m**2 / 12.0,
+                table_name=str(prec.performance_file),
+            )
+        )
+    return props
+
+
+def _wings(asm, catalog, *, first_channel: int) -> list:
+    """One :class:`Wing` per wing of the assembly, channels after the propellers'."""
+    wings = []
+    for i, w in enumerate(asm.wings):
+        foil = catalog.airfoils[w.naca]
+        span = w.span_mm * MM
+        c1, c2 = w.chord1_mm * MM, w.chord2_mm * MM
+        area = 0.5 * (c1 + c2) * span
+        a_deg = foil.cl_alpha_per_deg
+        wings.append(
+            Wing(
+                name=w.name,
+                position_m=np.asarray(w.position_mm, dtype=float) * MM,
+                normal=np.asarray(w.normal, dtype=float),
+                area_m2=area,
+                lift_slope_per_rad=a_deg * 180.0 / np.pi,
+                cl0=-a_deg * foil.alpha_zero_lift_deg,
+                cl_max=foil.cl_max,
+                cl_min=-foil.cl_max,
+                cd0=foil.cd_min,
+                k=wing_induced_drag_factor(span, area, min(c1, c2) / max(c1, c2)),
+                max_load_N=float(w.load),
+                channel=first_channel + i,
+                span_m=span,
+                chord_m=0.5 * (c1 + c2),
+            )
+        )
+    return wings
+
+
+@dataclass(frozen=True)
+class ReferenceValues:
+    """What an AircraftVerse design folder says about the design, already read from its files.
+
+    Attributes
+    ----------
+    output
+        The reference ``output.json`` (a dict), or None.
+    trims
+        The reference ``trims.npy``, (51, 12) float, or None.
+    """
+
+    output: Optional[dict] = None
+    trims: Optional[np.ndarray] = None
+
+    @property
+    def mass_kg(self) -> Optional[float]:
+        """The reference ``Mass`` (the Creo mass), or None [kg]."""
+        mass = self.output.get("Mass") if isinstance(self.output, dict) else None
+        return float(mass) if isinstance(mass, (int, float)) else None
+
+    @property
+    def interferences(self) -> Optional[int]:
+        """The reference ``Interferences`` count, or None [-]."""
+        count = self.output.get("Interferences") if isinstance(self.output, dict) else None
+        return count if isinstance(count, int) else None
+
+
+@dataclass(frozen=True)
+class DesignModel:
+    """The flight model of an AircraftVerse design and what came with it (:func:`model_from_netlist`).
+
+    Attributes
+    ----------
+    model
+        The :class:`~aircraftverse.physics.model.AircraftModel`.
+    interferences
+        The interference count: the reference's, else the placed parts' when counted, else None [-].
+    reference
+        The :class:`ReferenceValues` it was built with.
+    """
+
+    model: AircraftModel
+    interferences: Optional[int]
+    reference: ReferenceValues
+
+
+def model_from_netlist(netlist, catalog, *, reference: ReferenceValues = ReferenceValues(), use_reference_mass: bool = True,
+                       fit_reference_drag: bool = False, count_interferences: bool = False, settings=DEFAULT_SETTINGS,
+                       source: str = "") -> DesignModel:
+    """Model of a design given as a netlist, with the already-read reference values of its folder.
 
     Parameters
     ----------
-    path
-        A design folder, a ``design_low_level.json`` netlist or a ``design_tree.json`` tree.
+    netlist
+        The design's :class:`aircraftverse.design.netlist.Netlist`.
     catalog
-        Catalog (default ``Catalog.load()``).
+        :class:`aircraftverse.catalog.Catalog`.
+    reference
+        The folder's reference ``output.json`` and ``trims.npy`` (:class:`ReferenceValues`).
     use_reference_mass
-        When the folder has an AircraftVerse ``output.json``, use its ``Mass`` (the Creo mass).
+        Use the reference ``Mass`` (the Creo mass) when there is one; the geometry stage's inertia
+        is scaled to it.
     fit_reference_drag
-        When the folder has a reference ``trims.npy``, use :func:`fit_drag_areas` (validation).
-    interferences
-        Count the interferences of the placed parts when the folder has no ``output.json`` that
-        gives them (else the extras' count is None when unknown).
+        When there is a reference ``trims.npy``, use :func:`fit_drag_areas` (validation).
+    count_interferences
+        Count the interferences of the placed parts when the reference does not give them.
+    settings
+        :class:`~aircraftverse.physics.constants.FDMSettings`.
+    source
+        Provenance, also the file named in error messages.
 
-    Returns
-    -------
-    (AircraftModel, dict)
-        The model and ``{"interferences": int or None, "reference": {...}}`` extras.
+    Raises
+    ------
+    PhysicsError
+        A design without propellers or batteries, or a component missing from the catalog.
+    """
+    from ..errors import AircraftVerseError
+    from ..geometry.placement import place
+
+    try:
+        asm = place(netlist, catalog)
+    except AircraftVerseError as err:
+        raise err.with_file(source) if source else err
+    mass = reference.mass_kg if use_reference_mass else None
+    count = reference.interferences
+    if count_interferences and count is None:
+        from ..geometry.interference import interferences as find_interferences
+
+        count = len(find_interferences(asm))
+    drag = None
+    if fit_reference_drag and reference.trims is not None:
+        drag = fit_drag_areas(reference.trims, mass or 1.0, rho=settings.air_density)
+    model = model_from_assembly(asm, netlist, catalog, mass_kg=mass, drag_areas_m2=drag, settings=settings, source=source)
+    return DesignModel(model, count, reference)
+
+
+def read_reference(folder) -> ReferenceValues:
+    """Read the reference ``output.json`` and ``trims.npy`` of an AircraftVerse design folder (either may be absent)."""
+    from .._io import read_json
+
+    folder = Path(folder)
+    out, trims = folder / "output.json", folder / "trims.npy"
+    return ReferenceValues(output=read_json(out) if out.is_file() else None, trims=np.load(trims) if trims.is_file() else None)
+
+
+def design_model(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
+                 count_interferences: bool = False, settings=DEFAULT_SETTINGS) -> DesignModel:
+    """Model of a design given as a folder (``design_low_level.json`` or ``design_tree.json``) or a file.
+
+    The file-reading wrapper of :func:`model_from_netlist`: reads the netlist
+    (:func:`aircraftverse.design.load.read_netlist`) and the folder's reference values
+    (:func:`read_reference`; the folder of a file is its parent); the parameters are those of
+    :func:`model_from_netlist`.
 
     Raises
     ------
     PhysicsError
         The path holds no design.
     """
-    from .._io import read_json
     from ..catalog import Catalog
-    from ..errors import AircraftVerseError
     from ..design.load import read_netlist
-    from ..geometry.placement import place
 
     path = Path(path)
-    folder = path if path.is_dir() else path.parent
-    cat = catalog or Catalog.load()
     if not path.exists():
         raise PhysicsError("no such file or folder", file=str(path))
+    cat = catalog or Catalog.load()
     netlist = read_netlist(path)
-    try:
-        asm = place(netlist, cat)
-    except AircraftVerseError as err:
-        raise err.with_file(path)
-    extras = {"interferences": None, "reference": {}}
-    mass = None
-    ref_out = folder / "output.json"
-    if ref_out.is_file():
-        ref = read_json(ref_out)
-        extras["reference"]["output"] = ref
-        if use_reference_mass and isinstance(ref, dict) and isinstance(ref.get("Mass"), (int, float)):
-            mass = float(ref["Mass"])
-        if isinstance(ref, dict) and isinstance(ref.get("Interferences"), int):
-            extras["interferences"] = ref["Interferences"]
-    if interferences and extras["interferences"] is None:
-        from ..geometry.interference import interferences as find_interferences
+    return model_from_netlist(netlist, cat, reference=read_reference(path if path.is_dir() else path.parent),
+                              use_reference_mass=use_reference_mass, fit_reference_drag=fit_reference_drag,
+                              count_interferences=count_interferences, settings=settings, source=str(path))
 
-        extras["interferences"] = len(find_interferences(asm))
-    drag = None
-    ref_trims = folder / "trims.npy"
-    if ref_trims.is_file():
-        trims = np.load(ref_trims)
-        extras["reference"]["trims"] = trims
-        if fit_reference_drag:
-            drag = fit_drag_areas(trims, mass or 1.0, rho=settings.air_density)
-    model = model_from_assembly(asm, netlist, cat, mass_kg=mass, drag_areas_m2=drag, settings=settings, source=str(path))
-    return model, extras
+
+def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
+                      settings=DEFAULT_SETTINGS, interferences: bool = False):
+    """Deprecated: :func:`design_model` (which returns a :class:`DesignModel`).
+
+    Returns ``(model, {"interferences": int or None, "reference": {"output": ..., "trims": ...}})``
+    as before (``reference`` has only the files the folder has).
+    """
+    warnings.warn("model_from_design is deprecated; use design_model (returns a DesignModel)", DeprecationWarning,
+                  stacklevel=2)
+    dm = design_model(path, catalog=catalog, use_reference_mass=use_reference_mass, fit_reference_drag=fit_reference_drag,
+                      count_interferences=interferences, settings=settings)
+    ref = {k: v for k, v in (("output", dm.reference.output), ("trims", dm.reference.trims)) if v is not None}
+    return dm.model, {"interferences": dm.interferences, "reference": ref}

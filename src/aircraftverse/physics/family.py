@@ -103,8 +103,6 @@ def trim_ranges(model, speed_m_s: float = 0.0, *, quantities=("current", "power"
     dict
         quantity → :class:`TrimRange`.
     """
-    from .trim import _lm_batch
-
     for quantity in quantities:
         if quantity not in ("current", "power"):
             raise ValueError(f"quantity must be 'current' or 'power', got {quantity!r}")
@@ -114,27 +112,27 @@ def trim_ranges(model, speed_m_s: float = 0.0, *, quantities=("current", "power"
     rng = np.random.default_rng(seed)
     y_fast = solve_pass(model, np.array([speed]), radius_m=radius_m).y
     y0 = np.vstack([y_fast, problem.lo + (problem.hi - problem.lo) * rng.random((samples, problem.n))])
-    y, _, _ = _lm_batch(problem, y0, np.full(y0.shape[0], speed), max_iter=60)
+    y = problem.lm(y0, np.full(y0.shape[0], speed), max_iter=60).y
 
     def evaluate(yy):
         yy = np.clip(np.atleast_2d(yy), problem.lo, problem.hi)
-        return problem.full(yy, np.full(yy.shape[0], speed))
+        return problem.state(yy, np.full(yy.shape[0], speed))
 
     def margins(out):
-        g = 1.0 - out["current"] / problem.current_limit
+        g = 1.0 - out.motor_current_A / problem.current_limit_A
         if dyn.n_wings:
-            g = np.hstack([g, 1.0 - np.hypot(out["wing_lift"], out["wing_drag"]) / dyn.w_max_load])
+            g = np.hstack([g, 1.0 - out.wing_load_N / dyn.wing_max_load_N])
         return g
 
     def valid(out):
-        return (np.abs(out["acc"]).max(axis=1) <= problem.tol) & (margins(out).min(axis=1) >= 0.0)
+        return (np.abs(out.acc).max(axis=1) <= problem.tol) & (margins(out).min(axis=1) >= 0.0)
 
     out = evaluate(y)
     ok = valid(out)
     ranges = {}
     for quantity in quantities:
         def values(o, quantity=quantity):
-            return o["battery_current"].sum(axis=1) if quantity == "current" else o["total_power"]
+            return o.battery_current_A.sum(axis=1) if quantity == "current" else o.total_power_W
 
         if not ok.any():
             ranges[quantity] = TrimRange(speed, quantity, None, None, None, None)
@@ -156,7 +154,7 @@ def _polish(problem, y0, sign, evaluate, values, margins, valid):
     scale = abs(float(values(evaluate(y0))[0])) or 1.0
     res = minimize(lambda y: sign * float(values(evaluate(y))[0]) / scale, y0, method="SLSQP",
                    bounds=list(zip(problem.lo, problem.hi)),
-                   constraints=[{"type": "eq", "fun": lambda y: evaluate(y)["acc"][0]},
+                   constraints=[{"type": "eq", "fun": lambda y: evaluate(y).acc[0]},
                                 {"type": "ineq", "fun": lambda y: margins(evaluate(y))[0] - 1e-4}],
                    options={"maxiter": 200, "ftol": 1e-10})
     y = np.clip(res.x, problem.lo, problem.hi)

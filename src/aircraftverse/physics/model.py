@@ -7,10 +7,12 @@ coordinates [m]; the model refers every moment to the centre of gravity ``cg_m``
 Three ways to build an :class:`AircraftModel`:
 
 * directly, from :class:`Propeller`, :class:`Wing` and :class:`Battery` records;
-* :meth:`AircraftModel.from_namelist` — an SwRI FDM ``&aircraft_data`` input file
-  (see :mod:`aircraftverse.physics.namelist`);
-* :meth:`AircraftModel.from_design` — placements in the CAD frame (mm, z down) plus mass
-  properties, catalog motors, propellers and batteries (what the geometry stage produces).
+* :func:`aircraftverse.physics.namelist.model_from_namelist` — an SwRI FDM ``&aircraft_data``
+  input (parsed by :func:`~aircraftverse.physics.namelist.parse_namelist`);
+* :func:`aircraftverse.physics.designs.model_from_assembly` — a placed AircraftVerse design
+  (geometry stage) with the catalog's motors, propellers, batteries and airfoils.
+
+This module imports no other module of the package but :mod:`.constants`.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .constants import DEFAULT_SETTINGS, MM, RPM_TO_RAD_S, FDMSettings
+from .constants import DEFAULT_SETTINGS, RPM_TO_RAD_S, FDMSettings
 
 __all__ = ["Motor", "Propeller", "Wing", "Battery", "AircraftModel", "inertia_tensor", "wing_induced_drag_factor"]
 
@@ -100,46 +102,46 @@ def wing_induced_drag_factor(span_m: float, area_m2: float, taper_ratio: float) 
 
 @dataclass(frozen=True)
 class Motor:
-    """A brushless DC motor with its ratings (fdm-spec §1.6).
+    """A brushless DC motor with its ratings (fdm-spec §1.6); field names as in the catalog.
 
     Parameters
     ----------
     name
         Catalog name (informative).
-    kv_rpm_per_v
+    kv_rpm_per_V
         Speed constant [rpm/V].
-    kt
+    kt_Nm_per_A
         Torque constant, given separately (not forced to 1/Kv) [N*m/A].
     resistance_ohm
         Winding resistance [ohm].
-    idle_current_a
+    idle_current_A
         No-load current I0 [A].
-    max_current_a
+    max_current_A
         Rated maximum current; above it the trim is excluded [A].
-    max_power_w
+    max_power_W
         Rated maximum power, compared with I*V_batt [W].
     """
 
     name: str
-    kv_rpm_per_v: float
-    kt: float
+    kv_rpm_per_V: float
+    kt_Nm_per_A: float
     resistance_ohm: float
-    idle_current_a: float
-    max_current_a: float
-    max_power_w: float
+    idle_current_A: float
+    max_current_A: float
+    max_power_W: float
 
     def __post_init__(self):
-        _positive(self.kv_rpm_per_v, "Motor.kv_rpm_per_v")
-        _positive(self.kt, "Motor.kt")
+        _positive(self.kv_rpm_per_V, "Motor.kv_rpm_per_V")
+        _positive(self.kt_Nm_per_A, "Motor.kt_Nm_per_A")
         _positive(self.resistance_ohm, "Motor.resistance_ohm")
-        _positive(self.idle_current_a, "Motor.idle_current_a", allow_zero=True)
-        _positive(self.max_current_a, "Motor.max_current_a")
-        _positive(self.max_power_w, "Motor.max_power_w", allow_zero=True)
+        _positive(self.idle_current_A, "Motor.idle_current_A", allow_zero=True)
+        _positive(self.max_current_A, "Motor.max_current_A")
+        _positive(self.max_power_W, "Motor.max_power_W", allow_zero=True)
 
     @property
-    def kv_rad_s_per_v(self) -> float:
+    def kv_rad_s_per_V(self) -> float:
         """Speed constant in SI [rad/s/V]."""
-        return self.kv_rpm_per_v * RPM_TO_RAD_S
+        return self.kv_rpm_per_V * RPM_TO_RAD_S
 
 
 @dataclass(frozen=True)
@@ -224,7 +226,7 @@ class Wing:
         Zero-lift drag coefficient [-].
     k
         Induced-drag factor, ``C_D = C_D0 + k·C_L²`` [-].
-    max_load_n
+    max_load_N
         Structural load limit; above it the trim is excluded [N].
     channel
         0-based control channel of the aileron servo, or None.
@@ -248,7 +250,7 @@ class Wing:
     cl_min: float
     cd0: float
     k: float
-    max_load_n: float
+    max_load_N: float
     channel: Optional[int] = None
     bias1: float = 1.0
     channel2: Optional[int] = None
@@ -262,7 +264,7 @@ class Wing:
         object.__setattr__(self, "normal", _unit3(self.normal, f"Wing {self.name!r} normal"))
         _positive(self.area_m2, f"Wing {self.name!r} area_m2")
         _positive(self.lift_slope_per_rad, f"Wing {self.name!r} lift_slope_per_rad")
-        _positive(self.max_load_n, f"Wing {self.name!r} max_load_n")
+        _positive(self.max_load_N, f"Wing {self.name!r} max_load_N")
         if not self.cl_min < self.cl0 < self.cl_max:
             raise ValueError(
                 f"Wing {self.name!r} needs cl_min < cl0 < cl_max, got {self.cl_min!r}, {self.cl0!r}, {self.cl_max!r}"
@@ -275,37 +277,38 @@ class Wing:
 
 @dataclass(frozen=True)
 class Battery:
-    """A battery (or a parallel aggregate) at constant nominal voltage (fdm-spec §1.6).
+    """A battery (or a parallel aggregate) at constant nominal voltage (fdm-spec §1.6); field names
+    as in the catalog.
 
     Parameters
     ----------
     name
         Name (informative).
-    voltage_v
+    voltage_V
         Nominal voltage; no sag [V].
-    capacity_mah
+    capacity_mAh
         Capacity [mA*h].
-    c_continuous
+    cont_discharge_rate_C
         Continuous discharge rating; I_cont = C_cont·capacity [1/h].
-    c_peak
+    peak_discharge_rate_C
         Peak discharge rating (informative) [1/h].
     """
 
     name: str
-    voltage_v: float
-    capacity_mah: float
-    c_continuous: float
-    c_peak: float = 0.0
+    voltage_V: float
+    capacity_mAh: float
+    cont_discharge_rate_C: float
+    peak_discharge_rate_C: float = 0.0
 
     def __post_init__(self):
-        _positive(self.voltage_v, f"Battery {self.name!r} voltage_v")
-        _positive(self.capacity_mah, f"Battery {self.name!r} capacity_mah")
-        _positive(self.c_continuous, f"Battery {self.name!r} c_continuous")
+        _positive(self.voltage_V, f"Battery {self.name!r} voltage_V")
+        _positive(self.capacity_mAh, f"Battery {self.name!r} capacity_mAh")
+        _positive(self.cont_discharge_rate_C, f"Battery {self.name!r} cont_discharge_rate_C")
 
     @property
-    def continuous_current_a(self) -> float:
+    def continuous_current_A(self) -> float:
         """Continuous current limit C_cont·C [A]."""
-        return self.c_continuous * self.capacity_mah / 1000.0
+        return self.cont_discharge_rate_C * self.capacity_mAh / 1000.0
 
 
 @dataclass(frozen=True)
@@ -400,7 +403,7 @@ class AircraftModel:
         return max(chans) + 1
 
     @property
-    def weight_n(self) -> float:
+    def weight_N(self) -> float:
         """m·g with the FDM's g = 9.80 [N]."""
         return self.mass_kg * self.settings.gravity
 
@@ -411,139 +414,3 @@ class AircraftModel:
         kwargs = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
         kwargs.update(changes)
         return AircraftModel(**kwargs)
-
-    # ------------------------------------------------------------------ builders
-    @classmethod
-    def from_namelist(cls, path, *, table_loader=None, settings: FDMSettings = DEFAULT_SETTINGS) -> "AircraftModel":
-        """Build a model from an SwRI FDM namelist input file (``*.inp``).
-
-        Parameters
-        ----------
-        path
-            The ``&aircraft_data`` namelist file.
-        table_loader
-            Callable ``name -> PropellerTable`` resolving ``prop_fname`` (by default the basename
-            is looked up in the catalog's PER3 folder, see
-            :func:`aircraftverse.physics.namelist.default_table_loader`).
-        settings
-            Constants and tolerances.
-
-        Raises
-        ------
-        PhysicsError
-            Malformed file, missing field, or a propeller table that cannot be found.
-        """
-        from .namelist import model_from_namelist_file
-
-        return model_from_namelist_file(path, table_loader=table_loader, settings=settings)
-
-    @classmethod
-    def from_design(
-        cls,
-        *,
-        name: str,
-        mass_kg: float,
-        cg_mm,
-        inertia_kg_mm2,
-        rotors: Sequence[dict],
-        batteries: Sequence[Battery],
-        wings: Sequence[dict] = (),
-        drag_areas_mm2=(0.0, 0.0, 0.0),
-        drag_center_mm=None,
-        settings: FDMSettings = DEFAULT_SETTINGS,
-        source: str = "",
-    ) -> "AircraftModel":
-        """Build a model from CAD-frame placements (mm, z down) and catalog components.
-
-        This is what the geometry stage hands over; the m↔mm conversion happens here.
-
-        Parameters
-        ----------
-        name
-            Design name.
-        mass_kg
-            Total mass [kg].
-        cg_mm
-            (3,) centre of gravity in the CAD frame [mm].
-        inertia_kg_mm2
-            (3, 3) inertia tensor about the CG [kg*mm^2].
-        rotors
-            One dict per propeller with keys ``name``, ``prop_point_mm`` (PROP_PNT0, (3,) [mm]),
-            ``axis`` (unit thrust direction, already multiplied by Direction·Prop_type), ``spin``
-            (+1/-1), ``diameter_mm``, ``table``, ``motor`` (:class:`Motor`), ``channel``
-            (0-based), optional ``battery`` (0-based, default 0), ``prop_mass_kg`` (for
-            I_r = m·D²/12) and ``table_name``.
-        batteries
-            The batteries (parallel packs already aggregated).
-        wings
-            One dict per wing with keys ``name``, ``point_mm`` (PNT0), ``normal``, ``span_mm``,
-            ``chord1_mm``, ``chord2_mm``, ``airfoil`` (object/dict with ``cl_max``,
-            ``lift_slope_per_deg``, ``aoa_l0_deg``, ``cd_min``), ``max_load_n``, ``channel``.
-        drag_areas_mm2
-            (X_fuseuu, Y_fusevv, Z_fuseww) [mm^2].
-        drag_center_mm
-            (3,) centre of body drag [mm]; default the CG.
-        settings
-            Constants and tolerances.
-        source
-            Informative provenance.
-        """
-        props = []
-        for r in rotors:
-            d_m = float(r["diameter_mm"]) * MM
-            m_prop = float(r.get("prop_mass_kg", 0.0))
-            props.append(
-                Propeller(
-                    name=str(r.get("name", f"prop_{len(props) + 1}")),
-                    position_m=np.asarray(r["prop_point_mm"], dtype=float) * MM,
-                    axis=np.asarray(r["axis"], dtype=float),
-                    spin=int(r["spin"]),
-                    diameter_m=d_m,
-                    table=r["table"],
-                    motor=r["motor"],
-                    channel=int(r["channel"]),
-                    battery=int(r.get("battery", 0)),
-                    rotor_inertia_kg_m2=m_prop * d_m**2 / 12.0,
-                    table_name=str(r.get("table_name", "")),
-                )
-            )
-        wing_objs = []
-        for w in wings:
-            span = float(w["span_mm"]) * MM
-            c1, c2 = float(w["chord1_mm"]) * MM, float(w["chord2_mm"]) * MM
-            area = 0.5 * (c1 + c2) * span
-            foil = w["airfoil"]
-            get = (lambda k: foil[k]) if isinstance(foil, dict) else (lambda k: getattr(foil, k))
-            a_deg = float(get("lift_slope_per_deg"))
-            cl_max = float(get("cl_max"))
-            wing_objs.append(
-                Wing(
-                    name=str(w.get("name", f"wing_{len(wing_objs) + 1}")),
-                    position_m=np.asarray(w["point_mm"], dtype=float) * MM,
-                    normal=np.asarray(w["normal"], dtype=float),
-                    area_m2=area,
-                    lift_slope_per_rad=a_deg * 180.0 / math.pi,
-                    cl0=-a_deg * float(get("aoa_l0_deg")),
-                    cl_max=cl_max,
-                    cl_min=-cl_max,
-                    cd0=float(get("cd_min")),
-                    k=wing_induced_drag_factor(span, area, min(c1, c2) / max(c1, c2)),
-                    max_load_n=float(w["max_load_n"]),
-                    channel=None if w.get("channel") is None else int(w["channel"]),
-                    span_m=span,
-                    chord_m=0.5 * (c1 + c2),
-                )
-            )
-        return cls(
-            name=name,
-            mass_kg=mass_kg,
-            cg_m=np.asarray(cg_mm, dtype=float) * MM,
-            inertia_kg_m2=np.asarray(inertia_kg_mm2, dtype=float) * MM**2,
-            propellers=props,
-            wings=wing_objs,
-            batteries=batteries,
-            drag_areas_m2=np.asarray(drag_areas_mm2, dtype=float) * MM**2,
-            drag_center_m=None if drag_center_mm is None else np.asarray(drag_center_mm, dtype=float) * MM,
-            settings=settings,
-            source=source,
-        )

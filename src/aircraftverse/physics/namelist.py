@@ -151,21 +151,19 @@ def parse_namelist(text: str, *, file: Optional[str] = None) -> dict:
 def find_per3_file(name: str, *, search_dirs=()) -> Optional[Path]:
     """Find a PER3 table by its basename (the namelist's relative ``prop_fname`` is not followed).
 
-    Looks in ``search_dirs``, then ``$AIRCRAFTVERSE_PER3_DIR``, then ``../shared/data/apc_per3``
-    relative to the current folder and to the repository root.
+    Looks in ``search_dirs``, then in ``$AIRCRAFTVERSE_PER3_DIR``. (Library code knows no other
+    folder: a caller with the APC tables elsewhere passes that folder.)
 
     Returns
     -------
     Path or None
-        The file, or None if it is nowhere.
+        The file, or None if it is in none of those folders.
     """
     base = os.path.basename(name.replace("\\", "/"))
     dirs = [Path(d) for d in search_dirs]
     env = os.environ.get("AIRCRAFTVERSE_PER3_DIR")
     if env:
         dirs.append(Path(env))
-    here = Path(__file__).resolve()
-    dirs += [Path.cwd() / ".." / "shared" / "data" / "apc_per3", here.parents[3] / ".." / "shared" / "data" / "apc_per3"]
     for d in dirs:
         candidate = d / base
         if candidate.is_file():
@@ -177,8 +175,8 @@ def default_table_loader(search_dirs=()) -> Callable[[str], object]:
     """Return a cached ``name -> PropellerTable`` loader that resolves names by basename.
 
     The table is taken from the catalog (``Catalog.load()``) when one of its propellers uses that
-    PER3 file, otherwise read with :func:`aircraftverse.catalog.read_per3` from the first folder
-    of :func:`find_per3_file` that has it.
+    PER3 file, otherwise read with :func:`aircraftverse.catalog.read_per3` from the first of
+    ``search_dirs`` and ``$AIRCRAFTVERSE_PER3_DIR`` that has it (:func:`find_per3_file`).
     """
     from ..catalog import read_per3
 
@@ -193,8 +191,8 @@ def default_table_loader(search_dirs=()) -> Callable[[str], object]:
             path = find_per3_file(base, search_dirs=search_dirs)
             if path is None:
                 raise PhysicsError(
-                    f"propeller table {base!r} not found; put the APC PER3 files in "
-                    "../shared/data/apc_per3 or set AIRCRAFTVERSE_PER3_DIR"
+                    f"propeller table {base!r} is not in the catalog nor in {[str(d) for d in search_dirs]!r}; "
+                    "put the APC PER3 file next to the namelist or set AIRCRAFTVERSE_PER3_DIR to its folder"
                 )
             table = read_per3(path)
         cache[base] = table
@@ -255,12 +253,122 @@ def _indexed(nl: dict, name: str, count: int, file) -> list:
     return [table[i] for i in range(1, count + 1)]
 
 
+def _batteries(nl: dict, n_batt: int, file) -> list:
+    batteries = []
+    for i, b in enumerate(_indexed(nl, "battery", n_batt, file), start=1):
+        where = f"battery({i})"
+        try:
+            batteries.append(
+                Battery(
+                    name=f"battery_{i}",
+                    voltage_V=_get(b, "voltage", file, where + "%voltage"),
+                    capacity_mAh=_get(b, "capacity", file, where + "%capacity"),
+                    cont_discharge_rate_C=_get(b, "c_continuous", file, where + "%C_Continuous"),
+                    peak_discharge_rate_C=_get(b, "c_peak", file, where + "%C_Peak", default=0.0),
+                )
+            )
+        except ValueError as err:
+            raise PhysicsError(str(err), file=file, path=where) from None
+    return batteries
+
+
+def _propeller(p: dict, i: int, n_batt: int, ls: float, iscale: float, loader, file) -> tuple:
+    """The :class:`Propeller` of ``propeller(i)`` and its ``efficiency_ESC`` (or None)."""
+    where = f"propeller({i})"
+
+    def g(key, kind=float, default=None):
+        return _get(p, key, file, f"{where}%{key}", kind=kind, default=default)
+
+    fname = g("prop_fname", kind=str)
+    try:
+        table = loader(fname)
+    except PhysicsError as err:
+        raise PhysicsError(err.message, file=file, path=f"{where}%prop_fname") from None
+    channel = g("icontrol", kind=int)
+    battery = g("ibattery", kind=int, default=1)
+    if channel < 1:
+        raise PhysicsError(f"icontrol must be a channel number >= 1, got {channel}", file=file, path=f"{where}%icontrol")
+    if not 1 <= battery <= n_batt:
+        raise PhysicsError(f"ibattery must be in 1..{n_batt}, got {battery}", file=file, path=f"{where}%ibattery")
+    eta = g("efficiency_esc") if "efficiency_esc" in p else None
+    try:
+        motor = Motor(
+            name=os.path.basename(str(p.get("motor_fname", ""))) or f"motor_{i}",
+            kv_rpm_per_V=g("kv"),
+            kt_Nm_per_A=g("kt"),
+            resistance_ohm=g("rw"),
+            idle_current_A=g("i_idle"),
+            max_current_A=g("i_max"),
+            max_power_W=g("maxpower"),
+        )
+        spin = g("spin", kind=int)
+        prop = Propeller(
+            name=str(p.get("cname", f"prop_{i}")),
+            position_m=[g("x") * ls, g("y") * ls, g("z") * ls],
+            axis=[g("nx"), g("ny"), g("nz")],
+            spin=spin,
+            diameter_m=2.0 * g("radius") * ls,
+            table=table,
+            motor=motor,
+            channel=channel - 1,
+            battery=battery - 1,
+            rotor_inertia_kg_m2=g("ir", default=0.0) * iscale,
+            table_name=os.path.basename(fname.replace("\\", "/")),
+        )
+    except ValueError as err:
+        raise PhysicsError(str(err), file=file, path=where) from None
+    return prop, eta
+
+
+def _wing(w: dict, i: int, ls: float, settings: FDMSettings, file) -> Wing:
+    where = f"wing({i})"
+
+    def h(key, kind=float, default=None):
+        return _get(w, key, file, f"{where}%{key}", kind=kind, default=default)
+
+    ch1 = h("icontrol1", kind=int, default=0)
+    ch2 = h("icontrol2", kind=int, default=0)
+    try:
+        return Wing(
+            name=f"wing_{i}",
+            position_m=[h("x") * ls, h("y") * ls, h("z") * ls],
+            normal=[h("nx", default=0.0), h("ny", default=0.0), h("nz", default=0.0)],
+            area_m2=h("surface_area") * ls * ls,
+            lift_slope_per_rad=h("a") / DEG,
+            cl0=h("c_l0", default=0.0),
+            cl_max=h("c_lmax"),
+            cl_min=h("c_lmin"),
+            cd0=h("c_d0"),
+            k=h("k"),
+            max_load_N=h("max_load"),
+            channel=ch1 - 1 if ch1 > 0 else None,
+            bias1=h("bias1", default=1.0),
+            channel2=ch2 - 1 if ch2 > 0 else None,
+            bias2=h("bias2", default=0.5),
+            cd_flat_plate=h("c_dfp", default=settings.wing_cd_flat_plate),
+        )
+    except ValueError as err:
+        raise PhysicsError(str(err), file=file, path=where) from None
+
+
 def model_from_namelist(nl: dict, *, file=None, table_loader=None, settings: FDMSettings = DEFAULT_SETTINGS) -> AircraftModel:
     """Convert a parsed namelist (see :func:`parse_namelist`) into an :class:`AircraftModel`.
 
     Units of the namelist: lengths in mm (``aircraft%length_scale``, default 0.001 m/mm), masses
     in kg (``mass_scale`` 1), inertias in kg·mm², areas in mm², the wing lift slope per degree,
     resistance in Ω, KV in rpm/V.
+
+    Parameters
+    ----------
+    nl
+        The dicts of :func:`parse_namelist`.
+    file
+        The namelist's file name, for error messages; its folder is searched for PER3 tables
+        that are not in the catalog (with the default ``table_loader``).
+    table_loader
+        Callable ``prop_fname -> PropellerTable`` (default :func:`default_table_loader`).
+    settings
+        Constants and tolerances.
 
     Raises
     ------
@@ -292,108 +400,17 @@ def model_from_namelist(nl: dict, *, file=None, table_loader=None, settings: FDM
     )
     areas = [f("x_fuseuu", 0.0) * ls * ls, f("y_fusevv", 0.0) * ls * ls, f("z_fuseww", 0.0) * ls * ls]
     center = [f("x_fuse", cg[0] / ls) * ls, f("y_fuse", cg[1] / ls) * ls, f("z_fuse", cg[2] / ls) * ls]
-
-    batteries = []
-    for i, b in enumerate(_indexed(nl, "battery", n_batt, file), start=1):
-        where = f"battery({i})"
-        try:
-            batteries.append(
-                Battery(
-                    name=f"battery_{i}",
-                    voltage_v=_get(b, "voltage", file, where + "%voltage"),
-                    capacity_mah=_get(b, "capacity", file, where + "%capacity"),
-                    c_continuous=_get(b, "c_continuous", file, where + "%C_Continuous"),
-                    c_peak=_get(b, "c_peak", file, where + "%C_Peak", default=0.0),
-                )
-            )
-        except ValueError as err:
-            raise PhysicsError(str(err), file=file, path=where) from None
-
+    batteries = _batteries(nl, n_batt, file)
     props = []
     eta_values = set()
     for i, p in enumerate(_indexed(nl, "propeller", n_prop, file), start=1):
-        where = f"propeller({i})"
-
-        def g(key, kind=float, default=None):
-            return _get(p, key, file, f"{where}%{key}", kind=kind, default=default)
-
-        fname = g("prop_fname", kind=str)
-        try:
-            table = loader(fname)
-        except PhysicsError as err:
-            raise PhysicsError(err.message, file=file, path=f"{where}%prop_fname") from None
-        channel = g("icontrol", kind=int)
-        battery = g("ibattery", kind=int, default=1)
-        if channel < 1:
-            raise PhysicsError(f"icontrol must be a channel number >= 1, got {channel}", file=file, path=f"{where}%icontrol")
-        if not 1 <= battery <= n_batt:
-            raise PhysicsError(f"ibattery must be in 1..{n_batt}, got {battery}", file=file, path=f"{where}%ibattery")
-        if "efficiency_esc" in p:
-            eta_values.add(g("efficiency_esc"))
-        try:
-            motor = Motor(
-                name=os.path.basename(str(p.get("motor_fname", ""))) or f"motor_{i}",
-                kv_rpm_per_v=g("kv"),
-                kt=g("kt"),
-                resistance_ohm=g("rw"),
-                idle_current_a=g("i_idle"),
-                max_current_a=g("i_max"),
-                max_power_w=g("maxpower"),
-            )
-            spin = g("spin", kind=int)
-            props.append(
-                Propeller(
-                    name=str(p.get("cname", f"prop_{i}")),
-                    position_m=[g("x") * ls, g("y") * ls, g("z") * ls],
-                    axis=[g("nx"), g("ny"), g("nz")],
-                    spin=spin,
-                    diameter_m=2.0 * g("radius") * ls,
-                    table=table,
-                    motor=motor,
-                    channel=channel - 1,
-                    battery=battery - 1,
-                    rotor_inertia_kg_m2=g("ir", default=0.0) * iscale,
-                    table_name=os.path.basename(fname.replace("\\", "/")),
-                )
-            )
-        except ValueError as err:
-            raise PhysicsError(str(err), file=file, path=where) from None
+        prop, eta = _propeller(p, i, n_batt, ls, iscale, loader, file)
+        props.append(prop)
+        if eta is not None:
+            eta_values.add(eta)
     if len(eta_values) > 1:
         raise PhysicsError(f"propellers use different efficiency_ESC values {sorted(eta_values)!r}; one value is supported", file=file)
-
-    wings = []
-    for i, w in enumerate(_indexed(nl, "wing", n_wing, file) if n_wing else [], start=1):
-        where = f"wing({i})"
-
-        def h(key, kind=float, default=None):
-            return _get(w, key, file, f"{where}%{key}", kind=kind, default=default)
-
-        ch1 = h("icontrol1", kind=int, default=0)
-        ch2 = h("icontrol2", kind=int, default=0)
-        try:
-            wings.append(
-                Wing(
-                    name=f"wing_{i}",
-                    position_m=[h("x") * ls, h("y") * ls, h("z") * ls],
-                    normal=[h("nx", default=0.0), h("ny", default=0.0), h("nz", default=0.0)],
-                    area_m2=h("surface_area") * ls * ls,
-                    lift_slope_per_rad=h("a") / DEG,
-                    cl0=h("c_l0", default=0.0),
-                    cl_max=h("c_lmax"),
-                    cl_min=h("c_lmin"),
-                    cd0=h("c_d0"),
-                    k=h("k"),
-                    max_load_n=h("max_load"),
-                    channel=ch1 - 1 if ch1 > 0 else None,
-                    bias1=h("bias1", default=1.0),
-                    channel2=ch2 - 1 if ch2 > 0 else None,
-                    bias2=h("bias2", default=0.5),
-                    cd_flat_plate=h("c_dfp", default=settings.wing_cd_flat_plate),
-                )
-            )
-        except ValueError as err:
-            raise PhysicsError(str(err), file=file, path=where) from None
-
+    wings = [_wing(w, i, ls, settings, file) for i, w in enumerate(_indexed(nl, "wing", n_wing, file) if n_wing else [], start=1)]
     name = str(ac.get("cname", "")) or (Path(file).stem if file else "namelist")
     try:
         return AircraftModel(

@@ -20,10 +20,11 @@ Model summary (SI units; ω in rad/s, n = ω/2π in rev/s):
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["RotorSet", "solve_motor_speed", "motor_operating_point"]
+__all__ = ["RotorSet", "CoefficientSlopes", "RotorOperatingPoint", "solve_motor_speed", "motor_operating_point"]
 
 _TWO_PI = 2.0 * math.pi
 _AXIS_OFFSET_J = 1.0e4   # separates the J axes of different propellers in one sorted array
@@ -104,12 +105,12 @@ class RotorSet:
         self.channel = np.array([p.channel for p in propellers], dtype=np.intp)
         self.battery = np.array([p.battery for p in propellers], dtype=np.intp)
         m = [p.motor for p in propellers]
-        self.kv = np.array([x.kv_rad_s_per_v for x in m])
-        self.kt = np.array([x.kt for x in m])
-        self.rw = np.array([x.resistance_ohm for x in m])
-        self.i0 = np.array([x.idle_current_a for x in m])
-        self.i_max = np.array([x.max_current_a for x in m])
-        self.p_max = np.array([x.max_power_w for x in m])
+        self.kv_rad_s_per_V = np.array([x.kv_rad_s_per_V for x in m])
+        self.kt_Nm_per_A = np.array([x.kt_Nm_per_A for x in m])
+        self.resistance_ohm = np.array([x.resistance_ohm for x in m])
+        self.idle_current_A = np.array([x.idle_current_A for x in m])
+        self.max_current_A = np.array([x.max_current_A for x in m])
+        self.max_power_W = np.array([x.max_power_W for x in m])
         d = self.diameter
         self.k_thrust = rho * d**4 / _TWO_PI**2     # T = Ct * k_thrust * ω²
         self.k_power = rho * d**5 / _TWO_PI**3      # P = Cp * k_power * ω³
@@ -127,26 +128,7 @@ class RotorSet:
         np.clip(t, 0.0, 1.0, out=t)
         return k, t, h, inside
 
-    def coefficients(self, j, omega, *, derivatives: bool = False, thrust_derivatives: bool = False):
-        """Scaled Ct and Cp at (J, ω), bilinear with clamping.
-
-        Parameters
-        ----------
-        j
-            (B, Np) float advance ratio [-].
-        omega
-            (B, Np) float shaft speed [rad/s].
-        derivatives
-            Also return ∂Cp/∂J and ∂Cp/∂ω (zero on a clamped side).
-        thrust_derivatives
-            With ``derivatives``, also return ∂Ct/∂J and ∂Ct/∂ω.
-
-        Returns
-        -------
-        tuple
-            ``(ct, cp)``, ``(ct, cp, dcp_dj, dcp_domega)`` or
-            ``(ct, cp, dcp_dj, dcp_domega, dct_dj, dct_domega)``, each (B, Np).
-        """
+    def _cells(self, j, omega):
         kj, tj, hj, in_j = self._locate(j, self._j_flat, self._j_raw, self._j_off, self._j_start, self.nj)
         kw, tw, hw, in_w = self._locate(omega, self._w_flat, self._w_raw, self._w_off, self._w_start, self.nw)
         i00 = self._cell_base + kw * self.nj + kj
@@ -163,15 +145,70 @@ class RotorSet:
         b0 = c00 + tj * (c01 - c00)
         b1 = c10 + tj * (c11 - c10)
         ctv = b0 + tw * (b1 - b0)
-        if not derivatives:
-            return ctv, cpv
+        return ctv, cpv, (tj, hj, in_j, tw, hw, in_w, p00, p01, p10, p11, a0, a1, c00, c01, c10, c11, b0, b1)
+
+    def coefficients(self, j, omega):
+        """Scaled ``(ct, cp)`` at (J, ω), bilinear with clamping.
+
+        Parameters
+        ----------
+        j
+            (B, Np) float advance ratio [-].
+        omega
+            (B, Np) float shaft speed [rad/s].
+
+        Returns
+        -------
+        (ct, cp)
+            Each (B, Np) [-].
+        """
+        ctv, cpv, _ = self._cells(j, omega)
+        return ctv, cpv
+
+    def cp_slopes(self, j, omega) -> tuple:
+        """Scaled ``(cp, dcp_dj, dcp_domega)`` at (J, ω) (the slopes zero on a clamped side), each
+        (B, Np); what the motor-speed Newton iteration needs."""
+        _, cpv, cell = self._cells(j, omega)
+        tj, hj, in_j, tw, hw, in_w, p00, p01, p10, p11, a0, a1 = cell[:12]
+        return cpv, ((1.0 - tw) * (p01 - p00) + tw * (p11 - p10)) / hj * in_j, (a1 - a0) / hw * in_w
+
+    def coefficient_slopes(self, j, omega) -> "CoefficientSlopes":
+        """Scaled Ct, Cp and their partial derivatives in J and ω at (J, ω) (zero on a clamped side).
+
+        Parameters and shapes as :meth:`coefficients`; see :class:`CoefficientSlopes`.
+        """
+        ctv, cpv, cell = self._cells(j, omega)
+        tj, hj, in_j, tw, hw, in_w, p00, p01, p10, p11, a0, a1, c00, c01, c10, c11, b0, b1 = cell
         dj = ((1.0 - tw) * (p01 - p00) + tw * (p11 - p10)) / hj * in_j
         dw = (a1 - a0) / hw * in_w
-        if not thrust_derivatives:
-            return ctv, cpv, dj, dw
         tdj = ((1.0 - tw) * (c01 - c00) + tw * (c11 - c10)) / hj * in_j
         tdw = (b1 - b0) / hw * in_w
-        return ctv, cpv, dj, dw, tdj, tdw
+        return CoefficientSlopes(ctv, cpv, dj, dw, tdj, tdw)
+
+
+class CoefficientSlopes(NamedTuple):
+    """Scaled propeller coefficients and their slopes at a batch of (J, ω), each (B, Np)."""
+
+    ct: np.ndarray
+    cp: np.ndarray
+    dcp_dj: np.ndarray
+    dcp_domega: np.ndarray      #: [s/rad]
+    dct_dj: np.ndarray
+    dct_domega: np.ndarray      #: [s/rad]
+
+
+class RotorOperatingPoint(NamedTuple):
+    """Everything about the rotors at given throttles and inflow (:func:`motor_operating_point`); each (B, Np)."""
+
+    omega_rad_s: np.ndarray
+    thrust_N: np.ndarray
+    torque_Nm: np.ndarray
+    shaft_power_W: np.ndarray
+    current_A: np.ndarray       #: motor current, without the ESC loss
+    voltage_V: np.ndarray       #: ESC output V_m
+    power_W: np.ndarray         #: V_m·I/η_ESC
+    j: np.ndarray               #: advance ratio [-]
+    slopes: "CoefficientSlopes"  #: the scaled coefficients and their slopes at (J, max(ω, 1e-9))
 
 
 def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, omega_guess=None):
@@ -196,8 +233,9 @@ def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, om
     (B, Np) float
         ω [rad/s].
     """
-    a = rs.kt / rs.rw * (v_motor - rs.rw * rs.i0)  # torque at ω = 0 [N*m]
-    b = rs.kt / (rs.rw * rs.kv)                      # back-EMF torque slope [N*m*s]
+    kt, rw, kv = rs.kt_Nm_per_A, rs.resistance_ohm, rs.kv_rad_s_per_V
+    a = kt / rw * (v_motor - rw * rs.idle_current_A)  # torque at ω = 0 [N*m]
+    b = kt / (rw * kv)                                # back-EMF torque slope [N*m*s]
     kp = rs.k_power                                 # Q = Cp * kp * ω²
     on = a > 0.0
     a = np.where(on, a, 0.0)
@@ -213,7 +251,7 @@ def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, om
     for _ in range(iterations):
         w = np.maximum(omega, 1e-9)
         j = vd / w
-        _, cp, dcp_dj, dcp_dw = rs.coefficients(j, w, derivatives=True)
+        cp, dcp_dj, dcp_dw = rs.cp_slopes(j, w)
         f = a - b * w - cp * kp * w * w
         # d/dω [Cp(J(ω), ω)·ω²] with dJ/dω = −J/ω
         df = -b - kp * (2.0 * w * cp - w * j * dcp_dj + w * w * dcp_dw)
@@ -227,8 +265,8 @@ def solve_motor_speed(rs: RotorSet, v_motor, v_axial, *, iterations: int = 8, om
     return np.where(on, omega, 0.0)
 
 
-def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_efficiency: float, *, omega_guess=None, iterations: int = 8,
-                          derivatives: bool = False):
+def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_efficiency: float, *, omega_guess=None,
+                          iterations: int = 8) -> RotorOperatingPoint:
     """Everything about the rotors at given throttles and axial inflow.
 
     Parameters
@@ -245,61 +283,29 @@ def motor_operating_point(rs: RotorSet, uc_prop, v_axial, battery_voltage, esc_e
         η_ESC [-].
     omega_guess, iterations
         Passed to :func:`solve_motor_speed`.
-    derivatives
-        Also return the derivatives with respect to the throttle ``uc_prop`` (at fixed inflow),
-        from the implicit torque balance: ``d_omega``, ``d_thrust``, ``d_torque``, ``d_power``, ``d_current``
-        (right-hand derivatives at uc = 0).
 
     Returns
     -------
-    dict
-        ``omega`` [rad/s], ``thrust`` [N], ``torque`` [N*m], ``shaft_power`` [W],
-        ``current`` (motor, without ESC loss) [A], ``voltage`` V_m [V], ``power`` V_m·I/η [W],
-        ``j`` [-]; each (B, Np).
+    RotorOperatingPoint
+        Motor speed [rad/s], thrust [N], torque [N*m], shaft power [W], motor current (without
+        the ESC loss) [A], ESC output voltage V_m [V], electrical power V_m·I/η [W], the
+        advance ratio [-], each (B, Np), and the table coefficients with their slopes there.
     """
     v_axial = np.maximum(v_axial, 0.0)
-    bc = rs.rw * rs.i0
+    bc = rs.resistance_ohm * rs.idle_current_A
     v_m = (battery_voltage - bc) * uc_prop + bc
     on = uc_prop > 0.0
     v_m = np.where(on, v_m, 0.0)
     omega = solve_motor_speed(rs, v_m, v_axial, iterations=iterations, omega_guess=omega_guess)
     w = np.maximum(omega, 1e-9)
     j = v_axial * _TWO_PI / (w * rs.diameter)
-    if derivatives:
-        ct, cp, dcpj, dcpw, dctj, dctw = rs.coefficients(j, w, derivatives=True, thrust_derivatives=True)
-    else:
-        ct, cp = rs.coefficients(j, w)
+    slopes = rs.coefficient_slopes(j, w)
+    ct, cp = slopes.ct, slopes.cp
     w2 = omega * omega
     thrust = np.maximum(ct, 0.0) * rs.k_thrust * w2
     shaft = np.maximum(cp, 0.0) * rs.k_power * w2 * omega
     torque = np.where(on, shaft / w, 0.0)
-    current = np.maximum((v_m - omega / rs.kv) / rs.rw, rs.i0)
+    current = np.maximum((v_m - omega / rs.kv_rad_s_per_V) / rs.resistance_ohm, rs.idle_current_A)
     current = np.where(on, current, 0.0)
     power = v_m * current / esc_efficiency
-    out = {
-        "omega": omega,
-        "thrust": thrust,
-        "torque": torque,
-        "shaft_power": shaft,
-        "current": current,
-        "voltage": v_m,
-        "power": power,
-        "j": j,
-    }
-    if derivatives:
-        # implicit derivative of the torque balance F(ω, V_m) = a(V_m) − bω − Cp·kp·ω² = 0
-        b = rs.kt / (rs.rw * rs.kv)
-        kp = rs.k_power
-        wj = w * j
-        gq = 2.0 * w * cp - wj * dcpj + w2 * dcpw              # d(Cp·ω²)/dω
-        df = np.minimum(-b - kp * gq, -1e-3 * b)
-        dvm = battery_voltage - bc                              # dV_m/duc
-        d_omega = (rs.kt / rs.rw) * dvm / (-df)
-        gt = 2.0 * w * ct - wj * dctj + w2 * dctw               # d(Ct·ω²)/dω
-        d_thrust = np.where(ct > 0.0, rs.k_thrust * gt, 0.0) * d_omega
-        d_torque = np.where(cp > 0.0, kp * gq, 0.0) * d_omega
-        unclamped = (v_m - omega / rs.kv) / rs.rw > rs.i0
-        d_current = np.where(unclamped, (dvm - d_omega / rs.kv) / rs.rw, 0.0)
-        d_power = (dvm * current + v_m * d_current) / esc_efficiency
-        out.update(d_omega=d_omega, d_thrust=d_thrust, d_torque=d_torque, d_power=d_power, d_current=d_current)
-    return out
+    return RotorOperatingPoint(omega, thrust, torque, shaft, current, v_m, power, j, slopes)

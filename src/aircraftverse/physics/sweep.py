@@ -16,11 +16,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .dynamics import dynamics_of
 from .trim import TrimProblem, solve_pass
 
 __all__ = [
@@ -31,6 +30,7 @@ __all__ = [
     "TRIMS_COLUMNS",
     "OUTPUT_KEYS",
     "RECORD_SCHEMA_VERSION",
+    "RECORD_POINT_KEYS",
 ]
 
 #: Column names of ``trims.npy`` (AircraftVerse ``DataDemo.ipynb``).
@@ -54,7 +54,7 @@ RECORD_SCHEMA_VERSION = "aircraftverse.flight/1"
 class TrimPoint:
     """Everything about one speed of one pass.
 
-    Attributes (SI units; angles in the ``_deg`` fields in degrees)
+    Attributes (SI units with the unit after the name; angles in the ``_deg`` fields in degrees)
     ----------
     speed_m_s, roll_deg, pitch_deg
         Flight condition and attitude.
@@ -68,15 +68,18 @@ class TrimPoint:
         Lists of short codes: warnings exclude the speed (``not_trimmed``, ``motor_current``,
         ``motor_power``, ``wing_load``); cautions do not (``control_saturated``,
         ``battery_current``).
-    omega_rad_s, thrust_n, motor_current_a, motor_power_w
+    omega_rad_s, motor_thrust_N, motor_current_A, motor_power_W
         Per motor; the current excludes the ESC loss, the power is V_m·I/η.
-    battery_current_a
+    battery_current_A
         Per battery, with the ESC loss.
-    wing_load_n
+    wing_load_N
         Per wing, |(L, D)|.
-    thrust, lift, drag, current, total_power, flight_time, distance, max_uc, frac_amp,
+    thrust_N, lift_N, drag_N, current_A, total_power_W, flight_time_s, distance_m, max_uc, frac_amp,
     frac_pow, frac_current
-        The summary-table quantities (fdm-spec §1.9), unrounded.
+        The summary-table quantities (fdm-spec §1.9), unrounded: magnitudes of the summed thrust,
+        lift and drag vectors, the total battery current, the total motor power, the flight time
+        and distance on the usable capacity, the largest control, and the largest ratios of motor
+        current, motor power and battery current to their limits [-].
     """
 
     speed_m_s: float
@@ -88,18 +91,18 @@ class TrimPoint:
     warnings: list
     cautions: list
     omega_rad_s: np.ndarray
-    thrust_n: np.ndarray
-    motor_current_a: np.ndarray
-    motor_power_w: np.ndarray
-    battery_current_a: np.ndarray
-    wing_load_n: np.ndarray
-    thrust: float
-    lift: float
-    drag: float
-    current: float
-    total_power: float
-    flight_time: float
-    distance: float
+    motor_thrust_N: np.ndarray
+    motor_current_A: np.ndarray
+    motor_power_W: np.ndarray
+    battery_current_A: np.ndarray
+    wing_load_N: np.ndarray
+    thrust_N: float
+    lift_N: float
+    drag_N: float
+    current_A: float
+    total_power_W: float
+    flight_time_s: float
+    distance_m: float
     max_uc: float
     frac_amp: float
     frac_pow: float
@@ -112,13 +115,14 @@ class TrimPoint:
 
     def summary_row(self) -> list:
         """The 12 ``trims.npy`` values, unrounded."""
-        return [self.distance, self.flight_time, self.pitch_deg, self.max_uc, self.thrust, self.lift,
-                self.drag, self.current, self.total_power, self.frac_amp, self.frac_pow, self.frac_current]
+        return [self.distance_m, self.flight_time_s, self.pitch_deg, self.max_uc, self.thrust_N, self.lift_N,
+                self.drag_N, self.current_A, self.total_power_W, self.frac_amp, self.frac_pow, self.frac_current]
 
     def to_dict(self) -> dict:
-        """JSON-ready dict."""
+        """JSON-ready dict with the keys of schema ``aircraftverse.flight/1`` (:data:`RECORD_POINT_KEYS`)."""
         out = {}
         for k, v in self.__dict__.items():
+            k = RECORD_POINT_KEYS.get(k, k)
             if isinstance(v, np.ndarray):
                 out[k] = [_num(x) for x in v.tolist()]
             elif isinstance(v, (float, np.floating)):
@@ -128,6 +132,16 @@ class TrimPoint:
             else:
                 out[k] = v
         return out
+
+
+#: :class:`TrimPoint` fields whose key in the flight record (``flight.json``, schema
+#: ``aircraftverse.flight/1``) is the earlier spelling; the other fields are written under their own name.
+RECORD_POINT_KEYS = {
+    "motor_thrust_N": "thrust_n", "motor_current_A": "motor_current_a", "motor_power_W": "motor_power_w",
+    "battery_current_A": "battery_current_a", "wing_load_N": "wing_load_n", "thrust_N": "thrust", "lift_N": "lift",
+    "drag_N": "drag", "current_A": "current", "total_power_W": "total_power", "flight_time_s": "flight_time",
+    "distance_m": "distance",
+}
 
 
 def _num(x):
@@ -157,20 +171,20 @@ class TrimPass:
         valid = self.valid_points
         if not valid:
             return None
-        mfd = max(valid, key=lambda p: (p.distance, -p.speed_m_s))
+        mfd = max(valid, key=lambda p: (p.distance_m, -p.speed_m_s))
         mxs = max(valid, key=lambda p: p.speed_m_s)
         return {
-            "Hover_Time": hover.flight_time if hover is not None and hover.is_valid else 0.0,
+            "Hover_Time": hover.flight_time_s if hover is not None and hover.is_valid else 0.0,
             "Max_Speed": mxs.speed_m_s,
-            "Max_Distance": mfd.distance,
+            "Max_Distance": mfd.distance_m,
             "Speed_MFD": mfd.speed_m_s,
             "Max_uc_at_MFD": mfd.max_uc,
-            "Power_MFD": mfd.total_power,
+            "Power_MFD": mfd.total_power_W,
             "Mot_amps_ratio_MFD": mfd.frac_amp,
             "Mot_power_ratio_MFD": mfd.frac_pow,
             "Batt_amps_ratio_MFD": mfd.frac_current,
-            "Distance_MxSpd": mxs.distance,
-            "Power_MxSpd": mxs.total_power,
+            "Distance_MxSpd": mxs.distance_m,
+            "Power_MxSpd": mxs.total_power_W,
             "Mot_amps_ratio_MxSpd": mxs.frac_amp,
             "Mot_power_ratio_MxSpd": mxs.frac_pow,
             "Batt_amps_ratio_MxSpd": mxs.frac_current,
@@ -263,10 +277,10 @@ class FlightReport:
         for pt in p.points:
             if pt.is_valid:
                 lines.append(
-                    f"{pt.speed_m_s:4.0f} {pt.distance:9.2f} {pt.flight_time:8.2f} {pt.pitch_deg:7.2f}"
+                    f"{pt.speed_m_s:4.0f} {pt.distance_m:9.2f} {pt.flight_time_s:8.2f} {pt.pitch_deg:7.2f}"
                     + (f" {pt.roll_deg:7.2f}" if turning else "")
-                    + f" {pt.max_uc:6.2f} {pt.thrust:7.2f} {pt.lift:7.2f} {pt.drag:7.2f} {pt.current:8.2f}"
-                    f" {pt.total_power:8.2f} {pt.frac_amp:6.3f} {pt.frac_pow:6.3f} {pt.frac_current:6.3f}"
+                    + f" {pt.max_uc:6.2f} {pt.thrust_N:7.2f} {pt.lift_N:7.2f} {pt.drag_N:7.2f} {pt.current_A:8.2f}"
+                    f" {pt.total_power_W:8.2f} {pt.frac_amp:6.3f} {pt.frac_pow:6.3f} {pt.frac_current:6.3f}"
                     + (f"  caution: {', '.join(pt.cautions)}" if pt.cautions else "")
                 )
             else:
@@ -274,84 +288,113 @@ class FlightReport:
         return "\n".join(lines)
 
 
-def _points(problem: TrimProblem, sol) -> list:
-    """Build :class:`TrimPoint` records (warnings, cautions, summary quantities) from a solution."""
-    model = problem.model
-    s = model.settings
-    out = problem.full(sol.y, sol.speeds)
+class _PointQuantities(NamedTuple):
+    """Per-speed quantities of :func:`_points`, each with the speeds on the first axis."""
+
+    uc: np.ndarray
+    roll: np.ndarray            # [deg]
+    pitch: np.ndarray           # [deg]
+    wing_load: np.ndarray       # [N]
+    t: np.ndarray               # flight time [s]
+    frac_amp: np.ndarray
+    frac_pow: np.ndarray
+    frac_cur: np.ndarray
+    conv: np.ndarray
+    over_i: np.ndarray
+    over_w: np.ndarray
+    sat: np.ndarray
+    thrust: np.ndarray          # |Σ thrust| [N]
+    lift: np.ndarray            # [N]
+    drag: np.ndarray            # [N]
+    current: np.ndarray         # total battery current [A]
+    max_uc: np.ndarray
+
+
+def _point_quantities(problem: TrimProblem, sol, out) -> _PointQuantities:
+    """Per-speed summary quantities and limit checks, vectorised over the speeds (row-wise the
+    same arithmetic as per point)."""
+    s = problem.model.settings
     dyn = problem.dyn
     rs = dyn.rotors
     uc, theta, phi = problem.split(sol.y)
-    cap = dyn.batt_capacity_mah
-    # per-speed quantities, vectorised over the speeds (row-wise the same arithmetic as per point)
-    i_motor_all = out["current"]
-    i_batt_all = out["battery_current"]
+    cap = dyn.battery_capacity_mAh
+    i_motor_all = out.motor_current_A
+    i_batt_all = out.battery_current_A
     with np.errstate(divide="ignore"):
         t_b_all = np.where(i_batt_all > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt_all, 1e-300), np.inf)
-    t_all = t_b_all.min(axis=1)
-    frac_amp_all = np.max(i_motor_all / rs.i_max, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        pw_all = np.where(rs.p_max > 0, i_motor_all * dyn.prop_voltage / rs.p_max, np.inf * (i_motor_all > 0))
-    frac_pow_all = np.nan_to_num(np.max(pw_all, axis=1), nan=0.0)
-    frac_cur_all = np.max(i_batt_all / dyn.batt_cont_a, axis=1)
-    wing_load_all = np.hypot(out["wing_lift"], out["wing_drag"])
-    conv_all = np.abs(sol.acc).max(axis=1) <= s.acceleration_tolerance
-    over_i_all = np.any(i_motor_all / rs.i_max > 1, axis=1)
-    over_w_all = np.any(wing_load_all > dyn.w_max_load, axis=1) if dyn.n_wings else np.zeros(len(sol.speeds), dtype=bool)
-    sat_all = np.any(uc <= 0, axis=1) | np.any(uc >= 1, axis=1)
-    norms = {k: np.sqrt(np.einsum("bi,bi->b", out[k], out[k])) for k in ("thrust_vec", "lift_vec", "drag_vec")}
-    current_all = i_batt_all.sum(axis=1)
-    max_uc_all = uc.max(axis=1) if uc.shape[1] else np.zeros(len(sol.speeds))
-    roll_all = np.degrees(phi)
-    pitch_all = np.degrees(theta)
+        pw_all = np.where(rs.max_power_W > 0, i_motor_all * dyn.rotor_voltage_V / rs.max_power_W, np.inf * (i_motor_all > 0))
+    wing_load_all = out.wing_load_N
+    n = len(sol.speeds)
+
+    def norm(v):
+        return np.sqrt(np.einsum("bi,bi->b", v, v))
+
+    return _PointQuantities(
+        uc=uc, roll=np.degrees(phi), pitch=np.degrees(theta), wing_load=wing_load_all,
+        t=t_b_all.min(axis=1),
+        frac_amp=np.max(i_motor_all / rs.max_current_A, axis=1),
+        frac_pow=np.nan_to_num(np.max(pw_all, axis=1), nan=0.0),
+        frac_cur=np.max(i_batt_all / dyn.battery_continuous_current_A, axis=1),
+        conv=np.abs(sol.acc).max(axis=1) <= s.acceleration_tolerance,
+        over_i=np.any(i_motor_all / rs.max_current_A > 1, axis=1),
+        over_w=np.any(wing_load_all > dyn.wing_max_load_N, axis=1) if dyn.n_wings else np.zeros(n, dtype=bool),
+        sat=np.any(uc <= 0, axis=1) | np.any(uc >= 1, axis=1),
+        thrust=norm(out.thrust_vec_N), lift=norm(out.lift_vec_N), drag=norm(out.drag_vec_N),
+        current=i_batt_all.sum(axis=1),
+        max_uc=uc.max(axis=1) if uc.shape[1] else np.zeros(n),
+    )
+
+
+def _points(problem: TrimProblem, sol) -> list:
+    """Build :class:`TrimPoint` records (warnings, cautions, summary quantities) from a solution."""
+    out = problem.state(sol.y, sol.speeds)
+    q = _point_quantities(problem, sol, out)
     points = []
     for i, v in enumerate(sol.speeds.tolist()):
-        i_motor = i_motor_all[i]
-        i_batt = i_batt_all[i]
-        t = float(t_all[i])
-        frac_pow = float(frac_pow_all[i])
-        frac_cur = float(frac_cur_all[i])
-        acc = sol.acc[i]
-        converged = bool(conv_all[i])
+        t = float(q.t[i])
+        frac_pow = float(q.frac_pow[i])
+        frac_cur = float(q.frac_cur[i])
+        converged = bool(q.conv[i])
         warnings = []
         if not converged:
             warnings.append("not_trimmed")
-        if over_i_all[i]:
+        if q.over_i[i]:
             warnings.append("motor_current")
         if frac_pow > 1:
             warnings.append("motor_power")
-        if over_w_all[i]:
+        if q.over_w[i]:
             warnings.append("wing_load")
         cautions = []
-        if sat_all[i]:
+        if q.sat[i]:
             cautions.append("control_saturated")
         if frac_cur > 1:
             cautions.append("battery_current")
         points.append(
             TrimPoint(
                 speed_m_s=float(v),
-                roll_deg=float(roll_all[i]),
-                pitch_deg=float(pitch_all[i]),
-                controls=uc[i].copy(),
-                acc=acc.copy(),
+                roll_deg=float(q.roll[i]),
+                pitch_deg=float(q.pitch[i]),
+                controls=q.uc[i].copy(),
+                acc=sol.acc[i].copy(),
                 converged=converged,
                 warnings=warnings,
                 cautions=cautions,
-                omega_rad_s=out["omega"][i].copy(),
-                thrust_n=out["thrust"][i].copy(),
-                motor_current_a=i_motor.copy(),
-                motor_power_w=out["power"][i].copy(),
-                battery_current_a=i_batt.copy(),
-                wing_load_n=wing_load_all[i].copy(),
-                thrust=float(norms["thrust_vec"][i]),
-                lift=float(norms["lift_vec"][i]),
-                drag=float(norms["drag_vec"][i]),
-                current=float(current_all[i]),
-                total_power=float(out["total_power"][i]),
-                flight_time=t,
-                distance=float(v) * t,
-                max_uc=float(max_uc_all[i]),
-                frac_amp=float(frac_amp_all[i]),
+                omega_rad_s=out.omega_rad_s[i].copy(),
+                motor_thrust_N=out.motor_thrust_N[i].copy(),
+                motor_current_A=out.motor_current_A[i].copy(),
+                motor_power_W=out.motor_power_W[i].copy(),
+                battery_current_A=out.battery_current_A[i].copy(),
+                wing_load_N=q.wing_load[i].copy(),
+                thrust_N=float(q.thrust[i]),
+                lift_N=float(q.lift[i]),
+                drag_N=float(q.drag[i]),
+                current_A=float(q.current[i]),
+                total_power_W=float(out.total_power_W[i]),
+                flight_time_s=t,
+                distance_m=float(v) * t,
+                max_uc=float(q.max_uc[i]),
+                frac_amp=float(q.frac_amp[i]),
                 frac_pow=frac_pow,
                 frac_current=frac_cur,
             )
@@ -359,15 +402,17 @@ def _points(problem: TrimProblem, sol) -> list:
     return points
 
 
-def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000, seeds=None) -> TrimPass:
-    """Solve one pass and build its :class:`TrimPass` (``seeds``: extra fast-solver starts, see
+def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000, seeds=None, problem_type=None) -> TrimPass:
+    """Solve one pass and build its :class:`TrimPass` (``seeds``, ``problem_type``: see
     :func:`~aircraftverse.physics.trim.solve_pass`)."""
-    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter, seeds=seeds)
-    problem = TrimProblem(model, radius_m)
+    problem_type = problem_type or TrimProblem
+    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter, seeds=seeds, problem_type=problem_type)
+    problem = problem_type(model, radius_m)
     return TrimPass(radius_m=radius_m, points=_points(problem, sol), solver=solver, evaluations=sol.evaluations)
 
 
-def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None, interferences: int = 0, max_iter: int = 2000) -> FlightReport:
+def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None, interferences: int = 0, max_iter: int = 2000,
+          problem_type=None) -> FlightReport:
     """Trim ``model`` over the speed sweep: straight flight and optionally two turning passes.
 
     Parameters
@@ -387,6 +432,9 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
         Interference count to copy into ``output.json`` (not an FDM quantity) [-].
     max_iter
         Nelder–Mead iteration limit of the reference solver [-].
+    problem_type
+        The :class:`~aircraftverse.physics.trim.TrimProblem` class of every pass (default
+        ``TrimProblem``; :class:`aircraftverse.physics.oracle.NumpyTrimProblem` runs the numpy oracle).
 
     Returns
     -------
@@ -398,7 +446,7 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
     radii = model.settings.turn_radii_m if radii is None else tuple(radii)
     timings = {}
     t0 = time.perf_counter()
-    straight = run_pass(model, speeds, solver=solver, max_iter=max_iter)
+    straight = run_pass(model, speeds, solver=solver, max_iter=max_iter, problem_type=problem_type)
     timings["straight"] = time.perf_counter() - t0
     passes = [straight]
     if turns:
@@ -408,10 +456,11 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
         # a gentle turn is close to straight flight (design_2 trims its turns only from there)
         by_speed = {p.speed_m_s: p for p in straight.points}
         seeds = np.array([np.r_[by_speed[v].controls, math.radians(by_speed[v].pitch_deg), 0.0] if v in by_speed
-                          else np.full(dynamics_of(model).n_controls + 2, np.nan) for v in moving.tolist()])
+                          else np.full(model.n_controls + 2, np.nan) for v in moving.tolist()])
         for k, r in enumerate(radii):
             t0 = time.perf_counter()
-            tp = run_pass(model, moving, radius_m=float(r), solver=solver, max_iter=max_iter, seeds=seeds)
+            tp = run_pass(model, moving, radius_m=float(r), solver=solver, max_iter=max_iter, seeds=seeds,
+                          problem_type=problem_type)
             tp.points = hover + tp.points
             passes.append(tp)
             timings[f"turn_{k + 1}"] = time.perf_counter() - t0

@@ -26,6 +26,34 @@ def _floats(text: str) -> list:
     return [float(x.replace("D", "E").replace("d", "e")) for x in re.findall(_FLOAT, text)]
 
 
+_PER_ROTOR = (("Controls", "controls"), ("Motor RPM", "rpm"), ("Thrust (N)", "thrust"), ("Motor Amps", "motor_amps"),
+              ("Wing Ld(N)", "wing_load"))
+
+
+def _trim_line(trim: dict, s: str) -> None:
+    """One stripped line ``s`` of a per-speed trim block, into ``trim``."""
+    if s.startswith("UVWdot,PQRdot"):
+        trim["acc"] = _floats(s.split(")", 1)[1])
+    elif s.startswith("Roll  angle phi") or s.startswith("Roll angle phi"):
+        trim["roll_deg"] = _floats(s.split(")", 1)[1])[0]
+    elif s.startswith("Pitch angle theta"):
+        trim["pitch_deg"] = _floats(s.split(")", 1)[1])[0]
+    elif s.startswith("Warning:"):
+        trim["warning"] = True
+    elif s.startswith("Battery #"):
+        m = re.search(r"Current =\s*(" + _FLOAT + ")", s)
+        if m:
+            trim["battery_current"] = trim.get("battery_current", 0.0) + float(m.group(1))
+    elif s.startswith("Total power from batteries"):
+        vals = _floats(s)
+        trim["battery_power"], trim["motor_power"] = vals[0], vals[1]
+    else:
+        for label, key in _PER_ROTOR:
+            if s.startswith(label):
+                trim[key] += _floats(s[len(label):])[2:]
+                break
+
+
 def read_fdm_output(path) -> list:
     """Read an SwRI FDM output file.
 
@@ -101,33 +129,8 @@ def read_fdm_output(path) -> list:
                 if len(vals) > 3:
                     cur["summary"][vals[0]] = vals[1:]
             continue
-        if trim is None:
-            continue
-        if s.startswith("UVWdot,PQRdot"):
-            trim["acc"] = _floats(s.split(")", 1)[1])
-        elif s.startswith("Roll  angle phi") or s.startswith("Roll angle phi"):
-            trim["roll_deg"] = _floats(s.split(")", 1)[1])[0]
-        elif s.startswith("Pitch angle theta"):
-            trim["pitch_deg"] = _floats(s.split(")", 1)[1])[0]
-        elif s.startswith("Controls"):
-            trim["controls"] += _floats(s[len("Controls"):])[2:]
-        elif s.startswith("Motor RPM"):
-            trim["rpm"] += _floats(s[len("Motor RPM"):])[2:]
-        elif s.startswith("Thrust (N)"):
-            trim["thrust"] += _floats(s[len("Thrust (N)"):])[2:]
-        elif s.startswith("Motor Amps"):
-            trim["motor_amps"] += _floats(s[len("Motor Amps"):])[2:]
-        elif s.startswith("Wing Ld(N)"):
-            trim["wing_load"] += _floats(s[len("Wing Ld(N)"):])[2:]
-        elif s.startswith("Warning:"):
-            trim["warning"] = True
-        elif s.startswith("Battery #"):
-            m = re.search(r"Current =\s*(" + _FLOAT + ")", s)
-            if m:
-                trim["battery_current"] = trim.get("battery_current", 0.0) + float(m.group(1))
-        elif s.startswith("Total power from batteries"):
-            vals = _floats(s)
-            trim["battery_power"], trim["motor_power"] = vals[0], vals[1]
+        if trim is not None:
+            _trim_line(trim, s)
     if not passes:
         raise PhysicsError("no trim pass ('This routine finds steady solutions') in the file", file=str(path))
     return passes

@@ -12,7 +12,7 @@ is *trimmed* when max |acceleration| ≤ 0.01.
 
 Two solvers:
 
-* ``"fast"`` (default): a batched, bounded (projected) Levenberg–Marquardt on all speeds at once.
+* ``"fast"`` (default): a bounded (projected) Levenberg–Marquardt from several starts per speed.
   The Jacobian columns of the control channels are analytic (implicit derivative of the motor
   torque balance; each throttle acts only on its own rotors, each wing channel through dα_e/duc),
   the attitude columns are forward differences in the same vectorised call; motor speeds are
@@ -43,20 +43,28 @@ Two solvers:
   uc = 0.7, θ = 0.5, steps −0.4; then restarts from the best point with ±0.1 steps), and the
   out-of-bounds cost 1e7 on every residual. The speeds are independent, so they are run in lock
   step as one batch (this changes nothing in the algorithm).
+
+The fast solver's constants are one record, :data:`~aircraftverse.physics.constants.FAST_SOLVER`;
+its Levenberg–Marquardt and residual Jacobian run in the compiled kernel (:mod:`._kernels`),
+the rounds around them here. :mod:`.oracle` has the numpy counterparts (the tests' oracle), as a
+:class:`TrimProblem` subclass that :func:`solve_pass` accepts as ``problem_type``.
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Literal, Optional
+from typing import Literal, NamedTuple, Optional
 
 import numpy as np
 
 from . import _kernels
-from .dynamics import dynamics_of
+from ._kernels import TrimArrays
+from .constants import FAST_SOLVER, FastSolverSettings
+from .dynamics import FlightState, dynamics_of
 
-__all__ = ["TrimProblem", "TrimSolution", "solve_pass", "SolverName"]
+__all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "Incumbent", "fast_pass",
+           "solve_pass", "SolverName"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -92,6 +100,43 @@ class TrimSolution:
     evaluations: int
 
 
+class Residuals(NamedTuple):
+    """Residual vectors of a batch of B solution vectors (:meth:`TrimProblem.residuals`)."""
+
+    z: np.ndarray                   #: (B, m [+ n_ch]) [-]
+    acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
+    omega_rad_s: np.ndarray         #: (B, Np)
+    motor_current_A: np.ndarray     #: (B, Np)
+
+
+@dataclass(frozen=True)
+class Score:
+    """The fast solver's uniform comparison of B solution vectors (:meth:`TrimProblem.score`)."""
+
+    cost: np.ndarray                #: (B,) Σz² with the pull and the power offset [-]
+    acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
+    within: np.ndarray              #: (B,) every motor current within min(I_max, P_max/V_batt)
+
+
+@dataclass(frozen=True)
+class ResidualJacobian:
+    """Residuals and their Jacobian at B points (:meth:`TrimProblem.residual_jacobian`)."""
+
+    z: np.ndarray                   #: (B, M) [-]
+    jt: np.ndarray                  #: (B, n, M) Jacobian, transposed
+    acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
+    omega_rad_s: np.ndarray         #: (B, Np)
+
+
+@dataclass(frozen=True)
+class LMResult:
+    """Where the fast solver's Levenberg–Marquardt stopped, per start (:meth:`TrimProblem.lm`)."""
+
+    y: np.ndarray                   #: (B, n) [-, rad]
+    acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
+    cost: np.ndarray                #: (B,) Σz² with the weights the start ended with [-]
+
+
 class TrimProblem:
     """The residual function of one pass (straight or turning) for a batch of speeds.
 
@@ -101,14 +146,17 @@ class TrimProblem:
         :class:`~aircraftverse.physics.model.AircraftModel`.
     radius_m
         Turn radius (positive clockwise seen from above) or None for straight flight [m].
+    solver_settings
+        The fast solver's constants (:class:`~aircraftverse.physics.constants.FastSolverSettings`).
     """
 
-    def __init__(self, model, radius_m: Optional[float] = None):
+    def __init__(self, model, radius_m: Optional[float] = None, solver_settings: FastSolverSettings = FAST_SOLVER):
         self.model = model
-        self.dyn = dynamics_of(model)
+        self.dyn = self._dynamics(model)
         s = model.settings
         self.settings = s
-        self.radius = radius_m
+        self.solver = solver_settings
+        self.radius_m = radius_m
         self.turning = radius_m is not None
         self.n_ch = self.dyn.n_controls
         self.n = self.n_ch + (2 if self.turning else 1)
@@ -125,21 +173,27 @@ class TrimProblem:
         self.w3 = w3
         self.tol = s.acceleration_tolerance
         self.evaluations = 0
-        #: channels pulled towards the original's start value 0.5 by the fast solver (all of them)
-        self.surface_channels = np.arange(self.n_ch, dtype=np.intp)
         rs = self.dyn.rotors
         with np.errstate(divide="ignore"):
-            p_lim = np.where(rs.p_max > 0, rs.p_max / self.dyn.prop_voltage, np.inf)
+            p_lim = np.where(rs.max_power_W > 0, rs.max_power_W / self.dyn.rotor_voltage_V, np.inf)
         #: motor-current limit of the warning rules (fdm-spec §1.8), min(I_max, P_max/V_batt) [A]
-        self.current_limit = np.minimum(rs.i_max, p_lim)
-        axis = self.dyn.rotors.axis.sum(axis=0)
-        #: pitch at which the summed thrust axis points up (0 for multirotors, π/2 for tail-sitters)
-        self.theta_hover = float(np.clip(np.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
+        self.current_limit_A = np.minimum(rs.max_current_A, p_lim)
+        axis = rs.axis.sum(axis=0)
+        #: pitch at which the summed thrust axis points up (0 for multirotors, π/2 for tail-sitters) [rad]
+        self.theta_hover_rad = float(np.clip(np.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
+        #: the pass's constants as the compiled kernel reads them
+        self.arrays = TrimArrays(lo=lo, hi=hi, weights=self.weights, w3=float(w3), n_ch=int(self.n_ch),
+                                 n_att=int(self.n - self.n_ch), tol=float(self.tol),
+                                 current_limit_A=np.ascontiguousarray(self.current_limit_A, dtype=np.float64))
+
+    @staticmethod
+    def _dynamics(model):
+        return dynamics_of(model)
 
     def yaw_rate(self, speeds):
         """World yaw rate V/R of each speed (0 in straight flight) [rad/s]."""
         speeds = np.asarray(speeds, dtype=float)
-        return speeds / self.radius if self.turning else np.zeros_like(speeds)
+        return speeds / self.radius_m if self.turning else np.zeros_like(speeds)
 
     def split(self, y):
         """``(uc, θ, φ)`` of solution vectors (B, n)."""
@@ -148,44 +202,39 @@ class TrimProblem:
         phi = y[:, self.n_ch + 1] if self.turning else np.zeros(y.shape[0])
         return uc, theta, phi
 
-    def residuals(self, y, speeds, *, omega_guess=None, newton_iterations=8, power_offset_w=1.0, surface_weight=0.0,
-                  currents=False):
-        """Residual vectors z (B, m [+ surfaces]), accelerations (B, 6) and motor speeds (B, Np).
+    def residuals(self, y, speeds, *, omega_guess=None, newton_iterations=8, power_offset_W=1.0,
+                  surface_weight=0.0) -> Residuals:
+        """Residual vectors of solution vectors y (B, n) at ``speeds`` (B,).
 
-        ``power_offset_w`` adds a constant to every motor power under the square root (1 W in the
+        ``power_offset_W`` adds a constant to every motor power under the square root (1 W in the
         fast solver so that √P stays differentiable at 0; the minimiser of Σz² is unchanged).
         ``surface_weight`` > 0 appends ``surface_weight·(uc − 0.5)`` for every channel (the fast
         solver's preference for the trim nearest the original's start point uc = 0.5).
-        ``currents`` also returns the motor currents (B, Np) last.
         """
         uc, theta, phi = self.split(y)
         speeds = np.asarray(speeds, dtype=float)
-        out = self.dyn.evaluate(uc, theta, phi, speeds, self.yaw_rate(speeds), omega_guess=omega_guess,
-                                newton_iterations=newton_iterations, currents=currents)
-        acc, power, omega = out[:3]
+        out = self.dyn.accelerations(uc, theta, phi, speeds, self.yaw_rate(speeds), omega_guess=omega_guess,
+                                     newton_iterations=newton_iterations)
         self.evaluations += y.shape[0]
-        extra = self.surface_channels.size if surface_weight > 0 else 0
+        extra = self.n_ch if surface_weight > 0 else 0
         z = np.empty((y.shape[0], self.m + extra))
-        z[:, :6] = acc * self.weights
-        z[:, 6 : self.m] = self.w3 * np.sqrt(np.abs(power) + power_offset_w)
+        z[:, :6] = out.acc * self.weights
+        z[:, 6 : self.m] = self.w3 * np.sqrt(np.abs(out.motor_power_W) + power_offset_W)
         if extra:
-            z[:, self.m :] = surface_weight * (uc[:, self.surface_channels] - 0.5)
-        return (z, acc, omega, out[3]) if currents else (z, acc, omega)
+            z[:, self.m :] = surface_weight * (uc - 0.5)
+        return Residuals(z, out.acc, out.omega_rad_s, out.motor_current_A)
 
-    def score(self, y, speeds):
-        """The fast solver's uniform comparison of solutions y (B, n).
+    def score(self, y, speeds) -> Score:
+        """The fast solver's uniform comparison of solutions y (B, n): Σz² of :meth:`residuals`
+        with the pull towards uc = 0.5 and the power offset of the solver settings, the
+        accelerations, and whether every motor current is within the warning limit."""
+        res = self.residuals(y, speeds, surface_weight=self.solver.surface_weight, power_offset_W=self.solver.power_offset_W)
+        return Score(np.einsum("bm,bm->b", res.z, res.z), res.acc, np.all(res.motor_current_A <= self.current_limit_A, axis=1))
 
-        Returns ``(cost, acc, within)``: Σz² of :meth:`residuals` with the pull towards uc = 0.5
-        (weight SURFACE_WEIGHT) and the 1 W power offset, the accelerations (B, 6), and whether
-        every motor current is within the warning limit min(I_max, P_max/V_batt) (B,).
-        """
-        z, acc, _, current = self.residuals(y, speeds, surface_weight=SURFACE_WEIGHT, currents=True)
-        return np.einsum("bm,bm->b", z, z), acc, np.all(current <= self.current_limit, axis=1)
-
-    def full(self, y, speeds):
-        """The full evaluation dict of :meth:`Dynamics.evaluate` at solutions y."""
+    def state(self, y, speeds) -> FlightState:
+        """The :class:`~aircraftverse.physics.dynamics.FlightState` at solutions y."""
         uc, theta, phi = self.split(y)
-        return self.dyn.evaluate(uc, theta, phi, np.asarray(speeds, float), self.yaw_rate(speeds), full=True)
+        return self.dyn.state(uc, theta, phi, np.asarray(speeds, float), self.yaw_rate(speeds))
 
     def start(self, count, uc=0.5, theta=0.0, phi=0.0):
         """(count, n) start vectors."""
@@ -195,239 +244,98 @@ class TrimProblem:
             y[:, self.n_ch + 1] = phi
         return y
 
+    def residual_jacobian(self, y, speeds, omega_guess=None, *, surface_weight: float) -> ResidualJacobian:
+        """Residuals (with the pull ``surface_weight``) and their Jacobian at points y (B, n).
+
+        The control columns are analytic (:meth:`Dynamics.linearisation`), the attitude columns
+        (θ, and φ in a turn) forward differences; compiled kernel.
+        """
+        speeds = np.asarray(speeds, dtype=float)
+        z, jt, acc, om = _kernels.residual_jacobian(self.dyn.kernel_arrays, self.arrays, self.solver, y, speeds,
+                                                    self.yaw_rate(speeds), omega_guess, surface_weight)
+        self.evaluations += y.shape[0] * (1 + self.n - self.n_ch)
+        return ResidualJacobian(z, jt, acc, om)
+
+    def lm(self, y0, speeds, *, max_iter: int, limit_weight: Optional[float] = None) -> LMResult:
+        """The fast solver's bounded Levenberg–Marquardt from every row of y0 (B, n) at ``speeds`` (B,).
+
+        With ``limit_weight`` the residuals get a hinge on the motor currents over
+        ``limit_margin`` of the current limit (the limit round). Compiled kernel, one start at a
+        time.
+        """
+        speeds = np.asarray(speeds, dtype=float)
+        y, acc, cost, evals = _kernels.lm_batch(self.dyn.kernel_arrays, self.arrays, self.solver, y0, speeds,
+                                                self.yaw_rate(speeds), max_iter=max_iter, limit_weight=limit_weight)
+        self.evaluations += evals
+        return LMResult(y, acc, cost)
+
 
 # ---------------------------------------------------------------------- fast solver
 
 
-#: weight of (uc − 0.5) of every channel in the fast solver's residuals [-]
-SURFACE_WEIGHT = 2e-2
-#: a trimmed start stops when one step lowers its cost by less than this fraction [-]
-SETTLE_GAIN = 1e-4
-#: weight of the motor-current limit residual of the fast solver's limit round [-]
-LIMIT_WEIGHT = 1.0
-#: the limit residual starts at this fraction of the motor-current limit [-]
-LIMIT_MARGIN = 0.98
-#: LM iteration limit of the rounds after the first (starts from neighbouring trims, restarts) [-]
-LATER_ITERATIONS = 20
-#: a start that stops short of a trim with max |acc| below this drops the pull towards uc = 0.5 [-]
-RELEASE_ACC = 2.0
-#: the smoothing round skips a neighbour's trim closer than this (max-norm) to a speed's own [-, rad]
-SMOOTH_SAME_BRANCH = 0.05
-#: restarts at every open speed at most this far from a trimmed one (when there is one) [m/s]
-RESTART_WINDOW = 5.0
-#: ... and at every RESTART_STRIDE-th open speed farther out [-]
-RESTART_STRIDE = 4
-#: Newton steps of the motor-speed solve from the previous iterate's speeds [-]
-NEWTON_WARM = 2
+@dataclass
+class Incumbent:
+    """The best start found so far at each speed of a pass (updated in place).
 
-
-def _jacobian_batch(problem: TrimProblem, y, speeds, omega_guess, *, step=1e-6, surface_weight=SURFACE_WEIGHT, power_offset_w=1.0,
-                    acc_weight=None, limit_weight=None):
-    """Residuals z (B, M), Jacobian transposed Jᵀ (B, n, M), accelerations (B, 6) and ω (B, Np).
-
-    The control columns are analytic (:meth:`Dynamics.evaluate` with ``jacobian``); the attitude
-    columns (θ, and φ in a turn) are forward differences, evaluated in the same batched call.
+    A converged start beats an open one, a converged start within the motor limits one over
+    them, then the lower (uniformly weighted) cost wins (:meth:`absorb`).
     """
-    b, n = y.shape
-    n_ch, n_att, m = problem.n_ch, n - problem.n_ch, problem.m
-    h = np.where(y[:, n_ch:] + step > problem.hi[n_ch:], -step, step)       # (b, n_att)
-    yb = np.repeat(y[None], 1 + n_att, axis=0)                              # (1 + n_att, b, n)
-    for k in range(n_att):
-        yb[1 + k, :, n_ch + k] += h[:, k]
-    yb = yb.reshape(-1, n)
-    spd = np.tile(speeds, 1 + n_att)
-    og = None if omega_guess is None else np.tile(omega_guess, (1 + n_att, 1))
-    uc, theta, phi = problem.split(yb)
-    limits = limit_weight is not None
-    res = problem.dyn.evaluate(
-        uc, theta, phi, spd, problem.yaw_rate(spd), omega_guess=og, newton_iterations=8 if og is None else NEWTON_WARM,
-        jacobian="current" if limits else True,
-    )
-    acc, power, omega, dacc, dpow = res[:5]
-    problem.evaluations += yb.shape[0]
-    sw = np.broadcast_to(np.asarray(surface_weight, dtype=float), (b,))     # per-row weight
-    aw = problem.weights if acc_weight is None else acc_weight * problem.weights  # (6,) or (b, 6)
-    extra = problem.surface_channels.size
-    n_lim = problem.n_prop if limits else 0
-    root = np.sqrt(np.abs(power) + power_offset_w)
-    z = np.empty((yb.shape[0], m + extra + n_lim))
-    z[:, :6] = acc * (aw if aw.ndim == 1 else np.tile(aw, (1 + n_att, 1)))
-    z[:, 6:m] = problem.w3 * root
-    if extra:
-        z[:, m : m + extra] = np.tile(sw, 1 + n_att)[:, None] * (uc[:, problem.surface_channels] - 0.5)
-    if limits:
-        # hinge on the motor-current limits of the warning rules: I ≤ min(I_max, P_max/V_batt)
-        lw = np.broadcast_to(np.asarray(limit_weight, dtype=float), (b,))
-        excess = res[5] / problem.current_limit - LIMIT_MARGIN
-        over = excess > 0.0
-        z[:, m + extra:] = np.tile(lw, 1 + n_att)[:, None] * np.where(over, excess, 0.0)
-    jt = np.zeros((b, n, m + extra + n_lim))
-    jt[:, :n_ch, :6] = np.swapaxes(dacc[:b], 1, 2) * (aw if aw.ndim == 1 else aw[:, None, :])
-    jt[:, :n_ch, 6:m] = np.swapaxes(dpow[:b] * (problem.w3 * 0.5 * np.sign(power[:b]) / root[:b])[:, :, None], 1, 2)
-    if extra:
-        jt[:, problem.surface_channels, m + np.arange(extra)] = sw[:, None]
-    if limits:
-        dl = res[6][:b] * (np.where(over[:b], lw[:, None], 0.0) / problem.current_limit)[:, :, None]
-        jt[:, :n_ch, m + extra:] = np.swapaxes(dl, 1, 2)
-    z3 = z.reshape(1 + n_att, b, -1)
-    jt[:, n_ch:, :] = np.swapaxes((z3[1:] - z3[:1]) / h.T[:, :, None], 0, 1)
-    return z3[0], jt, acc[:b], omega[:b]
 
+    y: np.ndarray           #: (S, n)
+    acc: np.ndarray         #: (S, 6)
+    cost: np.ndarray        #: (S,)
+    within: np.ndarray      #: (S,) within the motor limits (meaningful when converged)
+    tol: float
 
-def _lm_batch(problem: TrimProblem, y0, speeds, *, max_iter=40, hopeless_gain=0.02, hopeless_after=3, settle_gain=SETTLE_GAIN, soc_acc=0.1, release_acc=RELEASE_ACC, limit_weight=None):
-    """Bounded Levenberg–Marquardt on many speeds at once; returns (y, acc, cost).
+    @classmethod
+    def empty(cls, problem: TrimProblem, count: int) -> "Incumbent":
+        """No start yet at any of ``count`` speeds."""
+        return cls(problem.start(count), np.full((count, 6), np.inf), np.full(count, np.inf), np.zeros(count, dtype=bool),
+                   problem.tol)
 
-    With the compiled kernel available (:mod:`._kernels`, numba) the same algorithm runs one
-    start at a time in compiled code (same results to rounding)."""
-    if problem.dyn.use_kernel and _kernels.AVAILABLE and problem.surface_channels.size == problem.n_ch:
-        return _kernels.lm_batch(problem, y0, speeds, max_iter=max_iter, hopeless_gain=hopeless_gain, hopeless_after=hopeless_after,
-                                 settle_gain=settle_gain, soc_acc=soc_acc, release_acc=release_acc, limit_weight=limit_weight,
-                                 surface_weight=SURFACE_WEIGHT)
-    lo, hi = problem.lo, problem.hi
-    s_count, n = y0.shape
-    y = np.clip(y0, lo, hi)
-    eye = np.eye(n)
+    def converged(self) -> np.ndarray:
+        """(S,) bool, max |acc| ≤ tolerance."""
+        return np.abs(self.acc).max(axis=1) <= self.tol
 
-    sw = np.full(s_count, SURFACE_WEIGHT)
-    m = problem.m
-
-    aw = np.ones((s_count, 6))   # extra weights of the accelerations (raised on a released start)
-
-    def eval_jac(y, spd, og, rows):
-        return _jacobian_batch(problem, y, spd, og, surface_weight=sw[rows], acc_weight=aw[rows], limit_weight=limit_weight)
-
-    z, jt, acc, om = eval_jac(y, speeds, None, slice(None))
-    cost = np.einsum("bm,bm->b", z, z)
-    lam = np.full(s_count, 1e-3)
-    active = np.ones(s_count, dtype=bool)
-    tol_done = 0.05 * problem.tol
-    slow = np.zeros(s_count, dtype=int)   # consecutive iterations without real progress
-    for _ in range(max_iter):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        a = jt[idx] @ np.swapaxes(jt[idx], 1, 2)
-        g = np.einsum("bnm,bm->bn", jt[idx], z[idx])
-        diag = np.einsum("bii->bi", a)
-        damped = a + (lam[idx, None] * (diag + 1e-9 * (1.0 + diag.max(axis=1, keepdims=True))))[:, :, None] * eye
-        # projected step: a variable on a bound that the gradient pushes outwards stays there
-        yi = y[idx]
-        fixed = ((yi <= lo + 1e-12) & (g > 0.0)) | ((yi >= hi - 1e-12) & (g < 0.0))
-        if fixed.any():
-            free = (~fixed).astype(float)
-            damped = damped * free[:, :, None] * free[:, None, :] + fixed[:, :, None] * eye
-            g = g * free
-        try:
-            delta = -np.linalg.solve(damped, g[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:
-            delta = -g / (np.einsum("bii->bi", damped) + 1e-12)
-        yt = np.clip(y[idx] + delta, lo, hi)
-        # reduction of Σz² predicted by the linear model of the (clipped) step
-        zlin = z[idx] + np.einsum("bnm,bn->bm", jt[idx], yt - y[idx])
-        predicted = cost[idx] - np.einsum("bm,bm->b", zlin, zlin)
-        zt, jtt, acct, omt = eval_jac(yt, speeds[idx], om[idx], idx)
-        ct = np.einsum("bm,bm->b", zt, zt)
-        # second-order correction: near a trim a rejected step usually left the curved trim
-        # manifold; pull it back with a minimum-norm Gauss-Newton step on the accelerations
-        # (Jacobian of the trial point) and try again
-        soc = (ct >= cost[idx]) & (np.abs(acc[idx]).max(axis=1) <= soc_acc)
-        if soc.any():
-            ks = np.flatnonzero(soc)
-            at = jtt[ks, :, :6]                                         # (k, n, 6) = Aᵀ
-            aat = np.swapaxes(at, 1, 2) @ at                            # (k, 6, 6)
-            mu = 1e-12 * (1.0 + np.einsum("bii->b", aat))
-            w = np.linalg.solve(aat + mu[:, None, None] * np.eye(6), zt[ks, :6, None])
-            yc = np.clip(yt[ks] - (at @ w)[:, :, 0], lo, hi)
-            zc, jc, accc, omc = eval_jac(yc, speeds[idx[ks]], omt[ks], idx[ks])
-            cc = np.einsum("bm,bm->b", zc, zc)
-            better = cc < ct[ks]
-            kb = ks[better]
-            yt[kb], zt[kb], jtt[kb], acct[kb], omt[kb], ct[kb] = yc[better], zc[better], jc[better], accc[better], omc[better], cc[better]
-        ok = ct < cost[idx]
-        gain = cost[idx] - ct
-        acc_idx = idx[ok]
-        y[acc_idx], z[acc_idx], jt[acc_idx], acc[acc_idx], om[acc_idx] = yt[ok], zt[ok], jtt[ok], acct[ok], omt[ok]
-        cost[acc_idx] = ct[ok]
-        lam[idx] = np.where(ok, np.maximum(lam[idx] * 0.2, 1e-12), lam[idx] * 10.0)
-        amax = np.abs(acc[idx]).max(axis=1)
-        small_acc = amax <= tol_done
-        # converged: a trim whose step gained (or, at the minimum, could gain) almost nothing,
-        # or any local minimum of Σz² (the linear model predicts no gain at all)
-        tiny = predicted <= settle_gain * cost[idx]
-        settled = ((amax <= problem.tol) & ((ok & (gain <= settle_gain * ct)) | tiny)) | (predicted <= 1e-12 * cost[idx])
-        stalled = lam[idx] > 1e8
-        stuck = ~ok & small_acc & (lam[idx] > 1e3)
-        # far from a trim and no longer making progress: give up on this start
-        far = np.abs(acc[idx]).max(axis=1) > problem.tol
-        slow[idx] = np.where(far & (np.maximum(gain, 0.0) < hopeless_gain * cost[idx]), slow[idx] + 1, 0)
-        hopeless = slow[idx] >= hopeless_after
-        done = settled | stalled | stuck | hopeless
-        # the pull towards uc = 0.5 must not prevent a trim: a start that stops close to one
-        # (typically with saturated controls) drops it and goes on
-        release = done & (amax > problem.tol) & (amax < release_acc) & (sw[idx] > 0)
-        if release.any():
-            ri = idx[release]
-            sw[ri] = 0.0
-            z[ri, m : m + problem.n_ch] = 0.0
-            jt[ri, :, m : m + problem.n_ch] = 0.0
-            # towards the max-norm criterion of a trim: weight up the accelerations over tolerance
-            f = np.where(np.abs(acc[ri]) > problem.tol, 4.0, 1.0)
-            aw[ri] *= f
-            z[ri, :6] *= f
-            jt[ri, :, :6] *= f[:, None, :]
-            cost[ri] = np.einsum("bm,bm->b", z[ri], z[ri])
-            lam[ri] = 1e-3
-            slow[ri] = 0
-            done &= ~release
-        active[idx[done]] = False
-    return y, acc, cost
-
-
-def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
-    speeds = np.asarray(speeds, dtype=float)
-    s_count = speeds.size
-    tol = problem.tol
-    best_y = problem.start(s_count)
-    best_acc = np.full((s_count, 6), np.inf)
-    best_cost = np.full(s_count, np.inf)
-
-    best_ok = np.zeros(s_count, dtype=bool)    # within the motor limits (meaningful when converged)
-
-    def absorb(idx, y, acc, cost, ok):
-        # a converged trim beats an open one, a trim within the motor limits one over them,
-        # then the lower (uniformly weighted) cost wins
-        conv_new = np.abs(acc).max(axis=1) <= tol
-        conv_old = np.abs(best_acc[idx]).max(axis=1) <= tol
-        ok_new, ok_old = ok | ~conv_new, best_ok[idx] | ~conv_old
-        better = (conv_new & ~conv_old) | ((conv_new == conv_old) & ((ok_new & ~ok_old)
-                                                                     | ((ok_new == ok_old) & (cost < best_cost[idx]))))
-        sel = idx[better]
-        best_y[sel], best_acc[sel], best_cost[sel], best_ok[sel] = y[better], acc[better], cost[better], ok[better]
-
-    def converged():
-        return np.abs(best_acc).max(axis=1) <= tol
-
-    idx_all = np.arange(s_count)
-
-    def run(idx, y0, max_iter=LATER_ITERATIONS):
-        y, _, _ = _lm_batch(problem, y0, speeds[idx], max_iter=max_iter)
-        # starts end with different residual weights (a released start has no pull towards 0.5):
-        # compare them all by the same score
-        cost, acc, ok = problem.score(y, speeds[idx])
-        absorb_many(idx, y, acc, cost, ok)
-
-    def absorb_many(idx, y, acc, cost, ok):
-        # rows may repeat a speed: absorb them one start at a time
+    def absorb(self, idx, y, acc, cost, within) -> None:
+        """Keep each candidate (speed index ``idx``) that beats the incumbent; ``idx`` may repeat
+        a speed (its candidates are then absorbed one after the other, in the given order)."""
         order = np.argsort(idx, kind="stable")
-        idx, y, acc, cost, ok = idx[order], y[order], acc[order], cost[order], ok[order]
+        idx, y, acc, cost, within = idx[order], y[order], acc[order], cost[order], within[order]
         first = np.r_[True, idx[1:] != idx[:-1]]
         while idx.size:
-            absorb(idx[first], y[first], acc[first], cost[first], ok[first])
-            idx, y, acc, cost, ok = idx[~first], y[~first], acc[~first], cost[~first], ok[~first]
+            self._absorb_unique(idx[first], y[first], acc[first], cost[first], within[first])
+            idx, y, acc, cost, within = idx[~first], y[~first], acc[~first], cost[~first], within[~first]
             first = np.r_[True, idx[1:] != idx[:-1]] if idx.size else first[:0]
 
-    # round 1: every speed from a start with the thrust pointing up, and a nose-down variant
-    th0 = problem.theta_hover
+    def _absorb_unique(self, idx, y, acc, cost, ok) -> None:
+        conv_new = np.abs(acc).max(axis=1) <= self.tol
+        conv_old = np.abs(self.acc[idx]).max(axis=1) <= self.tol
+        ok_new, ok_old = ok | ~conv_new, self.within[idx] | ~conv_old
+        better = (conv_new & ~conv_old) | ((conv_new == conv_old) & ((ok_new & ~ok_old)
+                                                                     | ((ok_new == ok_old) & (cost < self.cost[idx]))))
+        sel = idx[better]
+        self.y[sel], self.acc[sel], self.cost[sel], self.within[sel] = y[better], acc[better], cost[better], ok[better]
+
+    def replace(self, idx, y, acc, cost) -> None:
+        """Put these candidates in place unconditionally (``within`` is left as it was)."""
+        self.y[idx], self.acc[idx], self.cost[idx] = y, acc, cost
+
+
+def _run_starts(problem: TrimProblem, speeds, inc: Incumbent, idx, y0, max_iter: int) -> None:
+    """LM from starts y0 at speeds ``speeds[idx]``; each result is scored the same way and absorbed."""
+    y = problem.lm(y0, speeds[idx], max_iter=max_iter).y
+    # starts end with different residual weights (a released start has no pull towards 0.5):
+    # compare them all by the same score
+    sc = problem.score(y, speeds[idx])
+    inc.absorb(idx, y, sc.acc, sc.cost, sc.within)
+
+
+def _first_round(problem: TrimProblem, speeds, inc: Incumbent, seeds) -> None:
+    """Every speed from a start with the thrust pointing up, a nose-down variant and the seeds."""
+    s_count = speeds.size
+    idx_all = np.arange(s_count)
+    th0 = problem.theta_hover_rad
     starts = [(0.5, th0), (0.5, th0 - 0.6 * np.sign(th0 if th0 else 1.0))]
     rows0 = [idx_all] * len(starts)
     y_starts = [problem.start(s_count, u, t) for u, t in starts]
@@ -437,81 +345,82 @@ def _fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
         ok = np.all(np.isfinite(seeds), axis=1)
         rows0.append(idx_all[ok])
         y_starts.append(np.clip(seeds[ok], problem.lo, problem.hi))
-    run(np.concatenate(rows0), np.concatenate(y_starts), max_iter=40)
+    _run_starts(problem, speeds, inc, np.concatenate(rows0), np.concatenate(y_starts), problem.solver.first_iterations)
 
-    def continuation():
-        # every open speed starts from the nearest converged speed(s), while that helps
-        for _ in range(8):
-            conv = converged()
-            open_idx = np.flatnonzero(~conv)
-            if open_idx.size == 0 or not conv.any():
-                return
-            conv_idx = np.flatnonzero(conv)
-            rows, y0 = [], []
-            for i in open_idx:
-                below = conv_idx[conv_idx < i]
-                above = conv_idx[conv_idx > i]
-                for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
-                    rows.append(i)
-                    y0.append(best_y[j])
-            before = conv.sum()
-            run(np.array(rows), np.array(y0))
-            if converged().sum() == before:
-                return
 
-    continuation()
-    # restarts from the original's start points: every open speed near the trimmed envelope (all
-    # of them when nothing trimmed yet), and every RESTART_STRIDE-th one farther out; an island of
-    # trims found there is filled in by continuation
-    conv = converged()
+def _continuation_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
+    """Every open speed starts from the nearest converged speed(s), while that helps."""
+    for _ in range(8):
+        conv = inc.converged()
+        open_idx = np.flatnonzero(~conv)
+        if open_idx.size == 0 or not conv.any():
+            return
+        conv_idx = np.flatnonzero(conv)
+        rows, y0 = [], []
+        for i in open_idx:
+            below = conv_idx[conv_idx < i]
+            above = conv_idx[conv_idx > i]
+            for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
+                rows.append(i)
+                y0.append(inc.y[j])
+        before = conv.sum()
+        _run_starts(problem, speeds, inc, np.array(rows), np.array(y0), problem.solver.later_iterations)
+        if inc.converged().sum() == before:
+            return
+
+
+def _restart_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
+    """Restarts from the original's start points: every open speed near the trimmed envelope (all
+    of them when nothing trimmed yet), and every ``restart_stride``-th one farther out; an island
+    of trims found there is filled in by continuation."""
+    s = problem.solver
+    conv = inc.converged()
     open_idx = np.flatnonzero(~conv)
     if conv.any() and open_idx.size:
         gap = np.abs(speeds[open_idx, None] - speeds[None, conv]).min(axis=1)
-        pick = gap <= RESTART_WINDOW
-        pick[np.flatnonzero(~pick)[::RESTART_STRIDE]] = True
+        pick = gap <= s.restart_window_m_s
+        pick[np.flatnonzero(~pick)[:: s.restart_stride]] = True
         open_idx = open_idx[pick]
     if open_idx.size:
         before = conv.sum()
         extra = [(0.3, 0.0), (0.7, 0.5), (0.7, -0.5), (0.9, 0.2)]
-        run(np.concatenate([open_idx] * len(extra)), np.concatenate([problem.start(open_idx.size, u, t) for u, t in extra]))
-        if converged().sum() > before:
-            continuation()
-    # smoothing: the cost has local minima (wing stall); every speed tries its neighbours' trims.
-    # A neighbour's trim close to this speed's own (same branch) would only lead back to it,
-    # and the second sweep tries only the neighbours that changed in the first.
+        _run_starts(problem, speeds, inc, np.concatenate([open_idx] * len(extra)),
+                    np.concatenate([problem.start(open_idx.size, u, t) for u, t in extra]), s.later_iterations)
+        if inc.converged().sum() > before:
+            _continuation_round(problem, speeds, inc)
+
+
+def _smoothing_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
+    """The cost has local minima (wing stall): every speed tries its neighbours' trims.
+
+    A neighbour's trim close to this speed's own (same branch) would only lead back to it, and
+    the second sweep tries only the neighbours that changed in the first.
+    """
+    s_count = speeds.size
     changed = np.ones(s_count, dtype=bool)
     for _ in range(2):
-        conv = converged()
+        conv = inc.converged()
         rows, y0 = [], []
         for i in range(s_count):
             for j in (i - 1, i + 1):
                 if (0 <= j < s_count and conv[j] and changed[j]
-                        and not (conv[i] and np.abs(best_y[j] - best_y[i]).max() < SMOOTH_SAME_BRANCH)):
+                        and not (conv[i] and np.abs(inc.y[j] - inc.y[i]).max() < problem.solver.smooth_same_branch)):
                     rows.append(i)
-                    y0.append(best_y[j])
+                    y0.append(inc.y[j])
         if not rows:
             break
-        before_y = best_y.copy()
-        before = best_cost.copy()
-        run(np.array(rows), np.array(y0))
+        before_y = inc.y.copy()
+        before = inc.cost.copy()
+        _run_starts(problem, speeds, inc, np.array(rows), np.array(y0), problem.solver.later_iterations)
         # a real change: the cost fell by more than 0.1 %, or it rose (the ranking puts a new
         # convergence or a trim within the motor limits before the cost)
-        moved = np.any(best_y != before_y, axis=1)
-        changed = moved & ((best_cost < before * (1 - 1e-3)) | (best_cost > before))
+        moved = np.any(inc.y != before_y, axis=1)
+        changed = moved & ((inc.cost < before * (1 - 1e-3)) | (inc.cost > before))
         if not changed.any():
             break
-    _minimax_round(problem, speeds, best_y, best_acc, best_cost, tol)
-    _limit_round(problem, speeds, best_y, best_acc, best_cost, tol)
-    return TrimSolution(speeds, best_y, best_acc, best_cost, converged(), problem.evaluations)
 
 
-#: open speeds whose best max |acc| is below this get the minimax round [m/s^2, rad/s^2]
-MINIMAX_ACC = 0.1
-#: iterations of the minimax round [-]
-MINIMAX_ITERATIONS = 6
-
-
-def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
+def _minimax_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
     """Open speeds close to a trim: minimise max |acc| (the trim criterion) directly.
 
     Least squares is the wrong criterion where the controls saturate: the trim test is
@@ -519,25 +428,27 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
     exists (design_2 turning at 4 m/s: LM stops at 0.015–0.08, the minimax optimum is 0.004–0.006).
     Sequential linear programming: minimise t subject to |acc + J·d| ≤ t, the bounds, and a
     trust region |d| ≤ Δ (halved on a rejected step); each LP is a small dense simplex
-    (:func:`._kernels.minimax_step`, ≈5 µs compiled). In place on best_*.
+    (:func:`._kernels.minimax_step`, ≈5 µs compiled).
     """
-    amax = np.abs(best_acc).max(axis=1)
+    s, tol = problem.solver, problem.tol
+    amax = np.abs(inc.acc).max(axis=1)
     conv = amax <= tol
     # only at the edge of the trimmed envelope (a converged neighbour): that is where the
     # controls saturate, and one LP per speed and iteration is not cheap
     edge = np.zeros_like(conv)
     edge[1:] |= conv[:-1]
     edge[:-1] |= conv[1:]
-    idx = np.flatnonzero(~conv & edge & (amax < MINIMAX_ACC))
+    idx = np.flatnonzero(~conv & edge & (amax < s.minimax_acc))
     if idx.size == 0:
         return
-    y = best_y[idx].copy()
+    y = inc.y[idx].copy()
     spd = speeds[idx]
     cur = amax[idx].copy()
-    delta = np.full(idx.size, 0.05)
+    delta = np.full(idx.size, s.minimax_trust)
     live = np.ones(idx.size, dtype=bool)
-    _, jt, acc, om = _jacobian_batch(problem, y, spd, None, surface_weight=0.0)
-    for _ in range(MINIMAX_ITERATIONS):
+    rj = problem.residual_jacobian(y, spd, None, surface_weight=0.0)
+    jt, acc, om = rj.jt, rj.acc, rj.omega_rad_s
+    for _ in range(s.minimax_iterations):
         rows = np.flatnonzero(live)
         if rows.size == 0:
             break
@@ -549,47 +460,46 @@ def _minimax_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, to
             d, _t = _kernels.minimax_step(jac, acc[r], lo, hi)
             if d is not None:
                 trial[k] = np.clip(y[r] + d, problem.lo, problem.hi)
-        _, jtt, acct, omt = _jacobian_batch(problem, trial, spd[rows], om[rows], surface_weight=0.0)
-        new = np.abs(acct).max(axis=1)
+        rt = problem.residual_jacobian(trial, spd[rows], om[rows], surface_weight=0.0)
+        new = np.abs(rt.acc).max(axis=1)
         ok = new < cur[rows]
         ri = rows[ok]
-        y[ri], jt[ri], acc[ri], om[ri], cur[ri] = trial[ok], jtt[ok], acct[ok], omt[ok], new[ok]
+        y[ri], jt[ri], acc[ri], om[ri], cur[ri] = trial[ok], rt.jt[ok], rt.acc[ok], rt.omega_rad_s[ok], new[ok]
         delta[rows[~ok]] *= 0.5
         live &= (cur > 0.8 * tol) & (delta > 1e-4)
     better = cur < amax[idx]
     sel = idx[better]
     if sel.size:
-        cost, a, _ = problem.score(y[better], speeds[sel])
-        best_y[sel], best_acc[sel], best_cost[sel] = y[better], a, cost
+        sc = problem.score(y[better], speeds[sel])
+        inc.replace(sel, y[better], sc.acc, sc.cost)
 
 
-def _limit_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol):
+def _limit_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
     """Trims that break a motor limit: look for another trim of the family within the limits.
 
     The trim of an over-actuated aircraft is a family; the fast solver's pick (nearest uc = 0.5)
     can put one motor over its current or power limit where the family has members within them
     (AircraftVerse design_10 hovers at frac_amp 0.82 in the reference; our first pick has one
-    motor at 1.22). A hinge residual on I/I_lim − 0.98 moves the trim inside; the new trim is
-    kept only if it is converged and within the limits. (In place on best_*.)
+    motor at 1.22). A hinge residual on I/I_lim − ``limit_margin`` moves the trim inside; the new
+    trim is kept only if it is converged and within the limits.
     """
-    conv = np.abs(best_acc).max(axis=1) <= tol
-    idx = np.flatnonzero(conv)
+    s, tol = problem.solver, problem.tol
+    idx = np.flatnonzero(inc.converged())
     if idx.size == 0:
         return
-    _, _, within = problem.score(best_y[idx], speeds[idx])
-    idx = idx[~within]
+    idx = idx[~problem.score(inc.y[idx], speeds[idx]).within]
     if idx.size == 0:
         return
     over = np.zeros(speeds.size, dtype=bool)
     over[idx] = True
-    rows, y0 = idx, best_y[idx].copy()
+    rows, y0 = idx, inc.y[idx].copy()
     for _ in range(4):
-        y, _, _ = _lm_batch(problem, y0, speeds[rows], max_iter=LATER_ITERATIONS, limit_weight=LIMIT_WEIGHT)
-        cost, acc, within = problem.score(y, speeds[rows])
-        ok = (np.abs(acc).max(axis=1) <= tol) & within & over[rows]
-        for r, yy, aa, cc in zip(rows[ok], y[ok], acc[ok], cost[ok]):
+        y = problem.lm(y0, speeds[rows], max_iter=s.later_iterations, limit_weight=s.limit_weight).y
+        sc = problem.score(y, speeds[rows])
+        ok = (np.abs(sc.acc).max(axis=1) <= tol) & sc.within & over[rows]
+        for r, yy, aa, cc in zip(rows[ok], y[ok], sc.acc[ok], sc.cost[ok]):
             if over[r]:
-                best_y[r], best_acc[r], best_cost[r] = yy, aa, cc
+                inc.replace(r, yy, aa, cc)
                 over[r] = False
         # continuation: a speed still over its limits starts from its neighbours' new trims
         fixed_now = set(rows[ok].tolist())
@@ -598,10 +508,33 @@ def _limit_round(problem: TrimProblem, speeds, best_y, best_acc, best_cost, tol)
             for j in (i - 1, i + 1):
                 if j in fixed_now:
                     nxt.append(i)
-                    starts.append(best_y[j])
+                    starts.append(inc.y[j])
         if not nxt:
             break
         rows, y0 = np.array(nxt), np.array(starts)
+
+
+def fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
+    """The fast solver on one pass: the rounds of the module docstring, in order.
+
+    Parameters
+    ----------
+    problem
+        The pass (:class:`TrimProblem`).
+    speeds
+        (S,) forward speeds [m/s].
+    seeds
+        Optional (S, n) extra start vectors, one per speed (rows with a NaN are skipped).
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    inc = Incumbent.empty(problem, speeds.size)
+    _first_round(problem, speeds, inc, seeds)
+    _continuation_round(problem, speeds, inc)
+    _restart_round(problem, speeds, inc)
+    _smoothing_round(problem, speeds, inc)
+    _minimax_round(problem, speeds, inc)
+    _limit_round(problem, speeds, inc)
+    return TrimSolution(speeds, inc.y, inc.acc, inc.cost, inc.converged(), problem.evaluations)
 
 
 # ---------------------------------------------------------------------- reference solver
@@ -614,9 +547,9 @@ def _nm_cost(problem: TrimProblem, y, speeds):
     acc = np.full((y.shape[0], 6), problem.settings.out_of_bounds_cost)
     inside = ~out
     if inside.any():
-        z, a, _ = problem.residuals(y[inside], speeds[inside], power_offset_w=0.0)
-        cost[inside] = np.einsum("bm,bm->b", z, z)
-        acc[inside] = a
+        res = problem.residuals(y[inside], speeds[inside], power_offset_W=0.0)
+        cost[inside] = np.einsum("bm,bm->b", res.z, res.z)
+        acc[inside] = res.acc
     return cost, acc
 
 
@@ -712,7 +645,7 @@ def _reference_pass(problem: TrimProblem, speeds, *, max_iter=2000, passes=7) ->
 
 
 def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: SolverName = "fast", max_iter: int = 2000,
-               seeds=None) -> TrimSolution:
+               seeds=None, problem_type: Optional[type] = None) -> TrimSolution:
     """Trim ``model`` at every speed of ``speeds`` for one pass.
 
     Parameters
@@ -731,14 +664,17 @@ def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: Solve
         Optional (S, n) extra start vectors of the fast solver, one per speed (rows with a NaN
         are skipped); :func:`~aircraftverse.physics.sweep.sweep` passes the straight trims
         (φ = 0) to the turning passes. The reference solver ignores them.
+    problem_type
+        The :class:`TrimProblem` class to solve with (default :class:`TrimProblem`; the tests
+        pass the numpy oracle, :class:`aircraftverse.physics.oracle.NumpyTrimProblem`).
 
     Returns
     -------
     TrimSolution
     """
-    problem = TrimProblem(model, radius_m)
+    problem = (problem_type or TrimProblem)(model, radius_m)
     if solver == "fast":
-        return _fast_pass(problem, speeds, seeds)
+        return fast_pass(problem, speeds, seeds)
     if solver == "reference":
         return _reference_pass(problem, speeds, max_iter=max_iter)
     raise ValueError(f"solver must be 'fast' or 'reference', got {solver!r}")
