@@ -183,13 +183,32 @@ def _report(data, profile, done, key, command, seed) -> dict:
             results.append({"task": task, "model": model, "metric": metric, "value": value,
                             "train_seconds": row["train_seconds"]})
     counts = next((r["counts"] for r in done.values() if r.get("counts")), {})
+    build = _build_command(Path(data.root))
     return {"dataset": str(data.root), "split": {"rule": "aircraftverse.pipeline.index.split_of (sha256 of seed 0 and "
                                                          "the design id; 70/10/20)", **counts},
             "profile": profile.name, "seed": seed, "n_designs": len(data), "command": command,
+            "build_command": build,
             "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, CPU only",
             "date": time.strftime("%Y-%m-%d"), "results": results,
             "learning_curves": [{"task": t, "model": m, "train_size": s, "metrics": r["metrics"]}
                                 for (t, m, s), r in done.items() if s is not None]}
+
+
+def _build_command(root: Path) -> str:
+    """The ``aircraftverse build`` command of a dataset written by build (from its ``build.json``), or ''."""
+    try:
+        spec = json.loads((root / "build.json").read_text(encoding="utf-8"))["spec"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return ""
+    words = ["aircraftverse build", f"--n {spec['n']}", f"--seed {spec['seed']}", f"--out {root.name}"]
+    arts = spec.get("artifacts")
+    if arts and len(arts) == 6 and "Geom.stp" not in arts and "cadfile.stl" not in arts:
+        words.append("--artifacts learning")
+    elif arts and len(arts) < 8:
+        words.append("--artifacts " + ",".join(arts))
+    if not spec.get("turns", True):
+        words.append("--no-turns")
+    return " ".join(words)
 
 
 def _value(report, task, model, metric):
@@ -212,7 +231,8 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
     for r in report["results"]:
         seconds.setdefault(r["model"], {})[r["task"]] = r["train_seconds"]
     lines = [f"# AircraftVerse benchmark ({report['n_designs']:,} designs, profile {report['profile']})", "",
-             "Produced by:", "", "```", report["command"] or "aircraftverse benchmark ...", "```", "",
+             "Produced by:", "", "```", *([report["build_command"]] if report.get("build_command") else []),
+             report["command"] or "aircraftverse benchmark ...", "```", "",
              f"Dataset `{report['dataset']}`; split {report['split']}; {report['machine']}; {report['date']}.",
              "Metrics on the test split, global over the split, in original units. `trivial` is the majority "
              "class / training mean.", "",

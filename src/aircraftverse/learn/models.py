@@ -43,6 +43,7 @@ class Profile:
     batch_size: int
     point_batch_size: int
     threads: int = 1
+    gbm_learning_rate: float = 0.03
 
 
 PROFILES = {
@@ -60,6 +61,9 @@ PROFILES = {
                     dgcnn=dict(k=20, emb_dims=512, widths=(64, 64, 128, 256)),
                     batch_size=256, point_batch_size=32, threads=2),
 }
+#: the shipped predictors: the full profile's boosting with fewer, smaller trees (the package stays small)
+PROFILES["ship"] = Profile(**{**asdict(PROFILES["full"]), "name": "ship", "gbm_rounds": 300, "gbm_leaves": 15,
+                              "gbm_learning_rate": 0.1})
 
 
 def get_profile(name: str) -> Profile:
@@ -154,7 +158,7 @@ def _lgb():
 
 def _booster_params(task_kind: str, profile: Profile, seed: int) -> dict:
     return {"objective": "binary" if task_kind == "classification" else "regression",
-            "learning_rate": 0.03, "num_leaves": profile.gbm_leaves, "min_data_in_leaf": 5,
+            "learning_rate": profile.gbm_learning_rate, "num_leaves": profile.gbm_leaves, "min_data_in_leaf": 5,
             "feature_fraction": 0.9, "bagging_fraction": 0.9, "bagging_freq": 1, "lambda_l2": 1.0,
             "seed": seed, "deterministic": True, "force_row_wise": True, "num_threads": profile.threads, "verbose": -1}
 

@@ -107,7 +107,8 @@ def curve_png(outcome: TrainOutcome, title: str) -> bytes:
     ax.set_xlabel(log.step_name)
     ax.set_ylabel("loss")
     ax.set_title(title, fontsize=10)
-    ax.legend()
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
     buf = io.BytesIO()
