@@ -94,7 +94,7 @@ def test_design_model_takes_read_reference_values():
     model_from_design gives the old (model, extras) pair."""
     from aircraftverse.catalog import Catalog
     from aircraftverse.design.load import read_netlist
-    from aircraftverse.physics import ReferenceValues, design_model, model_from_design, model_from_netlist, read_reference
+    from aircraftverse.physics import design_model, model_from_design, model_from_netlist, read_reference
 
     folder = need(DESIGNS / "design_1")
     cat = Catalog.load()

@@ -325,14 +325,14 @@ class PropellerTable:
         a = b = c = d = 0.0
         nj = len(self._j_list)
         nw = len(self._w_list)
-        for l in (0, 1):
-            row = rows[min(cell.i_omega + l, nw - 1)]
+        for m in (0, 1):
+            row = rows[min(cell.i_omega + m, nw - 1)]
             for k in (0, 1):
                 v = row[min(cell.i_j + k, nj - 1)]
-                a += pj[k] * pw[l] * v
-                b += qj[k] * pw[l] * v
-                c += pj[k] * qw[l] * v
-                d += qj[k] * qw[l] * v
+                a += pj[k] * pw[m] * v
+                b += qj[k] * pw[m] * v
+                c += pj[k] * qw[m] * v
+                d += qj[k] * qw[m] * v
         return BilinearCoefficients(a, b, c, d)
 
     @staticmethod

@@ -271,7 +271,6 @@ def _static(catalog, motor: str, prop: str, voltage_V: float) -> _Static:
     d = p.diameter_m
     w_nl = max(kv * (voltage_V - r * i0), 1e-6)
     w = np.linspace(0.0, w_nl, c.n_speeds)
-    ct = np.maximum(np.asarray(p.table.ct_at(0.0, w)) * c.ct_scale, 0.0)
     cp = np.maximum(np.asarray(p.table.cp_at(0.0, w)) * c.cp_scale, 0.0)
     n = w / (2.0 * math.pi)
     load = cp * c.air_density * d**5 * n**2 / (2.0 * math.pi)     # Q = P/ω [N*m]

@@ -317,7 +317,6 @@ class TorchModel(Surrogate):
         pass
 
     def _fit(self, train, y_train, val, y_val):
-        import torch
 
         from . import trainer
 

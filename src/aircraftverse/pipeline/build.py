@@ -47,6 +47,13 @@ class BuildSpec:
     filter: str = ""
     recall: float = 0.9
 
+    def to_dict(self) -> dict:
+        """The specification as plain JSON data (``build.json``)."""
+        d = asdict(self)
+        d["hubs"] = list(self.hubs)
+        d["artifacts"] = list(self.artifacts)
+        return d
+
     def options(self) -> EvaluateOptions:
         """The per-design evaluation options."""
         return EvaluateOptions(points=self.points, geometry=self.geometry, physics=self.physics, turns=self.turns,
@@ -190,7 +197,7 @@ def _check_same_spec(root: Path, spec: BuildSpec) -> None:
         old = json.loads(path.read_text(encoding="utf-8")).get("spec", {})
     except (OSError, ValueError, AttributeError):
         return
-    new = spec_dict(spec)
+    new = spec.to_dict()
     diff = sorted(k for k in new if k != "n" and k in old and old[k] != new[k])
     if diff:
         raise AircraftVerseError(f"the dataset was built with other options ({', '.join(diff)} differ); use the "
@@ -371,14 +378,6 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
 
         finalize_dataset(root, spec, result)
     return result
-
-
-def spec_dict(spec: BuildSpec) -> dict:
-    """The build specification as plain JSON data."""
-    d = asdict(spec)
-    d["hubs"] = list(spec.hubs)
-    d["artifacts"] = list(spec.artifacts)
-    return d
 
 
 def default_workers() -> int:

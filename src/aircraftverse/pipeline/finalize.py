@@ -23,8 +23,6 @@ def finalize_dataset(root, spec, result=None) -> dict:
     """Write ``index.parquet``, ``splits.json``, ``DATACARD.md``, ``croissant.json``, the figure and ``build.json``."""
     import pandas as pd
 
-    from .build import spec_dict
-
     root = Path(root)
     rows = index_rows(root)
     write_index(root, rows)
@@ -32,7 +30,7 @@ def finalize_dataset(root, spec, result=None) -> dict:
     df = pd.DataFrame(rows)
     if not df.empty:
         summary_figure(df, root / FIGURE)
-    info = {"spec": spec_dict(spec), "aircraftverse_version": __version__}
+    info = {"spec": spec.to_dict(), "aircraftverse_version": __version__}
     if result is not None:
         info["last_run"] = {"built": result.built, "failed": result.failed, "skipped": result.skipped,
                             "wall_s": round(result.wall_s, 3)}

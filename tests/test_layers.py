@@ -1,0 +1,78 @@
+"""The import-layer contract: a stage imports only the stages below it (and never the CLI).
+
+catalog < design < geometry < physics < pipeline < learn < optimize, viewer < cli; the shared
+helpers ``errors`` and ``_io`` sit below everything. Checked on the source (every ``import`` and
+``from ... import`` statement, also those inside functions), so a lazy import counts too.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "aircraftverse"
+LAYERS = {"errors": 0, "_io": 0, "catalog": 1, "design": 2, "geometry": 3, "physics": 4, "pipeline": 5, "learn": 6,
+          "optimize": 7, "viewer": 7, "cli": 8}
+TOP = {"__init__", "__main__"}
+
+
+def _package(module: str) -> str | None:
+    parts = module.split(".")
+    if parts[0] != "aircraftverse":
+        return None
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def _imports(path: Path, src: Path):
+    own = ".".join(("aircraftverse", *path.relative_to(src).with_suffix("").parts))
+    if path.name == "__init__.py":
+        own = own.rsplit(".", 1)[0]
+    base = own.split(".")
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                anchor = base[: len(base) - node.level + (1 if path.name == "__init__.py" else 0)]
+                module = ".".join(anchor + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            yield node.lineno, module
+
+
+def _violations(src: Path = SRC):
+    out = []
+    for path in sorted(src.rglob("*.py")):
+        rel = path.relative_to(src)
+        pkg = rel.parts[0].removesuffix(".py") if len(rel.parts) > 1 or rel.stem not in TOP else rel.stem
+        if pkg in TOP or pkg not in LAYERS:
+            continue
+        for line, module in _imports(path, src):
+            target = _package(module)
+            if target is None or target in TOP or target == pkg or target not in LAYERS:
+                continue
+            if LAYERS[target] > LAYERS[pkg] or (target == "cli" and pkg != "cli"):
+                out.append(f"{rel}:{line}: {pkg} imports {module}")
+    return out
+
+
+def test_no_stage_imports_a_higher_one():
+    assert _violations() == []
+
+
+def test_every_package_has_a_layer():
+    packages = {p.name for p in SRC.iterdir() if p.is_dir() and (p / "__init__.py").is_file()}
+    assert packages <= set(LAYERS), packages - set(LAYERS)
+
+
+@pytest.mark.parametrize("pkg", ["design", "geometry", "physics"])
+def test_the_contract_would_catch_an_upward_import(pkg, tmp_path):
+    import shutil
+
+    copy = tmp_path / "aircraftverse"
+    shutil.copytree(SRC, copy, ignore=shutil.ignore_patterns("__pycache__", "data", "predictors"))
+    (copy / pkg / "_probe.py").write_text("def f():\n    from ..cli import main\n", encoding="utf-8")
+    assert any("_probe" in v for v in _violations(copy))
