@@ -123,6 +123,11 @@ def test_train_predict_benchmark_commands(small_dataset, tmp_path, capsys):
     assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick",
                  "--models", "trivial", "gbm", "ours", "--tasks", "hover", "mass", "-q"]) == 0
     assert (bench / "results.jsonl").read_text().splitlines() == lines
+    (bench / "benchmark.md").unlink()
+    assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick",
+                 "--report-only"]) == 0
+    assert "| gbm |" in (bench / "benchmark.md").read_text()
+    assert (bench / "results.jsonl").read_text().splitlines() == lines
 
 
 def _one_line_error(capsys, argv, words):

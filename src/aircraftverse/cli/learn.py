@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shlex
 import sys
 from pathlib import Path
 
@@ -106,6 +105,11 @@ def _cmd_predict(args) -> int:
     return 0
 
 
+def _command(args) -> str:
+    """The benchmark command line that reproduces a report (without report-only or restart flags)."""
+    return f"aircraftverse benchmark --data {Path(args.data).name} --out {args.out} --profile {args.profile}"
+
+
 def _cmd_benchmark(args) -> int:
     from ..learn.benchmark import BENCHMARK_TASKS, run_benchmark
     from ..learn.data import load_learning_set
@@ -114,14 +118,19 @@ def _cmd_benchmark(args) -> int:
 
     out = check_folder(args.out, BENCHMARK_FILES, force=args.force)
     profile = get_profile(args.profile)
+    if args.report_only:
+        from ..learn.benchmark import rewrite_report
+
+        report = rewrite_report(out, Path(args.data), profile, seed=args.seed, command=_command(args))
+        print(f"{len(report['results'])} results on {report['n_designs']} designs -> {out}/benchmark.md")
+        return 0
     models = tuple(args.models or MODEL_NAMES)
     for m in models:
         if m not in MODEL_NAMES:
             raise AircraftVerseError(f"--models: unknown model {m!r}; expected some of: {', '.join(MODEL_NAMES)}")
     tasks = tuple(get_task(t).name for t in (args.tasks or BENCHMARK_TASKS))
     data = load_learning_set(args.data, limit=args.limit, quiet=args.quiet)
-    command = "aircraftverse " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] \
-        else f"aircraftverse benchmark --data {args.data} --out {args.out} --profile {args.profile}"
+    command = _command(args)
     say = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
     report = run_benchmark(data, out, profile, models=models, tasks=tasks, seed=args.seed, resume=not args.restart,
                            progress=say, command=command, save_models=args.save_models)
@@ -174,6 +183,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
     p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")
     p.add_argument("--restart", action="store_true", help="forget finished cells and start over")
+    p.add_argument("--report-only", action="store_true",
+                   help="rewrite benchmark.md/json and the figures from results.jsonl without training")
     p.add_argument("--save-models", metavar="DIR", default=None,
                    help="also keep every trained checkpoint as DIR/<model>/<task>/ (e.g. to ship the best ones)")
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files")

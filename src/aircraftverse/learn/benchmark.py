@@ -145,6 +145,36 @@ def _write_report(data, profile, done, key, command, seed, out, curves, learning
     return report
 
 
+def rewrite_report(out, dataset_root, profile: Profile, *, seed: int = 0, command: str = "",
+                   learning_curve_model: str = "ours") -> dict:
+    """Write the report files from ``results.jsonl`` alone (no training, no data loading)."""
+    out = Path(out)
+    rows = [json.loads(line) for line in (out / RESULTS).read_text(encoding="utf-8").splitlines() if line.strip()]
+    rows = [r for r in rows if r.get("dataset") == str(dataset_root) and r.get("profile") == profile.name]
+    if not rows:
+        raise AircraftVerseError(f"no results of this dataset and profile {profile.name!r} in {out / RESULTS}")
+    n = rows[-1]["n_designs"]
+    key = {"dataset": str(dataset_root), "profile": profile.name, "seed": seed, "n_designs": n}
+    done = {(r["task"], r["model"], r.get("train_size")): r for r in rows if r.get("seed") == seed}
+
+    class _Root:
+        root = Path(dataset_root)
+
+        def __len__(self):
+            return n
+
+    curves = {}
+    for t in BENCHMARK_TASKS:
+        pts = sorted((size, r["metrics"].get(TASKS[t].metrics[0])) for (task, m, size), r in done.items()
+                     if task == t and m == learning_curve_model and size is not None)
+        full = done.get((t, learning_curve_model, None))
+        if pts and full:
+            pts.append((full["counts"]["train"], full["metrics"].get(TASKS[t].metrics[0])))
+        if pts:
+            curves[t] = pts
+    return _write_report(_Root(), profile, done, key, command, seed, out, curves, learning_curve_model)
+
+
 def _learning_curve(data, task: Task, model: str, profile, seed, done, key, results_path, progress) -> list:
     """(training designs, test headline metric) of ``model`` on growing prefixes of the training split."""
     train_all = data.indices("train")
@@ -217,7 +247,9 @@ def _value(report, task, model, metric):
 
 
 def _fmt(v, digits=4):
-    return "–" if v is None else f"{v:.{digits}f}"
+    if v is None:
+        return "–"
+    return f"{v:.{digits + 1}f}" if 0.999 <= v < 1.0 else f"{v:.{digits}f}"
 
 
 def markdown(report: dict, curves: dict, curve_model: str) -> str:
@@ -261,10 +293,14 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
         lines += ["", f"## Learning curve ({curve_model})", "", "| task | " + " | ".join(
             str(s) for s in sorted({s for c in curves.values() for s, _ in c})) + " |", "|---|" + "---|" * len(
             {s for c in curves.values() for s, _ in c})]
-        sizes = sorted({s for c in curves.values() for s, _ in c})
+        sizes = [s for s in LEARNING_CURVE_SIZES if any(s == p for c in curves.values() for p, _ in c)]
+        lines[-2:] = ["| task | " + " | ".join(f"{s:,}" for s in sizes) + " | full training split |",
+                      "|---|" + "---|" * (len(sizes) + 1)]
         for t, c in curves.items():
             d = dict(c)
-            lines.append(f"| {t} ({TASKS[t].metrics[0]}) | " + " | ".join(_fmt(d.get(s)) for s in sizes) + " |")
+            full = c[-1] if c and c[-1][0] not in sizes else (None, None)
+            lines.append(f"| {t} ({TASKS[t].metrics[0]}) | " + " | ".join(_fmt(d.get(s)) for s in sizes)
+                         + f" | {_fmt(full[1])} ({full[0]:,} designs) |" if full[0] else " | – |")
         lines += ["", "![learning curve](learning_curve.png)"]
     lines += ["", "![hover ROC/PR](roc_pr_hover.png) ![interference ROC/PR](roc_pr_interference.png)", ""]
     return "\n".join(lines) + "\n"
