@@ -96,6 +96,18 @@ def write_folder(folder, files: Mapping[str, bytes | str], *, replace: bool = Fa
     return folder
 
 
+def figure_bytes(fig, fmt: str = "png", dpi: int | None = 90) -> bytes:
+    """The bytes of a matplotlib figure in a format (``png``, ``jpeg``, ``svg``, ``pdf``); the figure is closed."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, **({} if dpi is None else {"dpi": dpi}))
+    plt.close(fig)
+    return buf.getvalue()
+
+
 def read_json(path):
     """Read a JSON file; a missing file or malformed JSON raises :class:`AircraftVerseError`."""
     path = Path(path)

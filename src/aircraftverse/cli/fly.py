@@ -96,10 +96,9 @@ def plot_trims(report, fmt: str = "png") -> bytes:
     n_ok = int(ok.sum())
     fig.suptitle(f"{report.model_name}: straight-flight trims ({n_ok} of {t.shape[0]} speeds trimmed)")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=90)
-    plt.close(fig)
-    return buf.getvalue()
+    from .._io import figure_bytes
+
+    return figure_bytes(fig, fmt)
 
 
 def run(args) -> int:

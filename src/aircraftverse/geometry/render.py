@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
+
+from .._io import figure_bytes
 
 from .shapes import PartMesh
 
@@ -123,7 +123,4 @@ def render_image(meshes: list[PartMesh], title: str = "", fmt: str = "png", size
     if title:
         fig.suptitle(title)
     fig.subplots_adjust(left=0.02, right=0.98, top=0.93, bottom=0.06, wspace=0.05, hspace=0.12)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_bytes(fig, fmt, dpi=None)

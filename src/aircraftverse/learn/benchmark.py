@@ -8,7 +8,6 @@ them at the end: ``benchmark.json``, ``benchmark.md``, ``roc_pr_<task>.png`` and
 
 from __future__ import annotations
 
-import io
 import json
 import platform
 import time
@@ -17,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import write_atomic
+from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
 from .data import LearningSet
 from .models import MODEL_NAMES, POINT_TASKS, Profile
@@ -331,10 +330,7 @@ def roc_pr_png(rows: list, task: Task) -> bytes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_bytes(fig)
 
 
 def learning_curve_png(curves: dict, model: str) -> bytes:
@@ -354,7 +350,4 @@ def learning_curve_png(curves: dict, model: str) -> bytes:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_bytes(fig)

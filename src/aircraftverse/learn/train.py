@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 import time
 from dataclasses import dataclass, field
@@ -10,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import figure_bytes
 from ..errors import AircraftVerseError
 from .data import LearningSet
 from .metrics import task_metrics
@@ -111,10 +111,7 @@ def curve_png(outcome: TrainOutcome, title: str) -> bytes:
         ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_bytes(fig)
 
 
 def write_checkpoint(outcome: TrainOutcome, folder, data: LearningSet) -> Path:

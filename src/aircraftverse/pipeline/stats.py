@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
-from .._io import write_atomic
+from .._io import figure_bytes, write_atomic
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
 PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401, 81, 385, 78, 381)))
@@ -76,8 +75,5 @@ def summary_figure(df, path, fmt: str = "png") -> Path:
         ax.set_ylabel(yl)
     fig.suptitle(f"{len(ok)} designs")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=80)
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    write_atomic(path, figure_bytes(fig, fmt, dpi=80))
     return Path(path)
