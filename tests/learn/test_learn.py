@@ -202,3 +202,23 @@ def test_build_with_the_generation_filter(small_dataset, tmp_path, capsys):
     capsys.readouterr()
     _one_line_error(capsys, ["build", "--n", "2", "--out", tmp_path / "x", "--filter", mass], "not hover")
     assert not (tmp_path / "x").exists()
+
+
+def test_inputs_cache_is_identical_and_follows_the_files(small_dataset, tmp_path):
+    from aircraftverse.learn.data import CACHE_DIR, load_learning_set
+
+    copy = tmp_path / "ds"
+    shutil.copytree(small_dataset, copy, ignore=shutil.ignore_patterns(CACHE_DIR))
+    first = load_learning_set(copy, limit=20)
+    assert len(list((copy / CACHE_DIR).glob("inputs-*.npz"))) == 1
+    again = load_learning_set(copy, limit=20)
+    assert again.inputs.names == first.inputs.names and again.inputs.sequences == first.inputs.sequences
+    assert np.array_equal(again.inputs.features, first.inputs.features)
+    assert (again.inputs.token_rows != first.inputs.token_rows).nnz == 0
+    seq = copy / first.inputs.names[0] / "design_seq.json"
+    entries = json.loads(seq.read_text())
+    entries[3] = {list(entries[3])[0]: 0.5} if isinstance(list(entries[3].values())[0], float) else entries[3]
+    seq.write_text(json.dumps(entries))  # another size/time: the cache no longer matches
+    changed = load_learning_set(copy, limit=20)
+    assert len(list((copy / CACHE_DIR).glob("inputs-*.npz"))) == 1
+    assert changed.inputs.sequences[0] == entries

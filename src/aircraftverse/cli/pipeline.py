@@ -12,7 +12,7 @@ from ._output import check_folder, check_image
 
 #: what a dataset folder written by ``build`` holds
 DATASET_ENTRIES = ("records", "index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures",
-                   "build.json", "screening.jsonl")
+                   "build.json", "screening.jsonl", "learn_cache")
 _DESIGN_FOLDER = re.compile(r"design_\d+$")
 
 

@@ -209,13 +209,75 @@ def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> Lea
     if missing:
         raise AircraftVerseError(f"{len(missing)} indexed design folders are missing (first {missing[0].name})",
                                  file=str(root))
+    inputs = _cached_inputs(root, folders, quiet)
+    outputs = {c: index[c].to_numpy(dtype=np.float64) for c in LABEL_COLUMNS if c in index}
+    split = index["split"].astype(str).to_numpy() if "split" in index else np.array(["train"] * len(index))
+    return LearningSet(root, inputs, outputs, split)
+
+
+#: the inputs cache of a dataset folder (one file per set of designs and code version)
+CACHE_DIR = "learn_cache"
+_INPUT_FILES = ("design_tree.json", "design_seq.json", "design_low_level.json")
+
+
+def _cache_key(folders) -> str:
+    """A digest of what the inputs depend on: code version, feature columns, vocabulary, and each design
+    file's size and modification time."""
+    import hashlib
+
+    from .. import __version__
+    from .features import FEATURE_NAMES
+    from .tokenizer import ENCODING_FILE
+
+    h = hashlib.sha256(f"{__version__}|{','.join(FEATURE_NAMES)}".encode())
+    h.update(Path(ENCODING_FILE).read_bytes())
+    for folder in folders:
+        h.update(folder.name.encode())
+        for name in _INPUT_FILES:
+            try:
+                st = (folder / name).stat()
+                h.update(f"{name}:{st.st_size}:{st.st_mtime_ns}".encode())
+            except OSError:
+                h.update(f"{name}:-".encode())
+    return h.hexdigest()[:20]
+
+
+def _cached_inputs(root: Path, folders: list[Path], quiet: bool) -> DesignInputs:
+    """The inputs of a dataset's designs, from ``learn_cache/`` when it matches, else computed and cached
+    (a folder that cannot be written is simply not cached)."""
+    import json
+
+    import scipy.sparse as sp
+
+    path = root / CACHE_DIR / f"inputs-{_cache_key(folders)}.npz"
+    if path.is_file():
+        try:
+            z = np.load(path, allow_pickle=False)
+            rows = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=tuple(z["shape"]))
+            seqs = json.loads(bytes(z["sequences"]).decode("utf-8"))
+            return DesignInputs([str(n) for n in z["names"]], seqs, rows, z["offsets"], z["features"], folders)
+        except (OSError, ValueError, KeyError):
+            pass  # a damaged cache is recomputed
     bar = _bar(len(folders), quiet)
     inputs = read_design_inputs(folders, progress=None if bar is None else bar.update)
     if bar is not None:
         bar.close()
-    outputs = {c: index[c].to_numpy(dtype=np.float64) for c in LABEL_COLUMNS if c in index}
-    split = index["split"].astype(str).to_numpy() if "split" in index else np.array(["train"] * len(index))
-    return LearningSet(root, inputs, outputs, split)
+    try:
+        import io
+
+        from .._io import write_atomic
+
+        buf = io.BytesIO()
+        r = inputs.token_rows
+        np.savez(buf, names=np.array(inputs.names), features=inputs.features, offsets=inputs.token_offsets,
+                 data=r.data, indices=r.indices, indptr=r.indptr, shape=np.array(r.shape),
+                 sequences=np.frombuffer(json.dumps(inputs.sequences).encode("utf-8"), dtype=np.uint8))
+        for old in (root / CACHE_DIR).glob("inputs-*.npz") if (root / CACHE_DIR).is_dir() else ():
+            old.unlink()
+        write_atomic(path, buf.getvalue())
+    except OSError:
+        pass
+    return inputs
 
 
 def _bar(total: int, quiet: bool):
