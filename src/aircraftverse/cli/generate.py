@@ -16,13 +16,13 @@ import sys
 from pathlib import Path
 
 from .._io import write_atomic
+from ..design.load import LOW_LEVEL as LOW
+from ..design.load import SEQ, TREE
 from ..errors import AircraftVerseError
 from ._options import positive_int
 from ._output import check_folder
 
 _DESIGN_FOLDER = re.compile(r"design_\d+$")
-
-TREE, SEQ, LOW = "design_tree.json", "design_seq.json", "design_low_level.json"
 MANIFEST = "generator.json"
 _PROGRESS_FROM = 50  # show a progress bar from this many designs on
 

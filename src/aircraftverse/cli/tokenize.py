@@ -12,10 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from .._io import write_atomic
+from ..design.load import SEQ, TREE
 from ..errors import AircraftVerseError
 from ._output import check_file
 
-_DESIGN_FILES = ("design_seq.json", "design_tree.json")
+_DESIGN_FILES = (SEQ, TREE)
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # fixed member time: the same input gives byte-identical archives
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AircraftVerseError
+from ..design.load import LOW_LEVEL, SEQ, TREE
 
 #: ``output.json`` keys kept as labels
 LABEL_COLUMNS = ("Mass", "Hover_Time", "Max_Distance", "Max_Speed", "Interferences")
@@ -217,7 +218,7 @@ def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> Lea
 
 #: the inputs cache of a dataset folder (one file per set of designs and code version)
 CACHE_DIR = "learn_cache"
-_INPUT_FILES = ("design_tree.json", "design_seq.json", "design_low_level.json")
+_INPUT_FILES = (TREE, SEQ, LOW_LEVEL)
 
 
 def _cache_key(folders) -> str:

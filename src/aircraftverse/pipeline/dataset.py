@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AircraftVerseError
+from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
 
 _FOLDER = re.compile(r"design_(\d+)$")
@@ -33,19 +34,19 @@ class DesignFiles:
         """The design tree (:class:`~aircraftverse.design.DesignTree`)."""
         from ..design import load_tree
 
-        return load_tree(self.folder / "design_tree.json")
+        return load_tree(self.folder / TREE)
 
     @cached_property
     def sequence(self) -> list[dict]:
         """The ``design_seq.json`` entries."""
-        return json.loads((self.folder / "design_seq.json").read_text())
+        return json.loads((self.folder / SEQ).read_text())
 
     @cached_property
     def netlist(self):
         """The low-level netlist (:class:`~aircraftverse.design.Netlist`)."""
         from ..design import load_netlist
 
-        return load_netlist(self.folder / "design_low_level.json")
+        return load_netlist(self.folder / LOW_LEVEL)
 
     @cached_property
     def output(self) -> dict | None:
@@ -127,14 +128,14 @@ def scan_folder(folder: Path) -> dict:
     folder = Path(folder)
     row: dict = {"folder": folder.name, "k": int(_FOLDER.match(folder.name).group(1))}
     try:
-        tree = json.loads((folder / "design_tree.json").read_text())
+        tree = json.loads((folder / TREE).read_text())
         row["id"] = tree.get("name")
         row["hub_type"] = tree.get("hub", {}).get("node_type")
         row["n_batteries"] = 2 if "Dual" in tree.get("fuselageWithComponents", {}).get("node_type", "") else 1
     except (OSError, ValueError):
         row["id"] = folder.name
     try:
-        low = json.loads((folder / "design_low_level.json").read_text())
+        low = json.loads((folder / LOW_LEVEL).read_text())
         types = [c["component_type"] for c in low["components"]]
         row.update(n_propellers=types.count("Propeller"), n_wings=types.count("Wing"), n_components=len(types))
     except (OSError, ValueError, KeyError):

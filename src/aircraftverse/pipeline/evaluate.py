@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
 from ..design.nodes import DesignTree
+from ..design.load import LOW_LEVEL, SEQ, TREE
 from ..errors import AircraftVerseError
 from .record import DESIGN_FILES, STATUS_NO_TRIM, DesignRecord
 
@@ -58,9 +59,9 @@ def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
     tree: DesignTree = ctx["tree"]
     netlist = compile_netlist(tree, catalog)
     ctx["netlist"] = netlist
-    rec.files["design_tree.json"] = dumps_tree(tree).encode()
-    rec.files["design_seq.json"] = dumps_sequence(tree).encode()
-    rec.files["design_low_level.json"] = netlist.dumps().encode()
+    rec.files[TREE] = dumps_tree(tree).encode()
+    rec.files[SEQ] = dumps_sequence(tree).encode()
+    rec.files[LOW_LEVEL] = netlist.dumps().encode()
     counts = count_parts(tree)
     fwc = tree.fuselageWithComponents
     rec.summary.update(
@@ -70,7 +71,7 @@ def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
         n_batteries=fwc.N_BATTERIES,
         battery=fwc.battery.batteryType,
         n_components=len(netlist.components),
-        sequence_length=len(json.loads(rec.files["design_seq.json"])),
+        sequence_length=len(json.loads(rec.files[SEQ])),
     )
 
 

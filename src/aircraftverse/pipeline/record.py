@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..design.load import LOW_LEVEL, SEQ, TREE
+
 #: the eight files of an AircraftVerse design folder, in the order they are produced
 DESIGN_FILES = (
-    "design_tree.json",
-    "design_seq.json",
-    "design_low_level.json",
+    TREE,
+    SEQ,
+    LOW_LEVEL,
     "Geom.stp",
     "cadfile.stl",
     "pointCloud.npy",
