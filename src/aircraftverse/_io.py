@@ -96,6 +96,17 @@ def write_folder(folder, files: Mapping[str, bytes | str], *, replace: bool = Fa
     return folder
 
 
+def npy_bytes(array) -> bytes:
+    """The ``.npy`` file bytes of an array (``numpy.save``, no pickled objects)."""
+    import io
+
+    import numpy as np
+
+    buf = io.BytesIO()
+    np.save(buf, array, allow_pickle=False)
+    return buf.getvalue()
+
+
 def figure_bytes(fig, fmt: str = "png", dpi: int | None = 90) -> bytes:
     """The bytes of a matplotlib figure in a format (``png``, ``jpeg``, ``svg``, ``pdf``); the figure is closed."""
     import io

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 from pathlib import Path
 
@@ -103,9 +102,7 @@ def plot_trims(report, fmt: str = "png") -> bytes:
 
 def run(args) -> int:
     """Run ``fly``; returns the exit code."""
-    import numpy as np
-
-    from .._io import write_atomic, write_folder
+    from .._io import npy_bytes, write_atomic, write_folder
     from ..physics.sweep import sweep
 
     out = check_folder(args.out, FLY_FILES, force=args.force)
@@ -114,9 +111,7 @@ def run(args) -> int:
     report = sweep(model, turns=args.turns, solver=args.solver, radii=args.radii,
                    interferences=int(extras.get("interferences") or 0))
     picture = plot_trims(report, plot_format) if plot_format else None
-    buf = io.BytesIO()
-    np.save(buf, report.trims_array())
-    write_folder(out, {"trims.npy": buf.getvalue(),
+    write_folder(out, {"trims.npy": npy_bytes(report.trims_array()),
                        "output.json": json.dumps(report.output_json(), indent=1) + "\n",
                        "flight.json": json.dumps(report.record(), indent=1, allow_nan=False) + "\n"})
     if picture is not None:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import write_atomic
+from .._io import npy_bytes, write_atomic
 from ..design.load import SEQ, TREE
 from ..errors import AircraftVerseError
 from ._output import check_file
@@ -31,10 +31,8 @@ def _natural(name: str) -> list:
 
 
 def _npy_bytes(a: np.ndarray) -> bytes:
-    """The ``.npy`` file bytes of an array."""
-    buf = io.BytesIO()
-    np.lib.format.write_array(buf, np.ascontiguousarray(a), allow_pickle=False)
-    return buf.getvalue()
+    """The ``.npy`` file bytes of an array (C order)."""
+    return npy_bytes(np.ascontiguousarray(a))
 
 
 def _npz_bytes(arrays: dict) -> bytes:

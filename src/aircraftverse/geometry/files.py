@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import write_atomic
+from .._io import npy_bytes, write_atomic
 from .shapes import PartMesh
 
 DEFAULT_POINTS = 10_000
@@ -67,6 +67,4 @@ def sample_points(meshes: list[PartMesh], n: int = DEFAULT_POINTS, seed: int = 0
 
 def write_points(points: np.ndarray, path) -> None:
     """Write ``pointCloud.npy`` atomically."""
-    buf = io.BytesIO()
-    np.save(buf, np.asarray(points, dtype=np.float32))
-    write_atomic(Path(path), buf.getvalue())
+    write_atomic(Path(path), npy_bytes(np.asarray(points, dtype=np.float32)))

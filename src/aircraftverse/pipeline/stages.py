@@ -10,13 +10,14 @@ default, the two turning passes), ``trims.npy`` and ``output.json``.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import re
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .._io import npy_bytes
 
 _STEP_TIMESTAMP = re.compile(rb"(FILE_NAME\('[^']*',')([^']*)(')")
 _STEP_NAUO = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'(.*?\);)", re.S)
@@ -29,12 +30,6 @@ def point_seed(seed: int, k: int) -> int:
     """Seed of design ``k``'s point-cloud sampling, derived from the dataset seed."""
     digest = hashlib.sha256(f"points:{seed}:{k}".encode()).digest()
     return int.from_bytes(digest[:8], "big")
-
-
-def _npy(array: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    np.save(buf, array, allow_pickle=False)
-    return buf.getvalue()
 
 
 def step_bytes(assembly) -> bytes:
@@ -64,7 +59,7 @@ def geometry(ctx: dict, rec, catalog, options) -> None:
         rec.files["Geom.stp"] = step_bytes(res.assembly)
     if "cadfile.stl" in options.artifacts:
         rec.files["cadfile.stl"] = stl_bytes(res.meshes, ascii=options.stl_ascii)
-    rec.files["pointCloud.npy"] = _npy(np.asarray(res.points, dtype=np.float32))
+    rec.files["pointCloud.npy"] = npy_bytes(np.asarray(res.points, dtype=np.float32))
     d = res.drag
     rec.summary.update(
         mass_kg=float(res.mass.mass_kg),
@@ -91,7 +86,7 @@ def physics(ctx: dict, rec, catalog, options) -> None:
     trims = np.asarray(report.trims_array(), dtype=np.float64)[:51]
     output = report.output_json()
     rec.files["output.json"] = json.dumps(output).encode()
-    rec.files["trims.npy"] = _npy(trims)
+    rec.files["trims.npy"] = npy_bytes(trims)
     rec.summary["output"] = output
     trimmed = int(np.count_nonzero(np.any(trims != 0.0, axis=1)))
     rec.summary["trimmed_speed_count"] = trimmed
