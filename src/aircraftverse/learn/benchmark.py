@@ -220,7 +220,9 @@ def _report(data, profile, done, key, command, seed) -> dict:
             "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, CPU only",
             "date": time.strftime("%Y-%m-%d"), "results": results,
             "learning_curves": [{"task": t, "model": m, "train_size": s, "metrics": r["metrics"]}
-                                for (t, m, s), r in done.items() if s is not None]}
+                                for (t, m, s), r in done.items() if s is not None],
+            "training": [{"task": t, "model": m, "note": r.get("note", ""), "best_step": r.get("best_step"),
+                          "train_seconds": r["train_seconds"]} for (t, m, s), r in done.items() if s is None]}
 
 
 def _build_command(root: Path) -> str:
@@ -275,6 +277,20 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
     paper = {(t, k): max(v for _, mk, v in PAPER.get(t, []) if mk == k) for t, k, _ in cols
              if any(mk == k for _, mk, _ in PAPER.get(t, []))}
     lines.append("| paper (best of Table 1) | " + " | ".join(_fmt(paper.get((t, k))) for t, k, _ in cols) + " | |")
+    from .models import PROFILES
+
+    prof = PROFILES.get(report["profile"])
+    if prof is not None:
+        lines += ["", f"Budget (profile `{prof.name}`, this machine): boosting up to {prof.gbm_rounds:,} trees with early "
+                  f"stopping on the validation split; each torch model {prof.torch_seconds:.0f} s per task at "
+                  f"{prof.threads} threads (transformer {prof.transformer}, LSTM {prof.lstm}, point models on "
+                  f"{prof.point_points} points), keeping the epoch with the best validation loss. The paper trained "
+                  "its baselines for 200-2,000 epochs on a GPU."]
+        torch_rows = [r for r in report.get("training", []) if r["model"] in ("transformer", "lstm", "pointnet",
+                                                                               "dgcnn")]
+        if torch_rows:
+            lines += ["", "| torch model | task | training | best epoch |", "|---|---|---|---|"]
+            lines += [f"| {r['model']} | {r['task']} | {r['note']} | {r['best_step']} |" for r in torch_rows]
     lines += ["", "Paper Table 1 rows for reference: "
               + "; ".join(f"{t}: " + ", ".join(f"{m} {k} {v}" for m, k, v in rows) for t, rows in PAPER.items()), ""]
     lines += ["## Targets (best model on the test split)", "", "| task | metric | target | best | model | met |",
