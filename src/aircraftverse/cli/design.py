@@ -15,7 +15,7 @@ from ..design import (
 )
 from .._io import write_atomic
 from ._output import check_file, check_folder
-from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, read_tree
+from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, design_paths, natural_key, read_tree
 
 CONVERSIONS = {
     # name: (input file name in a design folder, output file name)
@@ -25,30 +25,13 @@ CONVERSIONS = {
 }
 
 
-def _validate_targets(file: str, breadth_first: bool) -> list[Path]:
-    """The design inputs behind one argument: the file or design folder itself, or each design folder in it."""
-    path = Path(file)
-    names = (TREE, SEQ, SEQ_BF)
-    if path.is_dir() and not any((path / n).is_file() for n in names):
-        inner = sorted((p for p in path.iterdir() if p.is_dir() and any((p / n).is_file() for n in names)),
-                       key=_natural_key)
-        if inner:
-            return inner
-    return [path]
-
-
-def _natural_key(path: Path):
-    digits = "".join(ch for ch in path.name if ch.isdigit())
-    return (path.name.rstrip("0123456789"), int(digits) if digits else -1, path.name)
-
-
 def _cmd_validate(args) -> int:
     status = 0
     from ..catalog import Catalog
 
     catalog = Catalog.load()
     for arg in args.files:
-        for target in _validate_targets(arg, args.bf):
+        for target in design_paths(arg):
             file = str(target)
             try:
                 tree = read_tree(file, args.bf)
@@ -87,7 +70,7 @@ def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) 
 def _design_folders(root: Path, input_name: str) -> list[Path]:
     if (root / input_name).is_file():
         return [root]
-    return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=_natural_key)
+    return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=natural_key)
 
 
 def _cmd_convert(args) -> int:

@@ -63,21 +63,12 @@ def _cmd_train(args) -> int:
 
 
 def _design_args(items) -> list[Path]:
-    from ..design.load import SEQ, TREE
+    from ..design.load import design_paths
 
-    paths = []
-    for item in items:
-        p = Path(item)
-        if not p.exists():
-            raise AircraftVerseError("no such file or folder", file=str(p))
-        if p.is_dir() and not any((p / n).is_file() for n in (TREE, SEQ)):
-            inner = sorted((q for q in p.iterdir() if q.is_dir() and (q / TREE).is_file()), key=lambda q: q.name)
-            if not inner:
-                raise AircraftVerseError(f"folder has no {TREE} and no design folders", file=str(p))
-            paths += inner
-        else:
-            paths.append(p)
-    return paths
+    missing = next((p for p in map(Path, items) if not p.exists()), None)
+    if missing is not None:
+        raise AircraftVerseError("no such file or folder", file=str(missing))
+    return [p for item in items for p in design_paths(item)]
 
 
 def _cmd_predict(args) -> int:

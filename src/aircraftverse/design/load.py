@@ -13,7 +13,7 @@ from pathlib import Path
 from .._io import read_json
 from ..errors import AircraftVerseError, NetlistError
 
-__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist", "read_checked_netlist"]
+__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
 
@@ -94,3 +94,21 @@ def read_checked_netlist(path, catalog=None):
         source = path / LOW_LEVEL if path.is_dir() and (path / LOW_LEVEL).is_file() else path
         raise DesignValidationError(problems, file=str(source))
     return netlist
+
+
+def natural_key(path: Path):
+    """Sort key that puts design_2 before design_10."""
+    digits = "".join(ch for ch in path.name if ch.isdigit())
+    return (path.name.rstrip("0123456789"), int(digits) if digits else -1, path.name)
+
+
+def design_paths(path) -> list[Path]:
+    """The design inputs behind one path: the file or design folder itself, or each design folder in it."""
+    path = Path(path)
+    names = (TREE, SEQ, SEQ_BF)
+    if path.is_dir() and not any((path / n).is_file() for n in names):
+        inner = sorted((p for p in path.iterdir() if p.is_dir() and any((p / n).is_file() for n in names)),
+                       key=natural_key)
+        if inner:
+            return inner
+    return [path]
