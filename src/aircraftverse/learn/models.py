@@ -304,11 +304,18 @@ class TorchModel(Surrogate):
 
     optimizer = dict(optimizer="sgd", lr=0.1, grad_clip=0.5)
 
-    def net_class(self):  # pragma: no cover - abstract
-        raise NotImplementedError
+    #: the network class in :mod:`aircraftverse.learn.nets`; its config is the profile field named like the model
+    net_name = ""
 
-    def net_config(self) -> dict:  # pragma: no cover - abstract
-        raise NotImplementedError
+    def net_class(self):
+        """The torch module class of this model."""
+        from . import nets
+
+        return getattr(nets, self.net_name)
+
+    def net_config(self) -> dict:
+        """The constructor arguments of the network (from the profile)."""
+        return dict(getattr(self.profile, self.name))
 
     def data(self, inputs: DesignInputs, target=None):  # pragma: no cover - abstract
         raise NotImplementedError
@@ -393,28 +400,14 @@ class TransformerModel(SequenceModel):
     """The paper's transformer encoder (SGD lr 0.1, clip 0.5), read out at the last real token."""
 
     name = "transformer"
-
-    def net_class(self):
-        from .nets import SequenceTransformer
-
-        return SequenceTransformer
-
-    def net_config(self):
-        return dict(self.profile.transformer)
+    net_name = "SequenceTransformer"
 
 
 class LSTMModel(SequenceModel):
     """The paper's bidirectional LSTM (SGD, clip 0.5) on packed sequences."""
 
     name = "lstm"
-
-    def net_class(self):
-        from .nets import SequenceLSTM
-
-        return SequenceLSTM
-
-    def net_config(self):
-        return dict(self.profile.lstm)
+    net_name = "SequenceLSTM"
 
 
 class PointModel(TorchModel):
@@ -433,28 +426,14 @@ class PointNetModel(PointModel):
     """PointNet (shared MLP, global max pool): the cheap point-cloud model."""
 
     name = "pointnet"
-
-    def net_class(self):
-        from .nets import PointNet
-
-        return PointNet
-
-    def net_config(self):
-        return dict(self.profile.pointnet)
+    net_name = "PointNet"
 
 
 class DGCNNModel(PointModel):
     """DGCNN (EdgeConv on a dynamic k-NN graph built in plain torch), as the paper's GCNN."""
 
     name = "dgcnn"
-
-    def net_class(self):
-        from .nets import DGCNN
-
-        return DGCNN
-
-    def net_config(self):
-        return dict(self.profile.dgcnn)
+    net_name = "DGCNN"
 
 
 MODEL_CLASSES = {m.name: m for m in (TrivialModel, GBMModel, TransformerModel, LSTMModel, PointNetModel, DGCNNModel,
