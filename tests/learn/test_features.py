@@ -33,14 +33,14 @@ def reference(catalog):
 
 
 def test_columns_are_documented():
-    assert len(FEATURE_NAMES) == len(FEATURES) == 96
+    assert len(FEATURE_NAMES) == len(FEATURES) == 113
     assert len(set(FEATURE_NAMES)) == len(FEATURE_NAMES)
     assert set(FEATURE_UNITS) == set(FEATURE_NAMES)
     assert all(desc for _n, _u, desc in FEATURES)
     for name, unit in FEATURE_UNITS.items():  # the unit is in the name unless dimensionless
         suffix = {"kg": "_kg", "m": "_m", "m^2": "_m2", "N": "_N", "W": "_W", "A": "_A", "V": "_V", "s": "_s",
                   "A*h": "_Ah", "W*h": "_Wh", "ohm": "_ohm", "rpm/V": "_rpm_per_V", "W/kg": "_W_per_kg",
-                  "N/m^2": "_N_per_m2", "W*h/kg": "_Wh_per_kg", "m/s": "_m_s"}.get(unit)
+                  "N/m^2": "_N_per_m2", "W*h/kg": "_Wh_per_kg", "m/s": "_m_s", "deg": "_deg"}.get(unit)
         assert unit == "-" or (suffix and name.endswith(suffix)), name
 
 

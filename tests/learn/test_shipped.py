@@ -36,4 +36,20 @@ def test_shipped_predictors_on_the_reference_designs():
 
 
 #: reference designs whose hover the shipped classifier gets right (of 7); see docs/learn.md
-HOVER_RIGHT_AT_LEAST = 5  # design_2 (saturated hover at 27 deg pitch) and design_12 are missed
+HOVER_RIGHT_AT_LEAST = 6  # design_2 (saturated hover at 27 deg pitch) is missed
+
+
+def test_checkpoint_of_other_features_is_a_clear_error(tmp_path):
+    import shutil
+
+    from aircraftverse.errors import AircraftVerseError
+    from aircraftverse.learn.models import load_model
+    from aircraftverse.learn.predict import DEFAULT_PREDICTORS
+
+    folder = tmp_path / "mass"
+    shutil.copytree(DEFAULT_PREDICTORS / "mass", folder)
+    meta = json.loads((folder / "model.json").read_text())
+    meta["features"] = meta["features"][:-1]
+    (folder / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(AircraftVerseError, match="other tabular features"):
+        load_model(folder)

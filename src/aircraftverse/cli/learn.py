@@ -9,7 +9,7 @@ from ..errors import AircraftVerseError
 from ._options import positive_int
 from ._output import check_file, check_folder
 
-CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "state_dict.pt", "metrics.json", "curve.png")
+CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "direct.txt", "state_dict.pt", "metrics.json", "curve.png")
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
                    "learning_curve.png")
 

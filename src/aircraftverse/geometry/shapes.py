@@ -235,6 +235,27 @@ def fuselage(d):
     return outer - inner
 
 
+def _capsule_below(length, a_y, b, cap_x, h) -> tuple[float, float]:
+    """(volume, first moment in z) of the capsule of :func:`_capsule` where local z <= h (closed form)."""
+    t = max(-1.0, min(1.0, h / b))
+    section = a_y * b * (math.asin(t) + t * math.sqrt(1.0 - t * t) + math.pi / 2.0)
+    section_z = -(2.0 * a_y * b * b / 3.0) * (1.0 - t * t) ** 1.5
+    z = t * b
+    caps = math.pi * cap_x * a_y * ((z + b) - (z**3 + b**3) / (3.0 * b * b))
+    caps_z = math.pi * cap_x * a_y * ((z * z - b * b) / 2.0 - (z**4 - b**4) / (4.0 * b * b))
+    return length * section + caps, length * section_z + caps_z
+
+
+def fuselage_centroid_mm(d) -> np.ndarray:
+    """Centroid of :func:`fuselage` in its own frame [mm], in closed form (no solid is built)."""
+    length, vert, horz = max(d["length"], 1e-3), d["vert_diameter"], d["horz_diameter"]
+    w = d.get("wall", K.FUSELAGE_WALL)
+    v_out, m_out = _capsule_below(length, horz / 2.0, vert / 2.0, vert / 2.0, vert / 2.0 - K.FUSELAGE_BOTTOM_Z)
+    v_in, m_in = _capsule_below(length, horz / 2.0 - w, vert / 2.0 - w, vert / 2.0 - w, vert / 2.0 - d["floor_height"])
+    vol = v_out - v_in
+    return np.array([0.0, 0.0, (m_out - m_in) / vol if vol > 0 else 0.0])
+
+
 def battery(d):
     return _box(d["thickness"], d["width"], d["length"], 0.0, d["width"] / 2.0, 0.0)
 

@@ -221,10 +221,16 @@ CACHE_DIR = "learn_cache"
 _INPUT_FILES = (TREE, SEQ, LOW_LEVEL)
 
 
+#: the modules whose source the cached inputs depend on
+_CODE_INPUTS = ("aircraftverse.learn.features", "aircraftverse.learn._lp", "aircraftverse.learn.tokenizer",
+                "aircraftverse.geometry.placement", "aircraftverse.geometry.shapes", "aircraftverse.physics.designs")
+
+
 def _cache_key(folders) -> str:
     """A digest of what the inputs depend on: code version, feature columns, vocabulary, and each design
     file's size and modification time."""
     import hashlib
+    import importlib.util
 
     from .. import __version__
     from .features import FEATURE_NAMES
@@ -232,6 +238,8 @@ def _cache_key(folders) -> str:
 
     h = hashlib.sha256(f"{__version__}|{','.join(FEATURE_NAMES)}".encode())
     h.update(Path(ENCODING_FILE).read_bytes())
+    for module in _CODE_INPUTS:  # a change to how the inputs are computed invalidates the cache
+        h.update(Path(importlib.util.find_spec(module).origin).read_bytes())
     for folder in folders:
         h.update(folder.name.encode())
         for name in _INPUT_FILES:

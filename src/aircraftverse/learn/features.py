@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
+from ._lp import margin_lp
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 
 __all__ = [
@@ -115,6 +116,8 @@ PROPULSION = Propulsion()
 NO_NEIGHBOUR_M = 10.0
 #: ``hover_thrust_fraction`` cap, and its value without upward thrust [-].
 NO_HOVER_FRACTION = 1000.0
+#: ``hover_moment_slack`` of a design whose rotors cannot hold its weight even with free moments
+NO_BALANCE_SLACK = 1000.0
 _UP_COS = math.cos(math.radians(30.0))
 _NACA_AREA = 0.685  # cross-section area of a NACA 4-digit section / (t·c²) [-]
 
@@ -204,6 +207,8 @@ FEATURES: tuple = (
                           "about the estimated CG, each within its current/power-capped static thrust (LP; 0 if none)"),
     ("hover_margin_exact", "-", "the same with exactly zero moments and sideways force"),
     ("hover_margin_free", "-", "the same without the moment equations"),
+    ("hover_moment_slack", "-", "smallest multiple of hover_margin's moment tolerance at which the margin reaches 1 "
+                                "(0.01-100, bisection; 1000 when no allocation holds the weight)"),
     ("hover_margin_pitched_15", "-", "hover_margin with the body pitched 15 deg nose up or down (the larger)"),
     ("hover_margin_pitched_30", "-", "the same at 30 deg"),
     ("hover_margin_pitched_45", "-", "the same at 45 deg"),
@@ -217,8 +222,25 @@ FEATURES: tuple = (
     ("ff_max_distance_m", "m", "largest speed x endurance over 1-50 m/s (momentum theory estimate)"),
     ("ff_speed_at_max_distance_m_s", "m/s", "speed of that estimate"),
     ("ff_power_at_10_m_s_W", "W", "estimated electrical power at 10 m/s (0 when it cannot fly 10 m/s)"),
+    *((f"trim_margin_v{int(v)}", "-", f"best trim LP margin over the pitch grid at {int(v)} m/s in the 300 m turn: "
+       "multiple of the (weight + turn load, body drag, wing forces) balance the rotors and wing controls can hold, "
+       "moments included (1 = just trims)") for v in (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)),
+    ("trim_margin_max", "-", "largest trim LP margin over the speed grid 0-50 m/s"),
+    ("trim_n_speeds", "-", "grid speeds (0, 2, 5, 10, ..., 50 m/s) whose trim LP margin is at least 1"),
+    ("trim_min_speed_m_s", "m/s", "slowest of them (0 when none)"),
+    ("trim_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
+    ("trim_max_distance_m", "m", "largest speed x 0.8 capacity / current of the least-power trim allocation"),
+    ("trim_speed_at_max_distance_m_s", "m/s", "speed of that distance"),
+    ("trim_pitch_at_max_distance_deg", "deg", "body pitch of that trim (grid value)"),
+    ("trim_power_at_max_distance_W", "W", "electrical power of that trim (static propeller curves)"),
+    ("trim_time_at_max_distance_s", "s", "flight time of that trim"),
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
+#: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
+PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n.startswith(("hover_margin", "hover_moment", "hover_alloc_",
+                                                                         "trim_")))
+#: the plain tabular features (counts, totals, catalog figures, static propulsion, layout) of the baseline
+BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
 _HUB_CODES = {name: i for i, name in enumerate(HUB_TYPES)}
 
@@ -307,6 +329,40 @@ def _hover_point(s: _Static, thrust_N: float, motor) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------- geometry helpers
+
+#: part kinds whose mass sits at the centroid of their shape (geometry.shapes), not at the part origin
+_SHAPED_KINDS = frozenset({"motor", "propeller", "battery", "sensor", "servo", "cargo_case", "cargo", "side_flange",
+                           "axial_flange"})
+#: wing centroid behind the quarter-chord point of the mean section [share of the mean chord]
+_WING_CENTROID_AFT = 0.17
+_LOCAL_CENTROIDS: dict = {}
+
+
+def _centroid_m(part) -> np.ndarray:
+    """A part's centre of mass in the CAD frame [m]: the centroid of its shape, in its own frame once per
+    distinct shape (a property of the catalog part, like its mass), then placed by the part's frame."""
+    if part.kind == "fuselage":
+        from ..geometry.shapes import fuselage_centroid_mm
+
+        return (part.frame.origin + part.frame.matrix @ fuselage_centroid_mm(part.dims)) * 1e-3
+    if part.kind not in _SHAPED_KINDS:
+        return part.frame.origin * 1e-3
+    key = (part.kind, tuple(sorted((k, v) for k, v in part.dims.items() if isinstance(v, (int, float, str)))))
+    local = _LOCAL_CENTROIDS.get(key)
+    if local is None:
+        from ..geometry.massprops import mesh_mass_properties
+        from ..geometry.shapes import local_manifold, manifold_arrays
+
+        try:
+            m = local_manifold(part)
+            vol, com, _inertia = mesh_mass_properties(*manifold_arrays(m)) if m is not None else (0.0, None, None)
+        except Exception:  # a shape that does not build: the origin, as before
+            vol, com = 0.0, None
+        local = np.asarray(com, dtype=float) if vol and vol > 0 else np.zeros(3)
+        if len(_LOCAL_CENTROIDS) > 20000:
+            _LOCAL_CENTROIDS.clear()
+        _LOCAL_CENTROIDS[key] = local
+    return (part.frame.origin + part.frame.matrix @ local) * 1e-3
 
 
 def _disc_box(centre, axis, radius) -> tuple[np.ndarray, np.ndarray]:
@@ -605,21 +661,23 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["extent_x_m"], f["extent_y_m"], f["extent_z_m"] = (float(v) for v in hi - lo)
     f["prop_radius_mean_m"] = float(np.mean(np.hypot(centres[:, 0], centres[:, 1]))) if n_pu else 0.0
 
-    # CG estimate: bought parts at their origins, tubes at mid-length, shell and wings at their centres
+    # CG estimate: bought parts at the centroids of their shapes, tubes at mid-length, the shell at its
+    # centroid, wings at 42 % of the mean chord
     masses, points = [], []
     for p in asm.parts:
         if p.mass_kg:
             masses.append(float(p.mass_kg))
-            points.append(p.frame.origin * 1e-3)
+            points.append(_centroid_m(p))
     for p, length in zip(tubes, tube_len):
         masses.append(length * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3)
         points.append(p.frame.origin * 1e-3 + 0.5 * length * p.frame.z)
     if fus:
         masses.append(fus_mass)
-        points.append(fus[0].frame.origin * 1e-3)
+        points.append(_centroid_m(fus[0]))
     for wi in asm.wings:
         masses.append(f["wing_mass_kg"] / max(len(asm.wings), 1))
-        points.append(np.asarray(wi.position_mm) * 1e-3)
+        chord = 0.5 * (wi.chord1_mm + wi.chord2_mm)
+        points.append((np.asarray(wi.position_mm) + _WING_CENTROID_AFT * chord * np.asarray(wi.chord_axis)) * 1e-3)
     msum = float(np.sum(masses))
     cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
     wt = t_max * np.clip(up, 0.0, None)
@@ -667,13 +725,16 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     else:
         f["n_prop_tube_hits"] = 0
 
-    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0)
+    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0, 0.0)
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
+    omega_cap = np.array([c_[2] for c_ in caps])
     spin = np.array([pu.direction for pu in pus], dtype=float)
     f.update(_hover_allocation(centres - cg, eff, spin, t_cap, q_per_t, weight, statics, pus, catalog, f))
     f.update(_forward_flight(f, weight, t_cap, up, asm, catalog))
+    f.update(_trim_margins(f, weight, centres - cg, eff, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog,
+                           cg))
     return f
 
 
@@ -686,12 +747,15 @@ _FORCE_TOL, _MOMENT_TOL = 0.01, 0.01
 _FIGURE_OF_MERIT, _PROPULSIVE_EFF, _WING_CL_SHARE = 0.6, 0.7, 0.7
 #: fixed drag areas of the estimate: the cargo case (every design carries one) and each propulsor [m^2]
 _CARGO_CASE_DRAG_M2, _PROPULSOR_DRAG_M2 = 0.036, 0.003
+#: vertical drag area of the cargo case in the trim LPs [m^2]
+_CARGO_CASE_TOP_M2 = 0.01
 
 
-def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float]:
-    """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m])."""
+def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float, float]:
+    """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m],
+    shaft speed of that thrust [rad/s])."""
     if s.thrust_max_N <= 0.0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     w = np.maximum(s.omega, 1e-9)
     torque = s.power / w
     current = torque / motor.kt_Nm_per_A + motor.idle_current_A
@@ -702,64 +766,54 @@ def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float]
     half = int(np.searchsorted(s.thrust, 0.5 * max(t_cap, 1e-9)))
     half = min(max(half, 1), len(s.thrust) - 1)
     q_t = float(torque[half] / s.thrust[half]) if s.thrust[half] > 0 else 0.0
-    return t_cap, q_t
+    return t_cap, q_t, float(s.omega[last])
 
 
 def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, catalog, f) -> dict:
     """Hover margin (LP) and the least-power balanced allocation of rotor thrusts (level hover, CAD z down)."""
-    from scipy.optimize import linprog
-
-    out = dict.fromkeys(("hover_margin", "hover_margin_exact", "hover_margin_free", *_HOVER_PITCHES_DEG, "hover_alloc_power_W", "hover_alloc_current_A",
+    out = dict.fromkeys(("hover_margin", "hover_margin_exact", "hover_margin_free", "hover_moment_slack", *_HOVER_PITCHES_DEG, "hover_alloc_power_W", "hover_alloc_current_A",
                          "hover_alloc_time_s", "hover_alloc_motor_ratio_max", "hover_alloc_battery_ratio"), 0.0)
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
+        out["hover_moment_slack"] = NO_BALANCE_SLACK
         return out
-    force = axes.T                                                  # (3, n): thrust directions
-    moment = np.cross(arms, axes).T - (spin * q_per_t)[None, :] * axes.T
-    target = np.array([0.0, 0.0, -weight])                          # thrust balances the weight (z down)
-    a_full = np.vstack([force, moment])
-    bounds = [(0.0, float(t)) for t in t_cap]
-    # equalities along gravity; the other force components and the moments within a small tolerance
-    # (the CG is an estimate, and the FDM's trim accepts small residual accelerations)
-    tol = np.r_[_FORCE_TOL * weight, _FORCE_TOL * weight, _MOMENT_TOL * weight * max(np.abs(arms).max(), 0.05)
-                * np.ones(3)]
+    a_full = _rotor_columns(arms, axes, spin, q_per_t)
+    target = np.array([0.0, 0.0, -weight, 0.0, 0.0, 0.0])        # thrust balances the weight (z down)
+    # the force components and the moments within a small tolerance (the CG is an estimate, and the
+    # FDM's trim accepts small residual accelerations)
+    tol = _tolerances(weight, arms)
+    free = a_full.copy()
+    free[3:] = 0.0
 
-    def margin(a, gravity):
-        g_hat = gravity / weight
-        basis = np.linalg.svd(g_hat[None, :])[2][1:]            # the two force directions across gravity
-        rows = np.vstack([basis @ a[:3], a[3:]])
-        a_ub = np.vstack([np.hstack([rows, np.zeros((len(rows), 1))]), np.hstack([-rows, np.zeros((len(rows), 1))])])
-        b_ub = np.r_[tol[:len(rows)], tol[:len(rows)]]
-        a_eq = np.hstack([(g_hat @ a[:3])[None, :], [[-weight]]])  # thrust along the needed direction = α W
-        res = linprog(np.r_[np.zeros(n), -1.0], A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=[0.0],
-                      bounds=bounds + [(0.0, 10.0)], method="highs")
-        return float(res.x[-1]) if res.status == 0 else 0.0
+    def margin(a, r, tol_):
+        alpha, _x = margin_lp(a, r, tol_, t_cap, 10.0)
+        return alpha if np.isfinite(alpha) else 0.0
 
-    res = linprog(np.r_[np.zeros(n), -1.0], A_eq=np.hstack([a_full, -np.r_[target, np.zeros(3)][:, None]]),
-                  b_eq=np.zeros(6), bounds=bounds + [(0.0, 10.0)], method="highs")
-    out["hover_margin_exact"] = float(res.x[-1]) if res.status == 0 else 0.0
-    out["hover_margin"] = margin(a_full, target)
-    out["hover_margin_free"] = margin(force, target)
+    out["hover_margin_exact"] = margin(a_full, target, np.zeros(6))
+    out["hover_margin"] = margin(a_full, target, tol)
+    out["hover_margin_free"] = margin(free, target, tol)
     for key, deg in _HOVER_PITCHES_DEG.items():
         tilt = math.radians(deg)
-        out[key] = max(margin(a_full, weight * np.array([sg * math.sin(tilt), 0.0, -math.cos(tilt)]))
+        out[key] = max(margin(a_full, np.r_[weight * np.array([sg * math.sin(tilt), 0.0, -math.cos(tilt)]), 0, 0, 0], tol)
                        for sg in (-1.0, 1.0))
+    if out["hover_margin_free"] >= 1.0:
+        # the smallest moment tolerance (a multiple of the one above) at which the rotors still hold the weight
+        lo, hi = -2.0, 2.0                                          # log10 of the multiple
+        if margin(a_full, target, np.r_[tol[:3], tol[3:] * 10.0**hi]) >= 1.0:
+            for _ in range(8):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if margin(a_full, target, np.r_[tol[:3], tol[3:] * 10.0**mid]) >= 1.0 else (mid, hi)
+            out["hover_moment_slack"] = 10.0**hi
+        else:
+            out["hover_moment_slack"] = NO_BALANCE_SLACK
+    else:
+        out["hover_moment_slack"] = NO_BALANCE_SLACK
     if out["hover_margin"] < 1.0:
         return out
-    # least power: cost per newton near half thrust (power grows faster than thrust: spread the load)
-    cost = np.array([float(np.interp(0.5 * t, s.thrust, s.power)) / max(0.5 * t, 1e-9) if s is not None and t > 0
-                     else 1e6 for s, t in zip(statics, t_cap)])
-    rows = np.vstack([a_full[:2], a_full[3:]])
-    res = linprog(cost, A_ub=np.vstack([rows, -rows]), b_ub=np.r_[tol[[0, 1, 2, 3, 4]], tol[[0, 1, 2, 3, 4]]],
-                  A_eq=a_full[2:3], b_eq=[-weight], bounds=bounds, method="highs")
-    if res.status != 0:
+    thrusts = _least_power(a_full, target, np.r_[tol[:2], 0.0, tol[3:]], t_cap, statics)
+    if thrusts is None:
         return out
-    cur = pw = ratio = 0.0
-    for s, pu, t in zip(statics, pus, res.x):
-        motor = catalog.motors[pu.motor_choice]
-        i_m, p_m = _hover_point(s, float(t), motor) if s is not None and t > 1e-9 else (motor.idle_current_A, 0.0)
-        cur, pw = cur + i_m, pw + p_m
-        ratio = max(ratio, i_m / motor.max_current_A if motor.max_current_A > 0 else 0.0)
+    cur, pw, ratio = _electric(thrusts, statics, pus, catalog)
     c = PROPULSION
     i_batt = cur / c.esc_efficiency
     out["hover_alloc_power_W"] = pw / c.esc_efficiency
@@ -768,6 +822,172 @@ def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, ca
     out["hover_alloc_motor_ratio_max"] = ratio
     cont = f["battery_cont_current_A"]
     out["hover_alloc_battery_ratio"] = i_batt / cont if cont > 0 else 0.0
+    return out
+
+
+def _rotor_columns(arms, axes, spin, q_per_t) -> np.ndarray:
+    """(6, n) force and moment about the CG per newton of each rotor's thrust (with its reaction torque)."""
+    return np.vstack([axes.T, np.cross(arms, axes).T - (spin * q_per_t)[None, :] * axes.T])
+
+
+def _tolerances(weight, arms) -> np.ndarray:
+    """Accepted residual force [N] and moment [N m] of the balance LPs."""
+    arm = max(float(np.abs(arms).max()) if len(arms) else 0.0, 0.05)
+    return np.r_[_FORCE_TOL * weight * np.ones(3), _MOMENT_TOL * weight * arm * np.ones(3)]
+
+
+def _least_power(a, r, tol, cap, statics):
+    """Rotor thrusts [N] of the cheapest allocation meeting ``a x = r`` within ``tol`` (None if none).
+
+    The cost per newton is taken near half thrust (power grows faster than thrust: spread the load);
+    it enters the LP scaled so far down that meeting the balance (α = 1) always comes first.
+    """
+    n = len(cap)
+    cost = np.zeros(a.shape[1])
+    for i, (s, t) in enumerate(zip(statics, cap)):
+        cost[i] = (float(np.interp(0.5 * t, s.thrust, s.power)) / max(0.5 * t, 1e-9)
+                   if s is not None and t > 0 else 1e6)
+    full = np.concatenate([cap, np.ones(a.shape[1] - n)])
+    norm = float(np.sum(cost[:n] * cap)) or 1.0
+    alpha, x = margin_lp(a, r, tol, full, 1.0, cost * (1e-6 / norm))
+    if not np.isfinite(alpha) or alpha < 1.0 - 1e-6:
+        return None
+    return x[:n]
+
+
+def _electric(thrusts, statics, pus, catalog) -> tuple[float, float, float]:
+    """(motor current sum [A], electrical power [W], largest motor current / MAX_CURRENT) of static thrusts."""
+    cur = pw = ratio = 0.0
+    for s, pu, t in zip(statics, pus, thrusts):
+        motor = catalog.motors[pu.motor_choice]
+        i_m, p_m = _hover_point(s, float(t), motor) if s is not None and t > 1e-9 else (motor.idle_current_A, 0.0)
+        cur, pw = cur + i_m, pw + p_m
+        ratio = max(ratio, i_m / motor.max_current_A if motor.max_current_A > 0 else 0.0)
+    return cur, pw, ratio
+
+
+#: the trim LP's grid: forward speeds [m/s] and body pitch angles [deg] (negative = nose down)
+_TRIM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
+_TRIM_PITCHES_DEG = tuple(float(d) for d in range(-42, 19, 6))
+#: each LP may move the pitch by up to half the grid step (gravity linearised in the pitch) [deg]
+_TRIM_PITCH_HALF_STEP_DEG = 3.0
+#: the speeds whose margins are features of their own
+_TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
+#: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
+_TURN_RADIUS_M = 300.0
+
+
+def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog, cg) -> dict:
+    """Forward-flight trim LPs: over a (speed, pitch) grid, can the rotors and the wings' controls balance
+    weight (with the turn's centripetal load), body drag and wing forces, moments included?"""
+    from ..physics.aero import wing_coefficients
+    from ..physics.constants import DEFAULT_SETTINGS as s_fdm
+    from ..physics.designs import wing_models
+
+    keys = [f"trim_margin_v{int(v)}" for v in _TRIM_MARGIN_SPEEDS] + [
+        "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
+        "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
+        "trim_time_at_max_distance_s"]
+    out = dict.fromkeys(keys, 0.0)
+    n = len(t_cap)
+    if n == 0 or weight <= 0 or not np.any(t_cap > 0):
+        return out
+    c = PROPULSION
+    rho = c.air_density
+    rot = _rotor_columns(arms, axes, spin, q_per_t)
+    tol = _tolerances(weight, arms)
+    diam = np.array([catalog.propellers[pu.propeller_choice].diameter_m for pu in pus])
+    tables = [catalog.propellers[pu.propeller_choice].table for pu in pus]
+    n_cap = np.maximum(omega_cap, 1e-9) / (2.0 * math.pi)
+    ct0 = np.array([max(float(tb.ct_at(0.0, w)), 1e-9) for tb, w in zip(tables, omega_cap)])
+    # body drag areas (x from the estimate above, z from the plan areas of the fuselage, cargo case and tubes)
+    area_x = f["ff_drag_area_m2"]
+    tubes = asm.of_kind("tube")
+    area_z = (0.8 * f["fuselage_length_m"] * 2.0 * math.sqrt(max(f["fuselage_frontal_area_m2"], 0.0) / math.pi)
+              + _CARGO_CASE_TOP_M2 + sum(p.dims["length"] * 1e-3 for p in tubes) * catalog.tube.od_m)
+    wings = wing_models(asm, catalog, first_channel=0)
+    if wings:
+        normals = np.array([w.normal for w in wings], dtype=float)
+        horizontal = np.abs(normals[:, 1]) < 1e-9
+        w_ny = np.where(horizontal, 0.0, normals[:, 1])
+        w_nz = np.where(horizontal, 1.0, normals[:, 2])
+        w_inc = np.arcsin(np.clip(normals[:, 0], -1.0, 1.0))
+        w_r = np.array([w.position_m for w in wings], dtype=float) - cg
+        d_lo = math.radians(s_fdm.wing_delta_min_deg) * s_fdm.wing_tau_a
+        d_hi = math.radians(s_fdm.wing_delta_max_deg) * s_fdm.wing_tau_a
+    energy = c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
+    h = math.radians(_TRIM_PITCH_HALF_STEP_DEG)
+    # the whole (speed, pitch) grid at once: g = speed-major index
+    v = np.repeat(np.array(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
+    th = np.tile(np.radians(_TRIM_PITCHES_DEG), len(_TRIM_SPEEDS))
+    n_g = len(v)
+    w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
+    u = np.stack([v * np.cos(th), np.zeros(n_g), v * np.sin(th)], axis=1)       # body velocity (fdm-spec §1.8)
+    # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
+    fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
+    fixed -= 0.5 * rho * np.stack([area_x * u[:, 0] * np.abs(u[:, 0]), np.zeros(n_g), area_z * u[:, 2] * np.abs(u[:, 2])],
+                                  axis=1)
+    mom = np.zeros((n_g, 3))
+    pitch_col = np.zeros((n_g, 6, 1))
+    pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
+    cols = [np.broadcast_to(rot, (n_g, *rot.shape)), pitch_col]
+    if wings:
+        coef = [np.array([getattr(w, k) for w in wings]) for k in
+                ("lift_slope_per_rad", "cl0", "cl_max", "cl_min", "cd0", "k", "cd_flat_plate")]
+        vn = u[:, 2:3] * w_nz[None, :]
+        alpha = np.arctan2(vn, u[:, 0:1])
+        qs = 0.5 * rho * (u[:, 0:1] ** 2 + vn**2) * np.array([w.area_m2 for w in wings])[None, :]
+        sa, ca = np.sin(alpha), np.cos(alpha)
+        forces = []
+        for d in (d_lo, d_hi):
+            cl, cd = wing_coefficients(alpha + d + w_inc[None, :], *coef)
+            lift, drag = qs * cl, qs * cd
+            fperp = -lift * ca - drag * sa
+            forces.append(np.stack([lift * sa - drag * ca, fperp * w_ny[None, :], fperp * w_nz[None, :]], axis=2))
+        f0, f1 = forces                                                    # (G, wings, 3)
+        fixed += f0.sum(axis=1)
+        mom += np.cross(w_r[None, :, :], f0).sum(axis=1)
+        dfw = f1 - f0
+        cols.append(np.concatenate([dfw, np.cross(w_r[None, :, :], dfw)], axis=2).transpose(0, 2, 1))
+    a_all = np.ascontiguousarray(np.concatenate(cols, axis=2))
+    r_all = -np.concatenate([fixed, mom], axis=1)
+    inflow = np.clip(u @ axes.T, 0.0, None) / (n_cap * diam)[None, :]      # advance ratio J of each rotor
+    ratio = np.stack([np.maximum(np.asarray(tb.ct_at(inflow[:, i], omega_cap[i]), dtype=float), 0.0) / ct0[i]
+                      for i, tb in enumerate(tables)], axis=1)
+    caps = np.concatenate([t_cap[None, :] * np.minimum(ratio, 1.0), np.full((n_g, 1), 2.0 * h),
+                           np.ones((n_g, len(wings)))], axis=1)
+    margins = np.array([margin_lp(a_all[g], r_all[g], tol, caps[g], 2.0)[0] for g in range(n_g)])
+    margins = np.nan_to_num(margins).reshape(len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
+    best = {"distance": 0.0}
+    speeds_ok = []
+    for k, speed in enumerate(_TRIM_SPEEDS):
+        j = int(np.argmax(margins[k]))
+        top = float(margins[k, j])
+        if speed in _TRIM_MARGIN_SPEEDS:
+            out[f"trim_margin_v{int(speed)}"] = top
+        out["trim_margin_max"] = max(out["trim_margin_max"], top)
+        if top < 1.0 or energy <= 0:
+            continue
+        speeds_ok.append(speed)
+        g = k * len(_TRIM_PITCHES_DEG) + j
+        thrusts = _least_power(a_all[g], r_all[g], tol, caps[g, :n], statics)
+        if thrusts is None:
+            continue
+        cur, pw, _ratio = _electric(thrusts, statics, pus, catalog)
+        i_batt = cur / c.esc_efficiency
+        t_flight = energy / i_batt if i_batt > 0 else 0.0
+        if speed * t_flight > best["distance"]:
+            best = {"distance": speed * t_flight, "speed": speed, "pitch": _TRIM_PITCHES_DEG[j],
+                    "power": pw / c.esc_efficiency, "time": t_flight}
+    if speeds_ok:
+        out["trim_n_speeds"] = float(len(speeds_ok))
+        out["trim_min_speed_m_s"], out["trim_max_speed_m_s"] = min(speeds_ok), max(speeds_ok)
+    if best["distance"] > 0:
+        out["trim_max_distance_m"] = best["distance"]
+        out["trim_speed_at_max_distance_m_s"] = best["speed"]
+        out["trim_pitch_at_max_distance_deg"] = best["pitch"]
+        out["trim_power_at_max_distance_W"] = best["power"]
+        out["trim_time_at_max_distance_s"] = best["time"]
     return out
 
 

@@ -203,19 +203,26 @@ def _load_booster(path: Path):
         raise AircraftVerseError(f"not a readable LightGBM model ({type(err).__name__})", file=str(path)) from None
 
 
+def _basic(x: np.ndarray) -> np.ndarray:
+    """The columns of :data:`~aircraftverse.learn.features.BASIC_FEATURES` of a feature matrix."""
+    from .features import BASIC_FEATURES, FEATURE_NAMES
+
+    return x[:, [FEATURE_NAMES.index(n) for n in BASIC_FEATURES]]
+
+
 class GBMModel(Surrogate):
-    """LightGBM on the tabular features (:mod:`aircraftverse.learn.features`)."""
+    """LightGBM on the plain tabular features (:data:`aircraftverse.learn.features.BASIC_FEATURES`)."""
 
     name = "gbm"
 
     def _fit(self, train, y_train, val, y_val):
         log = TrainLog()
-        self.booster = _train_booster(train.features, y_train, val.features, y_val, self.task.kind, self.profile,
-                                      self.seed, log)
+        self.booster = _train_booster(_basic(train.features), y_train, _basic(val.features), y_val, self.task.kind,
+                                      self.profile, self.seed, log)
         return log
 
     def predict(self, inputs):
-        return np.asarray(self.booster.predict(inputs.features), dtype=np.float64)
+        return np.asarray(self.booster.predict(_basic(inputs.features)), dtype=np.float64)
 
     def _save(self, folder):
         (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
@@ -228,12 +235,17 @@ class GBMModel(Surrogate):
 _GATES = {"hover_time": "Hover_Time", "max_distance": "Max_Distance", "max_speed": "Max_Speed"}
 
 
+#: weights of the hurdle product tried against the direct regression (on the validation split)
+_BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
 class OursModel(Surrogate):
     """Ours: physics features + gradient boosting, shaped by what the labels are.
 
     * Zero-inflated targets (hover time, max distance, max speed are 0 when nothing trims) are a
       hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor trained on the
-      positive designs only (the product is the MSE-optimal prediction).
+      positive designs only (the product is the MSE-optimal prediction), blended with a direct
+      regressor at the weight that does best on the validation split.
     * Mass is learnt as the ratio to the closed-form mass estimate of the features (so the trees
       only correct the estimate's 5–10 % bias per part mix).
     * Classification tasks: boosting with more trees and leaves than the ``gbm`` baseline.
@@ -258,7 +270,16 @@ class OursModel(Surrogate):
                                          f"({int(pos.sum())}) to fit the {self.task.name} model")
             self.booster = _train_booster(train.features[pos], y_train[pos], val.features[pos_v], y_val[pos_v],
                                           "regression", params, self.seed + 1)
-            log.note = "hurdle: P(y>0) x E[y | y>0]"
+            # a direct regressor on all designs, blended with the hurdle product at the weight that
+            # scores best on the validation split (the two err on different designs)
+            self.direct = _train_booster(train.features, y_train, val.features, y_val, "regression", params,
+                                         self.seed + 2)
+            self.blend = 1.0
+            if len(y_val) > 1 and np.var(y_val) > 0:
+                hurdle, direct = self._parts(val.features)
+                scores = {w: -np.mean((w * hurdle + (1.0 - w) * direct - y_val) ** 2) for w in _BLEND_WEIGHTS}
+                self.blend = max(scores, key=scores.get)
+            log.note = f"hurdle: P(y>0) x E[y | y>0], blended {self.blend:.2f} : {1 - self.blend:.2f} with a direct regressor"
         elif self.task.name == "mass":
             self.mode = "ratio"
             self._est = FEATURE_NAMES.index("mass_estimate_kg")
@@ -272,11 +293,17 @@ class OursModel(Surrogate):
                                           self.seed, log)
         return log
 
+    def _parts(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(hurdle product, direct regression) of a hurdle model, both clipped at 0."""
+        hurdle = self.gate.predict(x) * np.maximum(self.booster.predict(x), 0.0)
+        direct = np.maximum(self.direct.predict(x), 0.0) if self.direct is not None else hurdle
+        return hurdle, direct
+
     def predict(self, inputs):
         x = inputs.features
         if self.mode == "hurdle":
-            p = self.gate.predict(x)
-            return np.asarray(p * np.maximum(self.booster.predict(x), 0.0), dtype=np.float64)
+            hurdle, direct = self._parts(x)
+            return np.asarray(self.blend * hurdle + (1.0 - self.blend) * direct, dtype=np.float64)
         if self.mode == "ratio":
             from .features import FEATURE_NAMES
 
@@ -285,18 +312,22 @@ class OursModel(Surrogate):
         return np.asarray(self.booster.predict(x), dtype=np.float64)
 
     def config(self):
-        return {"mode": self.mode}
+        return {"mode": self.mode, **({"blend": self.blend} if self.mode == "hurdle" else {})}
 
     def _save(self, folder):
         (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
         if self.mode == "hurdle":
             (folder / "gate.txt").write_text(_model_text(self.gate), encoding="utf-8")
+            if self.blend < 1.0:
+                (folder / "direct.txt").write_text(_model_text(self.direct), encoding="utf-8")
 
     def _load(self, folder, config):
         self.mode = config.get("mode", "plain")
         self.booster = _load_booster(folder / "booster.txt")
         if self.mode == "hurdle":
             self.gate = _load_booster(folder / "gate.txt")
+            self.blend = float(config.get("blend", 1.0))
+            self.direct = _load_booster(folder / "direct.txt") if self.blend < 1.0 else None
 
 
 class TorchModel(Surrogate):
@@ -454,8 +485,12 @@ def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     model.save(folder)
+    from .features import FEATURE_NAMES
+
     meta = {"format": CHECKPOINT_FORMAT, "task": model.task.name, "model": model.name, "profile": model.profile.name,
             "seed": model.seed, "config": model.config(), **(extra or {})}
+    if isinstance(model, (GBMModel, OursModel)):
+        meta["features"] = list(FEATURE_NAMES)
     if getattr(model, "val_positive_probabilities", None) is not None:
         meta["val_positive_probabilities"] = model.val_positive_probabilities
     write_atomic(folder / "model.json", json.dumps(meta, indent=1, allow_nan=False) + "\n")
@@ -479,6 +514,13 @@ def load_model(folder, task: str | None = None) -> Surrogate:
         if task is not None and meta["task"] != task:
             raise AircraftVerseError(f"this checkpoint is a {meta['task']} model, not {task}", file=str(meta_path))
         model = make_model(meta["model"], model_task, get_profile(meta["profile"]), int(meta.get("seed", 0)))
+        if isinstance(model, (GBMModel, OursModel)):
+            from .features import FEATURE_NAMES
+
+            if meta.get("features") != list(FEATURE_NAMES):
+                raise AircraftVerseError(f"this checkpoint was trained on other tabular features "
+                                         f"({len(meta.get('features') or [])} columns, this version computes "
+                                         f"{len(FEATURE_NAMES)}): retrain it", file=str(meta_path))
         model._load(folder, meta.get("config") or {})
         if meta.get("val_positive_probabilities") is not None:
             model.val_positive_probabilities = [float(v) for v in meta["val_positive_probabilities"]]

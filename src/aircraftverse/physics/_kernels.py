@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "TrimArrays", "flat", "accelerations", "linearisation", "lm_batch", "residual_jacobian", "minimax_step"]
+__all__ = ["AVAILABLE", "TrimArrays", "bland_simplex", "flat", "accelerations", "linearisation", "lm_batch", "residual_jacobian", "minimax_step"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -692,6 +692,49 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
 
 
 
+def bland_simplex(tab, basis, r, w, max_iter, eps):
+    """Optimise a dense simplex tableau in place with Bland's rule; True when optimal.
+
+    ``tab`` is (r + 1, w + 1): constraint rows 0…r−1 with the right-hand side in column w, the
+    reduced costs (of a maximisation) in row r; ``basis`` holds each row's basic column. False
+    when ``max_iter`` pivots did not reach the optimum or the LP is unbounded.
+    """
+    for _it in range(max_iter):
+        col = -1
+        for j in range(w):      # Bland: the first improving column
+            if tab[r, j] < -eps:
+                col = j
+                break
+        if col < 0:
+            return True
+        row = -1
+        best = 0.0
+        cmax = 0.0
+        for k in range(r):
+            if abs(tab[k, col]) > cmax:
+                cmax = abs(tab[k, col])
+        ptol = max(1e-9 * cmax, 1e-14)
+        for k in range(r):
+            if tab[k, col] > ptol:
+                ratio = max(tab[k, w], 0.0) / tab[k, col]
+                if row < 0 or ratio < best - eps or (abs(ratio - best) <= eps and basis[k] < basis[row]):
+                    row = k
+                    best = ratio
+        if row < 0:
+            return False        # unbounded
+        piv = tab[row, col]
+        for j in range(w + 1):
+            tab[row, j] /= piv
+        for k in range(r + 1):
+            if k != row:
+                f = tab[k, col]
+                if f != 0.0:
+                    for j in range(w + 1):
+                        tab[k, j] -= f * tab[row, j]
+        basis[row] = col
+    return False
+
+
 def _minimax_lp(jac, a, lo, hi, d_out):
     """min_d max_k |a_k + (jac·d)_k| subject to lo ≤ d ≤ hi (lo ≤ 0 ≤ hi); returns that maximum.
 
@@ -741,42 +784,7 @@ def _minimax_lp(jac, a, lo, hi, d_out):
         tab[k, nv + k] = 1.0
         basis[k] = nv + k
     tab[r, n] = -1.0            # objective row: reduced costs of max q
-    eps = 1e-12
-    done = False
-    for _it in range(50 * r):
-        col = -1
-        for j in range(w):      # Bland: the first improving column
-            if tab[r, j] < -eps:
-                col = j
-                break
-        if col < 0:
-            done = True
-            break
-        row = -1
-        best = 0.0
-        cmax = 0.0
-        for k in range(r):
-            if abs(tab[k, col]) > cmax:
-                cmax = abs(tab[k, col])
-        ptol = max(1e-9 * cmax, 1e-14)
-        for k in range(r):
-            if tab[k, col] > ptol:
-                ratio = max(tab[k, w], 0.0) / tab[k, col]
-                if row < 0 or ratio < best - eps or (abs(ratio - best) <= eps and basis[k] < basis[row]):
-                    row = k
-                    best = ratio
-        if row < 0:
-            break               # unbounded: cannot happen (q <= T0)
-        piv = tab[row, col]
-        for j in range(w + 1):
-            tab[row, j] /= piv
-        for k in range(r + 1):
-            if k != row:
-                f = tab[k, col]
-                if f != 0.0:
-                    for j in range(w + 1):
-                        tab[k, j] -= f * tab[row, j]
-        basis[row] = col
+    done = bland_simplex(tab, basis, r, w, 50 * r, 1e-12)
     if not done:
         return math.nan
     for i in range(n):
@@ -813,6 +821,7 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _dot = _jit(_dot)
     _amax = _jit(_amax)
     _lm_kernel = _jit(_lm_kernel)
+    bland_simplex = _jit(bland_simplex)
     _minimax_lp = _jit(_minimax_lp)
 
 

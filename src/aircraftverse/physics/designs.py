@@ -150,7 +150,7 @@ def model_from_assembly(
             cg_m=np.asarray(cg_m, dtype=float),
             inertia_kg_m2=np.asarray(inertia_kg_m2, dtype=float),
             propellers=props,
-            wings=_wings(asm, catalog, first_channel=len(props)),
+            wings=wing_models(asm, catalog, first_channel=len(props)),
             batteries=[battery],
             drag_areas_m2=np.asarray(drag_areas_m2, dtype=float),
             drag_center_m=None if drag_center_m is None else np.asarray(drag_center_m, dtype=float),
@@ -204,7 +204,7 @@ def _propellers(asm, catalog) -> list:
     return props
 
 
-def _wings(asm, catalog, *, first_channel: int) -> list:
+def wing_models(asm, catalog, *, first_channel: int = 0) -> list:
     """One :class:`Wing` per wing of the assembly, channels after the propellers'."""
     wings = []
     for i, w in enumerate(asm.wings):
