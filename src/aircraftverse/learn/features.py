@@ -839,17 +839,18 @@ def _tolerances(weight, arms) -> np.ndarray:
 def _least_power(a, r, tol, cap, statics):
     """Rotor thrusts [N] of the cheapest allocation meeting ``a x = r`` within ``tol`` (None if none).
 
-    The cost per newton is taken near half thrust (power grows faster than thrust: spread the load);
-    it enters the LP scaled so far down that meeting the balance (α = 1) always comes first.
+    ``cap`` bounds every column of ``a``: the rotors first (one per entry of ``statics``), then any
+    free variables (pitch, wing controls), which cost nothing. The cost per newton is taken near half
+    thrust (power grows faster than thrust: spread the load); it enters the LP scaled so far down
+    that meeting the balance (α = 1) always comes first.
     """
-    n = len(cap)
+    n = len(statics)
     cost = np.zeros(a.shape[1])
-    for i, (s, t) in enumerate(zip(statics, cap)):
+    for i, (s, t) in enumerate(zip(statics, cap[:n])):
         cost[i] = (float(np.interp(0.5 * t, s.thrust, s.power)) / max(0.5 * t, 1e-9)
                    if s is not None and t > 0 else 1e6)
-    full = np.concatenate([cap, np.ones(a.shape[1] - n)])
-    norm = float(np.sum(cost[:n] * cap)) or 1.0
-    alpha, x = margin_lp(a, r, tol, full, 1.0, cost * (1e-6 / norm))
+    norm = float(np.sum(cost[:n] * cap[:n])) or 1.0
+    alpha, x = margin_lp(a, r, tol, cap, 1.0, cost * (1e-6 / norm))
     if not np.isfinite(alpha) or alpha < 1.0 - 1e-6:
         return None
     return x[:n]
@@ -970,7 +971,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
             continue
         speeds_ok.append(speed)
         g = k * len(_TRIM_PITCHES_DEG) + j
-        thrusts = _least_power(a_all[g], r_all[g], tol, caps[g, :n], statics)
+        thrusts = _least_power(a_all[g], r_all[g], tol, caps[g], statics)
         if thrusts is None:
             continue
         cur, pw, _ratio = _electric(thrusts, statics, pus, catalog)
