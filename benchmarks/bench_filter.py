@@ -34,9 +34,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     from aircraftverse.cli import main as cli
-    from aircraftverse.learn.data import inputs_of_trees
     from aircraftverse.learn.filter import load_filter
-    from aircraftverse.pipeline.build import BuildSpec, _state
 
     work = Path(args.work)
     common = ["--n", str(args.n), "--seed", str(args.seed), "--workers", str(args.workers), "-q", "--no-turns",
@@ -48,12 +46,13 @@ def main() -> None:
         seconds[name] = time.perf_counter() - t0
     plain, filtered = _hover(work / "random"), _hover(work / "filtered")
     filt = load_filter(args.checkpoint, args.recall)
-    _catalog, gen = _state(BuildSpec(n=args.n, seed=args.seed))
-    ks = sorted(plain)
-    p = filt.model.predict(inputs_of_trees([gen.design(args.seed, k) for k in ks]))
-    hov = np.array([plain[k] > 0 for k in ks])
-    passed = p >= filt.threshold
     screening = [json.loads(line) for line in (work / "filtered" / "screening.jsonl").read_text().splitlines()]
+    # the filtered build screened every draw k <= n (it needs at least n draws); for those, accepted is
+    # exactly P(hover) >= threshold, so the screening table is the filter's verdict on the unfiltered designs
+    verdict = {row["k"]: row["accepted"] for row in screening}
+    ks = sorted(plain)
+    hov = np.array([plain[k] > 0 for k in ks])
+    passed = np.array([verdict[k] for k in ks])
     result = {
         "checkpoint": str(args.checkpoint), "seed": args.seed, "budget": args.n, "recall_target": args.recall,
         "threshold": filt.threshold,

@@ -27,6 +27,7 @@ def main() -> None:
     torch.set_num_threads(1)
     from aircraftverse.catalog import Catalog
     from aircraftverse.cli import main as cli
+    from aircraftverse.design.load import design_paths
     from aircraftverse.learn.predict import load_predictors, predict_designs
     from aircraftverse.pipeline.evaluate import EvaluateOptions, evaluate
     from aircraftverse.design.generator import Generator
@@ -34,7 +35,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "designs"
         assert cli(["generate", "-n", str(args.n), "--seed", str(args.seed), "--out", str(root), "--no-progress"]) == 0
-        folders = sorted(root.glob("design_*"), key=lambda p: int(p.name.split("_")[1]))
+        folders = design_paths(root)
         models = load_predictors()
         predict_designs(folders[:5], models)  # warm caches (catalog, tokenizer, placement specs)
         runs = []

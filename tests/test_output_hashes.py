@@ -27,14 +27,13 @@ Regenerate the recorded hashes (only when an output is *meant* to change) with
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import os
 from pathlib import Path
 
-import numpy as np
 import pytest
 
+from aircraftverse._io import npy_bytes
 from refdata import REFERENCE, REFERENCE_DESIGNS, SHARED, require_shared
 
 pytest.importorskip("build123d")  # the geometry stage (STEP, STL) needs the cad extra
@@ -53,12 +52,6 @@ SWRI_INP = SHARED / "reference" / "swri_fdm_example" / "fdm_input_8prop.inp"
 
 def _sha(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
-
-
-def _npy(array) -> bytes:
-    buf = io.BytesIO()
-    np.save(buf, np.asarray(array), allow_pickle=False)
-    return buf.getvalue()
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +76,7 @@ def _report_hashes(report) -> dict:
     record = report.record()
     record.pop("timings_s")
     return {
-        "trims.npy": _sha(_npy(report.trims_array())),
+        "trims.npy": _sha(npy_bytes(report.trims_array())),
         "output.json": _sha(json.dumps(report.output_json(), indent=1).encode()),
         "flight.json": _sha(json.dumps(record, indent=1, allow_nan=False).encode()),
     }
@@ -106,30 +99,25 @@ def _check(group: str, current: dict) -> None:
     assert not bad, f"{group}: {len(bad)} output(s) differ from the recorded bytes:\n" + "\n".join(bad)
 
 
-def test_generated_designs_give_the_recorded_files(catalog):
+def _generated_hashes(catalog, ks, options) -> dict:
+    """The file hashes of the generated designs ``ks`` of SEED evaluated with ``options``."""
     from aircraftverse.design import Generator
     from aircraftverse.pipeline import evaluate
 
     gen = Generator(catalog=catalog)
-    options = _options()
-    current = {}
-    for k in GENERATED_K:
-        rec = evaluate(gen.design(SEED, k), catalog, options, k=k, seed=SEED)
-        current[f"seed{SEED}_k{k}"] = _file_hashes(rec)
-    _check("generated", current)
+    return {f"seed{SEED}_k{k}": _file_hashes(evaluate(gen.design(SEED, k), catalog, options, k=k, seed=SEED))
+            for k in ks}
+
+
+def test_generated_designs_give_the_recorded_files(catalog):
+    _check("generated", _generated_hashes(catalog, GENERATED_K, _options()))
 
 
 def test_generated_flights_give_the_recorded_files(catalog):
-    from aircraftverse.design import Generator
-    from aircraftverse.pipeline import EvaluateOptions, evaluate
+    from aircraftverse.pipeline import EvaluateOptions
 
-    gen = Generator(catalog=catalog)
     options = EvaluateOptions(points=POINTS, turns=True, artifacts=("trims.npy", "output.json"))
-    current = {}
-    for k in FLIGHT_K:
-        rec = evaluate(gen.design(SEED, k), catalog, options, k=k, seed=SEED)
-        current[f"seed{SEED}_k{k}"] = _file_hashes(rec)
-    _check("generated_flight", current)
+    _check("generated_flight", _generated_hashes(catalog, FLIGHT_K, options))
 
 
 def test_reference_designs_give_the_recorded_files(catalog):

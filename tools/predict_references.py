@@ -14,9 +14,10 @@ REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference" 
 
 
 def main() -> int:
+    from aircraftverse.design.load import design_paths
     from aircraftverse.learn.predict import predict_designs
 
-    folders = sorted((p for p in REFERENCE.glob("design_*") if p.is_dir()), key=lambda p: int(p.name.split("_")[1]))
+    folders = design_paths(REFERENCE)
     if not folders:
         print(f"no reference designs under {REFERENCE}", file=sys.stderr)
         return 2

@@ -34,8 +34,7 @@ def main() -> int:
     shutil.rmtree(tmp, ignore_errors=True)
     for name in TASKS:
         outcome = train(data, ALL[name], "ours", PROFILES["ship"], seed=0)
-        folder = write_checkpoint(outcome, tmp / name, data)
-        (folder / "curve.png").unlink()  # keep the package small: the curve is in metrics.json
+        write_checkpoint(outcome, tmp / name, data, curve=False)  # small package: the curve is in metrics.json
         print(name, {k: round(v, 4) for k, v in outcome.metrics["test"].items()}, f"{outcome.train_seconds:.1f} s",
               flush=True)
     size = sum(p.stat().st_size for p in tmp.rglob("*") if p.is_file())

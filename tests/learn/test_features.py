@@ -10,7 +10,8 @@ import pytest
 from refdata import REFERENCE, REFERENCE_DESIGNS, require_shared
 
 from aircraftverse.design import count_parts
-from aircraftverse.learn import FEATURE_NAMES, FEATURE_UNITS, design_features, feature_matrix, features, read_features
+from aircraftverse.learn import FEATURE_NAMES, FEATURE_UNITS, design_features, feature_matrix, read_features
+from aircraftverse.learn.features import features
 from aircraftverse.learn.features import FEATURES, MATERIALS, PROPULSION
 
 

@@ -72,16 +72,17 @@ def check_folder(path, own: Collection[str] | Callable[[Path], bool], *, force: 
 
 
 def _looks_like(path: Path, kind: str) -> bool:
-    try:
-        head = path.read_bytes()[:4096] if kind == "json" else path.open("rb").read(16)
-    except OSError:
-        return False
     if kind == "json":
         try:
             json.loads(path.read_text(encoding="utf-8"))
             return True
         except (ValueError, OSError):
             return False
+    try:
+        with path.open("rb") as f:
+            head = f.read(4096)
+    except OSError:
+        return False
     if kind == "npy":
         return head.startswith(b"\x93NUMPY")
     if kind == "npz":
@@ -91,7 +92,7 @@ def _looks_like(path: Path, kind: str) -> bool:
     if kind == "csv":
         return head[:6] == b"design"
     if kind == "svg":
-        return b"<svg" in path.read_bytes()[:4096] or head.startswith(b"<?xml")
+        return b"<svg" in head or head.startswith(b"<?xml")
     signature = IMAGE_FORMATS.get(f".{kind}", (None, None))[1]
     return bool(signature) and head.startswith(signature)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import json
-import re
 import sys
 import zipfile
 from pathlib import Path
@@ -12,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import npy_bytes, write_atomic
-from ..design.load import SEQ, TREE
+from ..design.load import SEQ, TREE, natural_key
 from ..errors import AircraftVerseError
 from ._output import check_file
 
@@ -23,11 +22,6 @@ _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # fixed member time: the same input gives byt
 def _is_design(path: Path) -> bool:
     """True for a design file or a folder holding a sequence or tree."""
     return path.is_file() or any((path / n).is_file() for n in _DESIGN_FILES)
-
-
-def _natural(name: str) -> list:
-    """Sort key that puts design_2 before design_10."""
-    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
 
 
 def _npy_bytes(a: np.ndarray) -> bytes:
@@ -96,7 +90,7 @@ def _cmd_tokenize(args) -> int:
         write_atomic(out, _npy_bytes(X))
         print(json.dumps({"out": str(out), "designs": 1, "tokens": int(X.shape[0]), "dim": tok.dim}))
         return 0
-    folders = sorted((p for p in src.iterdir() if p.is_dir() and _is_design(p)), key=lambda p: _natural(p.name))
+    folders = sorted((p for p in src.iterdir() if p.is_dir() and _is_design(p)), key=natural_key)
     if not folders:
         raise AircraftVerseError(f"no design folder (with {' or '.join(_DESIGN_FILES)}) found", file=str(src))
     arrays, failed = {}, 0

@@ -8,6 +8,7 @@ netlist (compiled from the tree when the input has none). Errors are
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from .._io import read_json
@@ -81,14 +82,24 @@ def read_checked_netlist(path, catalog=None):
     from ..errors import DesignValidationError
     from .validate import check
 
+    from .compile import compile_netlist
+
     catalog = catalog or Catalog.load()
     path = Path(path)
     tree_file = path
     if path.is_dir():
         tree_file = next((path / n for n in (TREE, SEQ, SEQ_BF) if (path / n).is_file()), None)
+    tree = None
     if tree_file is not None and not (tree_file.is_file() and _is_netlist(read_json(tree_file))):
-        check(read_tree(tree_file), catalog, file=str(tree_file))
-    netlist = read_netlist(path)
+        tree = read_tree(tree_file)
+        check(tree, catalog, file=str(tree_file))
+    if tree is None or (path.is_dir() and (path / LOW_LEVEL).is_file()):
+        netlist = read_netlist(path)
+    else:  # compile the tree already read and checked (read_netlist would read it again)
+        try:
+            netlist = compile_netlist(tree)
+        except AircraftVerseError as err:
+            raise err if path.is_dir() else err.with_file(path)
     problems = netlist.check(catalog)
     if problems:
         source = path / LOW_LEVEL if path.is_dir() and (path / LOW_LEVEL).is_file() else path
@@ -97,9 +108,9 @@ def read_checked_netlist(path, catalog=None):
 
 
 def natural_key(path: Path):
-    """Sort key that puts design_2 before design_10."""
-    digits = "".join(ch for ch in path.name if ch.isdigit())
-    return (path.name.rstrip("0123456789"), int(digits) if digits else -1, path.name)
+    """Sort key that puts design_2 before design_10 (every run of digits compares as a number)."""
+    parts = re.split(r"(\d+)", Path(path).name)
+    return tuple(int(p) if i % 2 else p for i, p in enumerate(parts))
 
 
 def design_paths(path) -> list[Path]:

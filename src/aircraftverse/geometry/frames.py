@@ -8,6 +8,7 @@ point ``p_local`` maps to ``origin + matrix @ p_local``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -54,15 +55,19 @@ class Frame:
         """The CAD frame itself."""
         return cls(np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
 
-    @property
+    @cached_property
     def y(self) -> np.ndarray:
-        """Local y axis = z × x."""
-        return np.cross(self.z, self.x)
+        """Local y axis = z × x (read-only)."""
+        y = np.cross(self.z, self.x)
+        y.setflags(write=False)
+        return y
 
-    @property
+    @cached_property
     def matrix(self) -> np.ndarray:
-        """(3, 3) float: columns are the local x, y, z axes in CAD coordinates."""
-        return np.column_stack([self.x, self.y, self.z])
+        """(3, 3) float: columns are the local x, y, z axes in CAD coordinates (read-only)."""
+        m = np.column_stack([self.x, self.y, self.z])
+        m.setflags(write=False)
+        return m
 
     def to_global(self, pts) -> np.ndarray:
         """Map local points (n, 3) [mm] to CAD coordinates."""

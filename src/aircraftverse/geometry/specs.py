@@ -11,6 +11,7 @@ sensors, cargo) are constants of :mod:`aircraftverse.geometry.constants`.
 from __future__ import annotations
 
 import json
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -119,4 +120,14 @@ def default_specs(catalog=None) -> ComponentSpecs:
                 "no component catalog available: pass catalog=ComponentSpecs.from_corpus(<corpus folder>)"
             ) from None
         catalog = Catalog.load()
-    return ComponentSpecs.from_catalog(catalog)
+    try:
+        specs = _SPECS_OF.get(catalog)
+    except TypeError:  # not weak-referenceable: build every time
+        return ComponentSpecs.from_catalog(catalog)
+    if specs is None:
+        specs = _SPECS_OF[catalog] = ComponentSpecs.from_catalog(catalog)
+    return specs
+
+
+#: the specs of each catalog object, built once (a catalog is immutable once loaded)
+_SPECS_OF: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()

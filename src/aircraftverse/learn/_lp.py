@@ -1,6 +1,6 @@
 """A small dense simplex for the surrogates' force/moment balance LPs (hover and trim margins).
 
-The features solve 60 or so LPs per design with a handful of variables each; scipy's ``linprog``
+The features solve ≈ 150 LPs per design with a handful of variables each; scipy's ``linprog``
 spends ≈1.5 ms per call on input checks and HiGHS set-up, the compiled tableau below ≈10-30 µs
 (the predictor's budget is 10 ms per design). Every LP has the form
 

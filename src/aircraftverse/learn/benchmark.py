@@ -305,17 +305,15 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
             ok = "yes" if best >= target else f"no ({best - target:+.4f})"
             lines.append(f"| {t} | {k} | {target} | {best:.4f} | {bm} | {ok} |")
     if any(curves.values()):
-        lines += ["", f"## Learning curve ({curve_model})", "", "| task | " + " | ".join(
-            str(s) for s in sorted({s for c in curves.values() for s, _ in c})) + " |", "|---|" + "---|" * len(
-            {s for c in curves.values() for s, _ in c})]
         sizes = [s for s in LEARNING_CURVE_SIZES if any(s == p for c in curves.values() for p, _ in c)]
-        lines[-2:] = ["| task | " + " | ".join(f"{s:,}" for s in sizes) + " | full training split |",
-                      "|---|" + "---|" * (len(sizes) + 1)]
+        lines += ["", f"## Learning curve ({curve_model})", "",
+                  "| task | " + " | ".join(f"{s:,}" for s in sizes) + " | full training split |",
+                  "|---|" + "---|" * (len(sizes) + 1)]
         for t, c in curves.items():
             d = dict(c)
             full = c[-1] if c and c[-1][0] not in sizes else (None, None)
-            lines.append(f"| {t} ({TASKS[t].metrics[0]}) | " + " | ".join(_fmt(d.get(s)) for s in sizes)
-                         + f" | {_fmt(full[1])} ({full[0]:,} designs) |" if full[0] else " | – |")
+            last = f" | {_fmt(full[1])} ({full[0]:,} designs) |" if full[0] else " | – |"
+            lines.append(f"| {t} ({TASKS[t].metrics[0]}) | " + " | ".join(_fmt(d.get(s)) for s in sizes) + last)
         lines += ["", "![learning curve](learning_curve.png)"]
     lines += ["", "![hover ROC/PR](roc_pr_hover.png) ![interference ROC/PR](roc_pr_interference.png)", ""]
     return "\n".join(lines) + "\n"

@@ -221,16 +221,15 @@ CACHE_DIR = "learn_cache"
 _INPUT_FILES = (TREE, SEQ, LOW_LEVEL)
 
 
-#: the modules whose source the cached inputs depend on
-_CODE_INPUTS = ("aircraftverse.learn.features", "aircraftverse.learn._lp", "aircraftverse.learn.tokenizer",
-                "aircraftverse.geometry.placement", "aircraftverse.geometry.shapes", "aircraftverse.physics.designs")
+#: the code the cached inputs depend on: these subpackages' sources, and learn's input modules
+_CODE_PACKAGES = ("catalog", "design", "geometry", "physics")
+_CODE_MODULES = ("learn/features.py", "learn/_lp.py", "learn/tokenizer.py", "learn/data.py")
 
 
 def _cache_key(folders) -> str:
-    """A digest of what the inputs depend on: code version, feature columns, vocabulary, and each design
-    file's size and modification time."""
+    """A digest of what the inputs depend on: code version and source, feature columns, vocabulary, and each
+    design file's size and modification time."""
     import hashlib
-    import importlib.util
 
     from .. import __version__
     from .features import FEATURE_NAMES
@@ -238,8 +237,11 @@ def _cache_key(folders) -> str:
 
     h = hashlib.sha256(f"{__version__}|{','.join(FEATURE_NAMES)}".encode())
     h.update(Path(ENCODING_FILE).read_bytes())
-    for module in _CODE_INPUTS:  # a change to how the inputs are computed invalidates the cache
-        h.update(Path(importlib.util.find_spec(module).origin).read_bytes())
+    package = Path(__file__).resolve().parents[1]
+    sources = [p for d in _CODE_PACKAGES for p in sorted((package / d).rglob("*.py"))]
+    for path in sources + [package / m for m in _CODE_MODULES]:  # a code change invalidates the cache
+        h.update(path.relative_to(package).as_posix().encode())
+        h.update(path.read_bytes())
     for folder in folders:
         h.update(folder.name.encode())
         for name in _INPUT_FILES:

@@ -37,6 +37,11 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
+from ..errors import GeometryBuildError
+from ..geometry.massprops import DEFAULT_MATERIALS as _GEOMETRY_MATERIALS
+from ..geometry.massprops import mesh_mass_properties
+from ..geometry.shapes import fuselage_centroid_mm, local_manifold, manifold_arrays
+from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 from ._lp import margin_lp
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 
@@ -58,10 +63,10 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Materials:
-    """Material constants of the closed-form mass estimate (the geometry stage's defaults).
+    """Material constants of the closed-form mass estimate, in SI units.
 
-    The values equal :class:`aircraftverse.geometry.massprops.Materials` (tested); they are
-    repeated here because that module needs the ``cad`` extra (manifold3d).
+    Taken from the geometry stage's :data:`aircraftverse.geometry.massprops.DEFAULT_MATERIALS`
+    (kg/mm^3 there).
 
     Attributes
     ----------
@@ -75,15 +80,16 @@ class Materials:
         Mass in every design not in any catalog figure (ESC, wiring) [kg].
     """
 
-    tube_density_kg_m3: float = 1550.0
-    fuselage_density_kg_m3: float = 928.0
-    wing_density_kg_m3: float = 33.8
-    fixed_mass_kg: float = 0.2269
+    tube_density_kg_m3: float = _GEOMETRY_MATERIALS.tube_density * 1e9
+    fuselage_density_kg_m3: float = _GEOMETRY_MATERIALS.fuselage_density * 1e9
+    wing_density_kg_m3: float = _GEOMETRY_MATERIALS.wing_density * 1e9
+    fixed_mass_kg: float = _GEOMETRY_MATERIALS.fixed_mass_kg
 
 
 @dataclass(frozen=True)
 class Propulsion:
-    """Constants of the static propulsion estimate (the SwRI FDM defaults, ``physics.constants``).
+    """Constants of the static propulsion estimate: the flight-dynamics model's
+    (:data:`aircraftverse.physics.constants.DEFAULT_SETTINGS`) plus the estimate's own grid.
 
     Attributes
     ----------
@@ -101,10 +107,10 @@ class Propulsion:
         Shaft-speed grid points between 0 and the no-load speed [-].
     """
 
-    gravity: float = 9.80
-    air_density: float = 1.225
-    esc_efficiency: float = 0.95
-    usable_capacity_fraction: float = 0.8
+    gravity: float = FDM_SETTINGS.gravity
+    air_density: float = FDM_SETTINGS.air_density
+    esc_efficiency: float = FDM_SETTINGS.esc_efficiency
+    usable_capacity_fraction: float = FDM_SETTINGS.usable_capacity_fraction
     ct_scale: float = FDM_CT_SCALE
     cp_scale: float = FDM_CP_SCALE
     n_speeds: int = 256
@@ -122,6 +128,17 @@ _UP_COS = math.cos(math.radians(30.0))
 _NACA_AREA = 0.685  # cross-section area of a NACA 4-digit section / (t·c²) [-]
 
 #: (name, unit, description) of every column, in column order.
+#: the trim LP's grid: forward speeds [m/s] and body pitch angles [deg] (negative = nose down)
+_TRIM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
+_TRIM_PITCHES_DEG = tuple(float(d) for d in range(-42, 19, 6))
+#: each LP may move the pitch by up to half the grid step (gravity linearised in the pitch) [deg]
+_TRIM_PITCH_HALF_STEP_DEG = 3.0
+#: the speeds whose margins are features of their own
+_TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
+#: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
+_TURN_RADIUS_M = abs(FDM_SETTINGS.turn_radii_m[-1])
+
+
 FEATURES: tuple = (
     ("hub_type_code", "-", "index of the hub node type in design.nodes.HUB_TYPES"),
     ("hub_arms", "-", "arm connectors of the main hub"),
@@ -224,7 +241,7 @@ FEATURES: tuple = (
     ("ff_power_at_10_m_s_W", "W", "estimated electrical power at 10 m/s (0 when it cannot fly 10 m/s)"),
     *((f"trim_margin_v{int(v)}", "-", f"best trim LP margin over the pitch grid at {int(v)} m/s in the 300 m turn: "
        "multiple of the (weight + turn load, body drag, wing forces) balance the rotors and wing controls can hold, "
-       "moments included (1 = just trims)") for v in (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)),
+       "moments included (1 = just trims)") for v in _TRIM_MARGIN_SPEEDS),
     ("trim_margin_max", "-", "largest trim LP margin over the speed grid 0-50 m/s"),
     ("trim_n_speeds", "-", "grid speeds (0, 2, 5, 10, ..., 50 m/s) whose trim LP margin is at least 1"),
     ("trim_min_speed_m_s", "m/s", "slowest of them (0 when none)"),
@@ -342,21 +359,16 @@ def _centroid_m(part) -> np.ndarray:
     """A part's centre of mass in the CAD frame [m]: the centroid of its shape, in its own frame once per
     distinct shape (a property of the catalog part, like its mass), then placed by the part's frame."""
     if part.kind == "fuselage":
-        from ..geometry.shapes import fuselage_centroid_mm
-
         return (part.frame.origin + part.frame.matrix @ fuselage_centroid_mm(part.dims)) * 1e-3
     if part.kind not in _SHAPED_KINDS:
         return part.frame.origin * 1e-3
     key = (part.kind, tuple(sorted((k, v) for k, v in part.dims.items() if isinstance(v, (int, float, str)))))
     local = _LOCAL_CENTROIDS.get(key)
     if local is None:
-        from ..geometry.massprops import mesh_mass_properties
-        from ..geometry.shapes import local_manifold, manifold_arrays
-
         try:
             m = local_manifold(part)
             vol, com, _inertia = mesh_mass_properties(*manifold_arrays(m)) if m is not None else (0.0, None, None)
-        except Exception:  # a shape that does not build: the origin, as before
+        except GeometryBuildError:  # a shape that does not build: the origin, as before
             vol, com = 0.0, None
         local = np.asarray(com, dtype=float) if vol and vol > 0 else np.zeros(3)
         if len(_LOCAL_CENTROIDS) > 20000:
@@ -417,20 +429,6 @@ def _tube_hits(centres, axes, radii, p0, p1) -> int:
 # --------------------------------------------------------------------------- main
 
 
-_SPECS: dict = {}
-
-
-def _specs(catalog):
-    """The geometry stage's component specs of ``catalog`` (built once per catalog)."""
-    key = id(catalog)
-    hit = _SPECS.get(key)
-    if hit is None or hit[0] is not catalog:
-        from ..geometry.specs import default_specs
-
-        hit = _SPECS[key] = (catalog, default_specs(catalog))
-    return hit[1]
-
-
 def _tree_shape(tree: DesignTree) -> tuple[int, int]:
     """(distinct segments, deepest nesting) of a tree."""
     def depth(seg) -> int:
@@ -479,7 +477,7 @@ def features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> 
     if assembly is None:
         from ..geometry.placement import place
 
-        assembly = place(netlist, _specs(catalog))
+        assembly = place(netlist, catalog)
     f = _compute(tree, netlist, catalog, assembly)
     return np.array([f[name] for name in FEATURE_NAMES], dtype=np.float64)
 
@@ -725,14 +723,14 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     else:
         f["n_prop_tube_hits"] = 0
 
-    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0, 0.0)
+    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice]) if s is not None else (0.0, 0.0, 0.0)
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
     omega_cap = np.array([c_[2] for c_ in caps])
     spin = np.array([pu.direction for pu in pus], dtype=float)
     f.update(_hover_allocation(centres - cg, eff, spin, t_cap, q_per_t, weight, statics, pus, catalog, f))
-    f.update(_forward_flight(f, weight, t_cap, up, asm, catalog))
+    f.update(_forward_flight(f, weight, t_cap, asm, catalog))
     f.update(_trim_margins(f, weight, centres - cg, eff, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog,
                            cg))
     return f
@@ -751,7 +749,7 @@ _CARGO_CASE_DRAG_M2, _PROPULSOR_DRAG_M2 = 0.036, 0.003
 _CARGO_CASE_TOP_M2 = 0.01
 
 
-def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float, float]:
+def _capped_thrust(s: "_Static", motor) -> tuple[float, float, float]:
     """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m],
     shaft speed of that thrust [rad/s])."""
     if s.thrust_max_N <= 0.0:
@@ -867,23 +865,13 @@ def _electric(thrusts, statics, pus, catalog) -> tuple[float, float, float]:
     return cur, pw, ratio
 
 
-#: the trim LP's grid: forward speeds [m/s] and body pitch angles [deg] (negative = nose down)
-_TRIM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
-_TRIM_PITCHES_DEG = tuple(float(d) for d in range(-42, 19, 6))
-#: each LP may move the pitch by up to half the grid step (gravity linearised in the pitch) [deg]
-_TRIM_PITCH_HALF_STEP_DEG = 3.0
-#: the speeds whose margins are features of their own
-_TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
-#: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
-_TURN_RADIUS_M = 300.0
-
-
 def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog, cg) -> dict:
     """Forward-flight trim LPs: over a (speed, pitch) grid, can the rotors and the wings' controls balance
     weight (with the turn's centripetal load), body drag and wing forces, moments included?"""
     from ..physics.aero import wing_coefficients
-    from ..physics.constants import DEFAULT_SETTINGS as s_fdm
     from ..physics.designs import wing_models
+
+    s_fdm = FDM_SETTINGS
 
     keys = [f"trim_margin_v{int(v)}" for v in _TRIM_MARGIN_SPEEDS] + [
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
@@ -992,7 +980,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     return out
 
 
-def _forward_flight(f, weight, t_cap, up, asm, catalog) -> dict:
+def _forward_flight(f, weight, t_cap, asm, catalog) -> dict:
     """Speed, distance and power estimates over 1-50 m/s from momentum theory, a drag area and the wings' lift."""
     c = PROPULSION
     rho = c.air_density

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import write_atomic
 from ..errors import AircraftVerseError
 from .data import DesignInputs
 from .tasks import Task
@@ -225,14 +226,14 @@ class GBMModel(Surrogate):
         return np.asarray(self.booster.predict(_basic(inputs.features)), dtype=np.float64)
 
     def _save(self, folder):
-        (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
+        write_atomic(folder / "booster.txt", _model_text(self.booster))
 
     def _load(self, folder, config):
         self.booster = _load_booster(folder / "booster.txt")
 
 
 #: zero-inflated targets: 0 unless the design hovers (hover_time) or trims at some speed (distance, speed)
-_GATES = {"hover_time": "Hover_Time", "max_distance": "Max_Distance", "max_speed": "Max_Speed"}
+_GATES = frozenset({"hover_time", "max_distance", "max_speed"})
 
 
 #: weights of the hurdle product tried against the direct regression (on the validation split)
@@ -263,11 +264,11 @@ class OursModel(Surrogate):
         if self.task.name in _GATES:
             self.mode = "hurdle"
             pos, pos_v = y_train > 0, y_val > 0
-            self.gate = _train_booster(train.features, pos.astype(float), val.features, pos_v.astype(float),
-                                       "classification", params, self.seed, log)
             if pos.sum() < 5:
                 raise AircraftVerseError(f"too few designs with {self.task.column} > 0 in the training split "
                                          f"({int(pos.sum())}) to fit the {self.task.name} model")
+            self.gate = _train_booster(train.features, pos.astype(float), val.features, pos_v.astype(float),
+                                       "classification", params, self.seed, log)
             self.booster = _train_booster(train.features[pos], y_train[pos], val.features[pos_v], y_val[pos_v],
                                           "regression", params, self.seed + 1)
             # a direct regressor on all designs, blended with the hurdle product at the weight that
@@ -282,9 +283,9 @@ class OursModel(Surrogate):
             log.note = f"hurdle: P(y>0) x E[y | y>0], blended {self.blend:.2f} : {1 - self.blend:.2f} with a direct regressor"
         elif self.task.name == "mass":
             self.mode = "ratio"
-            self._est = FEATURE_NAMES.index("mass_estimate_kg")
-            ratio = y_train / np.maximum(train.features[:, self._est], 1e-6)
-            ratio_v = y_val / np.maximum(val.features[:, self._est], 1e-6)
+            est = FEATURE_NAMES.index("mass_estimate_kg")
+            ratio = y_train / np.maximum(train.features[:, est], 1e-6)
+            ratio_v = y_val / np.maximum(val.features[:, est], 1e-6)
             self.booster = _train_booster(train.features, ratio, val.features, ratio_v, "regression", params,
                                           self.seed, log)
             log.note = "ratio to the closed-form mass estimate"
@@ -315,11 +316,11 @@ class OursModel(Surrogate):
         return {"mode": self.mode, **({"blend": self.blend} if self.mode == "hurdle" else {})}
 
     def _save(self, folder):
-        (folder / "booster.txt").write_text(_model_text(self.booster), encoding="utf-8")
+        write_atomic(folder / "booster.txt", _model_text(self.booster))
         if self.mode == "hurdle":
-            (folder / "gate.txt").write_text(_model_text(self.gate), encoding="utf-8")
+            write_atomic(folder / "gate.txt", _model_text(self.gate))
             if self.blend < 1.0:
-                (folder / "direct.txt").write_text(_model_text(self.direct), encoding="utf-8")
+                write_atomic(folder / "direct.txt", _model_text(self.direct))
 
     def _load(self, folder, config):
         self.mode = config.get("mode", "plain")
@@ -480,8 +481,6 @@ def make_model(name: str, task: Task, profile: Profile, seed: int = 0) -> Surrog
 
 def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
     """Write ``model.json`` (task, model, profile, config, ``extra``) and the weights into ``folder``."""
-    from .._io import write_atomic
-
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     model.save(folder)

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import AircraftVerseError
 from .data import read_design_inputs
+from .metrics import THRESHOLD
 from .models import load_model
 
 #: the predictors shipped with the package (one checkpoint folder per task)
@@ -47,15 +48,17 @@ def predict_designs(paths, models: dict | None = None):
     import pandas as pd
 
     models = models if models is not None else load_predictors()
-    inputs = read_design_inputs(list(paths))
+    paths = list(paths)
+    inputs = read_design_inputs(paths)
     frame = {"design": [str(p) for p in paths]}
+    predicted = {task: models[task].predict(inputs) for task in set(COLUMNS.values()) if task in models}
     for column, task in COLUMNS.items():
-        if task not in models:
+        if task not in predicted:
             frame[column] = np.full(len(inputs), np.nan)
             continue
-        value = models[task].predict(inputs)
+        value = predicted[task]
         if column == "hover":
-            value = value > 0.5
+            value = value > THRESHOLD
         elif column in ("hover_time_s", "max_distance_m", "max_speed_mps", "mass_kg"):
             value = np.maximum(value, 0.0)
         frame[column] = value

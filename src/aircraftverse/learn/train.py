@@ -114,8 +114,9 @@ def curve_png(outcome: TrainOutcome, title: str) -> bytes:
     return figure_bytes(fig)
 
 
-def write_checkpoint(outcome: TrainOutcome, folder, data: LearningSet) -> Path:
-    """Write the checkpoint (``model.json`` + weights), ``metrics.json`` and ``curve.png`` into ``folder``."""
+def write_checkpoint(outcome: TrainOutcome, folder, data: LearningSet, *, curve: bool = True) -> Path:
+    """Write the checkpoint (``model.json`` + weights), ``metrics.json`` and (with ``curve``) ``curve.png``
+    into ``folder``."""
     from .._io import write_atomic
 
     folder = Path(folder)
@@ -123,5 +124,6 @@ def write_checkpoint(outcome: TrainOutcome, folder, data: LearningSet) -> Path:
     save_model(m, folder, extra={"trained_on": {"dataset": str(data.root), "designs": outcome.counts},
                                  "metrics": outcome.to_json()["metrics"], "train_seconds": outcome.train_seconds})
     write_atomic(folder / "metrics.json", json.dumps(outcome.to_json(), indent=1, allow_nan=False) + "\n")
-    write_atomic(folder / "curve.png", curve_png(outcome, f"{m.name} on {m.task.name} ({m.profile.name})"))
+    if curve:
+        write_atomic(folder / "curve.png", curve_png(outcome, f"{m.name} on {m.task.name} ({m.profile.name})"))
     return folder

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-import os
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -559,14 +558,14 @@ def save_state(model: nn.Module, path) -> Path:
     The model's class and constructor config are not stored: keep them next to the file (e.g. in a JSON report)
     and load with :func:`load_state`. An existing file at ``path`` is replaced.
     """
+    import io
+
+    from .._io import write_atomic
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        torch.save(_copy_state(model), tmp)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    buffer = io.BytesIO()
+    torch.save(_copy_state(model), buffer)
+    write_atomic(path, buffer.getvalue())
     return path
 
 

@@ -176,7 +176,7 @@ class FlightState:
 
 
 def _wing_arrays(model, n_ch: int, cg, tau_a: float, d_range: float) -> dict:
-    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    f = _kernels._f64
     wings = model.wings
     if not wings:
         z = np.zeros(0)
@@ -224,7 +224,7 @@ def model_arrays(model, rotors: RotorSet) -> ModelArrays:
     rotors
         Its :class:`~aircraftverse.physics.propulsion.RotorSet` (tables scaled by the settings).
     """
-    f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+    f = _kernels._f64
     s = model.settings
     rs = rotors
     mass = float(model.mass_kg)
@@ -410,12 +410,13 @@ def _flight_state(a: ModelArrays, ld: NumpyLoads) -> FlightState:
 # ---------------------------------------------------------------------- the front end
 
 
-def dynamics_of(model) -> "Dynamics":
-    """The (cached) :class:`Dynamics` of an :class:`~aircraftverse.physics.model.AircraftModel`."""
-    dyn = model._cache.get("dynamics")
+def dynamics_of(model, cls=None) -> "Dynamics":
+    """The (cached) :class:`Dynamics` (or subclass ``cls``) of an :class:`~aircraftverse.physics.model.AircraftModel`."""
+    cls = cls or Dynamics
+    key = "dynamics" if cls is Dynamics else f"dynamics:{cls.__qualname__}"
+    dyn = model._cache.get(key)
     if dyn is None:
-        dyn = Dynamics(model)
-        model._cache["dynamics"] = dyn
+        dyn = model._cache[key] = cls(model)
     return dyn
 
 
@@ -443,8 +444,6 @@ class Dynamics:
         self.kernel_arrays = _kernels.flat(self.arrays)
         self.n_controls = model.n_controls
         self.n_wings = len(model.wings)
-        self.n_batteries = len(model.batteries)
-        self.battery_voltage_V = np.array([b.voltage_V for b in model.batteries])
         self.battery_capacity_mAh = np.array([b.capacity_mAh for b in model.batteries])
         self.battery_continuous_current_A = np.array([b.continuous_current_A for b in model.batteries])
         #: (Np,) voltage of each rotor's battery [V]

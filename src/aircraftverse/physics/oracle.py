@@ -26,7 +26,7 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from .aero import wing_coefficients
-from .dynamics import Accelerations, Dynamics, Linearisation, _cross, numpy_loads
+from .dynamics import Accelerations, Dynamics, Linearisation, _cross, dynamics_of, numpy_loads
 from .propulsion import RotorOperatingPoint, RotorSet
 from .trim import LMResult, ResidualJacobian, TrimProblem
 
@@ -303,10 +303,7 @@ class NumpyTrimProblem(TrimProblem):
 
     @staticmethod
     def _dynamics(model):
-        dyn = model._cache.get("numpy_dynamics")
-        if dyn is None:
-            dyn = model._cache["numpy_dynamics"] = NumpyDynamics(model)
-        return dyn
+        return dynamics_of(model, NumpyDynamics)
 
     def residual_jacobian(self, y, speeds, omega_guess=None, *, surface_weight: float) -> ResidualJacobian:
         return residual_jacobian(self, y, np.asarray(speeds, dtype=float), omega_guess, surface_weight=surface_weight)
