@@ -25,6 +25,10 @@ def positive_int(maximum: int, minimum: int = 1):
     return parse
 
 
+#: an argparse type for a seed (any non-negative 64-bit integer)
+SEED = positive_int(2**63 - 1, minimum=0)
+
+
 def finite_float(minimum: float = -math.inf, maximum: float = math.inf, *, nonzero_below: float = 0.0):
     """An argparse type: a finite number in ``minimum..maximum`` whose magnitude is at least ``nonzero_below``."""
 

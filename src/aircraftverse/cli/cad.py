@@ -7,7 +7,7 @@ import json
 import tempfile
 from pathlib import Path
 
-from ._options import MAX_POINTS, positive_int
+from ._options import MAX_POINTS, SEED, positive_int
 from ._output import check_folder, check_image
 
 CAD_FILES = ("Geom.stp", "cadfile.stl", "pointCloud.npy", "massprops.json")
@@ -23,7 +23,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier cad output)")
     p.add_argument("--points", type=positive_int(MAX_POINTS), default=10_000,
                    help=f"point-cloud size, 1..{MAX_POINTS:,} (default 10000)")
-    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=0, help="point-cloud seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=0, help="point-cloud seed (default 0)")
     p.add_argument("--ascii", action="store_true", help="write an ASCII STL (default binary)")
     p.add_argument("--no-step", action="store_true", help="skip the OpenCascade B-rep and Geom.stp")
     p.add_argument("--prop-blades", action="store_true", help="two-blade propellers instead of Creo's solid discs")

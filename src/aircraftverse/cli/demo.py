@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from ._options import positive_int
+from ._options import SEED, positive_int
 from ._output import check_folder
 
 DEFAULT_OUT = "demo_out"
@@ -49,7 +49,7 @@ def register(sub) -> None:
                                    "(no geometry or physics: a first look in a second).")
     p.add_argument("-n", "--n", type=positive_int(10_000), default=DEFAULT_N,
                    help=f"number of designs (default {DEFAULT_N})")
-    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=DEFAULT_SEED,
+    p.add_argument("--seed", type=SEED, default=DEFAULT_SEED,
                    help=f"random seed (default {DEFAULT_SEED})")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     p.set_defaults(func=_cmd_demo)

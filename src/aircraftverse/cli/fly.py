@@ -9,10 +9,7 @@ from ..errors import PhysicsError
 from ._options import finite_float
 from ._output import check_folder, check_image
 
-
 FLY_FILES = ("trims.npy", "output.json", "flight.json")
-#: units of the ``trims.npy`` columns, in their order (physics.sweep.TRIMS_COLUMNS)
-TRIMS_UNITS = ("m", "s", "deg", "-", "N", "N", "N", "A", "W", "-", "-", "-")
 
 
 def register(subparsers) -> None:
@@ -72,7 +69,7 @@ def plot_trims(report, fmt: str = "png") -> bytes:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..physics.sweep import TRIMS_COLUMNS
+    from ..physics.sweep import TRIMS_COLUMNS, TRIMS_UNITS
 
     t = report.trims_array()
     v = np.arange(t.shape[0])

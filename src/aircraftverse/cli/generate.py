@@ -19,7 +19,7 @@ from .._io import write_atomic
 from ..design.load import LOW_LEVEL as LOW
 from ..design.load import SEQ, TREE
 from ..errors import AircraftVerseError
-from ._options import positive_int
+from ._options import SEED, positive_int
 from ._output import check_folder
 
 _DESIGN_FOLDER = re.compile(r"design_\d+$")
@@ -159,7 +159,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("-n", "--n", "--num-designs", dest="num_designs", type=positive_int(MAX_DESIGNS), required=True,
                    metavar="N", help=f"number of designs, 1..{MAX_DESIGNS:,}")
-    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=0, help="random seed (default 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier generate output)")
     p.add_argument("--start", type=positive_int(2**62, minimum=0), default=1, metavar="K",
                    help="index of the first design (default 1)")

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import AircraftVerseError
-from ._options import MAX_POINTS, finite_float, positive_int
+from ._options import MAX_POINTS, SEED, finite_float, positive_int
 from ._output import check_folder, check_image
 
 #: what a dataset folder written by ``build`` holds
@@ -161,7 +161,7 @@ def register(sub) -> None:
                                    "DATACARD.md, croissant.json and figures/. Resumable with --resume.")
     p.add_argument("-n", "--n", type=positive_int(MAX_DESIGNS), default=300, metavar="N",
                    help=f"number of designs, 1..{MAX_DESIGNS:,} (default 300)")
-    p.add_argument("--seed", type=positive_int(2**63 - 1, minimum=0), default=0, help="dataset seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=0, help="dataset seed (default 0)")
     p.add_argument("--out", default="dataset", metavar="DIR", help="dataset folder (default ./dataset)")
     p.add_argument("--workers", type=positive_int(1024), default=default_workers(),
                    help="worker processes (default: CPU cores)")

@@ -90,12 +90,12 @@ class DesignInputs:
 
 def _read_design(path: Path, tokenizer, catalog):
     from .._io import read_json
-    from ..design.load import SEQ, read_netlist, read_tree
-    from .features import features
+    from ..design.load import SEQ, read_tree
+    from .features import features, stored_netlist
 
     path = Path(path)
     tree = read_tree(path)
-    netlist = read_netlist(path)
+    netlist = stored_netlist(path)  # None: features() compiles the tree already read
     seq_file = path / SEQ if path.is_dir() and (path / SEQ).is_file() else None
     if seq_file is not None:
         entries = read_json(seq_file)
@@ -112,7 +112,6 @@ def inputs_of_trees(trees, catalog=None, tokenizer=None) -> DesignInputs:
     import scipy.sparse as sp
 
     from ..catalog import Catalog
-    from ..design.compile import compile_netlist
     from ..design.sequence import to_sequence
     from .features import FEATURE_NAMES, features
 
@@ -120,7 +119,7 @@ def inputs_of_trees(trees, catalog=None, tokenizer=None) -> DesignInputs:
     tokenizer = tokenizer or _tokenizer(catalog)
     seqs = [to_sequence(t) for t in trees]
     blocks = [sp.csr_matrix(tokenizer.encode(s)) for s in seqs]
-    feats = [features(t, compile_netlist(t, catalog), catalog) for t in trees]
+    feats = [features(t, None, catalog) for t in trees]
     lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
     rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim))
     return DesignInputs([t.name for t in trees], seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),

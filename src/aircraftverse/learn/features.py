@@ -1057,10 +1057,18 @@ def read_features(paths: Iterable, catalog=None) -> np.ndarray:
     (n, F) float64 ndarray
         One row per path, in the given order.
     """
-    from ..design.load import read_netlist, read_tree
+    from ..design.load import read_tree
 
     pairs = []
     for path in paths:
         path = Path(path)
-        pairs.append((read_tree(path), read_netlist(path)))
+        pairs.append((read_tree(path), stored_netlist(path)))
     return feature_matrix(pairs, catalog)
+
+
+def stored_netlist(path):
+    """The ``design_low_level.json`` netlist of a design folder, or None (then the tree is compiled)."""
+    from ..design.load import LOW_LEVEL, read_netlist
+
+    path = Path(path)
+    return read_netlist(path / LOW_LEVEL) if path.is_dir() and (path / LOW_LEVEL).is_file() else None

@@ -40,6 +40,8 @@ TRIMS_COLUMNS = (
 )
 #: Decimals of each ``trims.npy`` column (Fortran format (f11.2, 3f12.2, 6f11.2, 3f10.3)).
 TRIMS_DECIMALS = (2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 3, 3)
+#: Units of the ``trims.npy`` columns, in their order.
+TRIMS_UNITS = ("m", "s", "deg", "-", "N", "N", "N", "A", "W", "-", "-", "-")
 #: The 16 keys of an AircraftVerse ``output.json``, in the dataset's order.
 OUTPUT_KEYS = (
     "Interferences", "Mass", "Batt_amps_ratio_MFD", "Batt_amps_ratio_MxSpd", "Distance_MxSpd",
