@@ -20,7 +20,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .trim import TrimProblem, solve_pass
+from .trim import TrimProblem, solve_problem
 
 __all__ = [
     "TrimPoint",
@@ -407,9 +407,8 @@ def _points(problem: TrimProblem, sol) -> list:
 def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000, seeds=None, problem_type=None) -> TrimPass:
     """Solve one pass and build its :class:`TrimPass` (``seeds``, ``problem_type``: see
     :func:`~aircraftverse.physics.trim.solve_pass`)."""
-    problem_type = problem_type or TrimProblem
-    sol = solve_pass(model, speeds, radius_m=radius_m, solver=solver, max_iter=max_iter, seeds=seeds, problem_type=problem_type)
-    problem = problem_type(model, radius_m)
+    problem = (problem_type or TrimProblem)(model, radius_m)
+    sol = solve_problem(problem, speeds, solver=solver, max_iter=max_iter, seeds=seeds)
     return TrimPass(radius_m=radius_m, points=_points(problem, sol), solver=solver, evaluations=sol.evaluations)
 
 

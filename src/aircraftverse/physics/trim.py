@@ -64,7 +64,7 @@ from .constants import FAST_SOLVER, FastSolverSettings
 from .dynamics import FlightState, dynamics_of
 
 __all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "Incumbent", "fast_pass",
-           "solve_pass", "SolverName"]
+           "solve_pass", "solve_problem", "SolverName"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -672,7 +672,13 @@ def solve_pass(model, speeds, *, radius_m: Optional[float] = None, solver: Solve
     -------
     TrimSolution
     """
-    problem = (problem_type or TrimProblem)(model, radius_m)
+    return solve_problem((problem_type or TrimProblem)(model, radius_m), speeds, solver=solver, max_iter=max_iter,
+                         seeds=seeds)
+
+
+def solve_problem(problem: "TrimProblem", speeds, *, solver: SolverName = "fast", max_iter: int = 2000,
+                  seeds=None) -> TrimSolution:
+    """:func:`solve_pass` on a :class:`TrimProblem` already built (the sweep reuses it for the trim points)."""
     if solver == "fast":
         return fast_pass(problem, speeds, seeds)
     if solver == "reference":
