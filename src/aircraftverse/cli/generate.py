@@ -11,18 +11,17 @@ options into the same folder is refused.
 from __future__ import annotations
 
 import json
-import re
 import sys
 from pathlib import Path
 
 from .._io import write_atomic
 from ..design.load import LOW_LEVEL as LOW
+from ..design.load import DESIGN_FOLDER as _DESIGN_FOLDER
 from ..design.load import SEQ, TREE
 from ..errors import AircraftVerseError
 from ._options import SEED, positive_int
 from ._output import check_folder
 
-_DESIGN_FOLDER = re.compile(r"design_\d+$")
 MANIFEST = "generator.json"
 _PROGRESS_FROM = 50  # show a progress bar from this many designs on
 

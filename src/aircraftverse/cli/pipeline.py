@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import re
 import sys
 from pathlib import Path
 
+from ..design.load import DESIGN_FOLDER as _DESIGN_FOLDER
 from ..errors import AircraftVerseError
 from ._options import MAX_POINTS, SEED, finite_float, positive_int
 from ._output import check_folder, check_image
@@ -13,7 +13,6 @@ from ._output import check_folder, check_image
 #: what a dataset folder written by ``build`` holds
 DATASET_ENTRIES = ("records", "index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures",
                    "build.json", "screening.jsonl", "learn_cache")
-_DESIGN_FOLDER = re.compile(r"design_\d+$")
 
 
 def _cmd_evaluate(args) -> int:

@@ -14,9 +14,11 @@ from pathlib import Path
 from .._io import read_json
 from ..errors import AircraftVerseError, NetlistError
 
-__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
+__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "DESIGN_FOLDER", "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
+#: the name of a dataset's design folder, ``design_<k>`` (group 1 is k)
+DESIGN_FOLDER = re.compile(r"design_(\d+)$")
 
 
 def _is_netlist(obj) -> bool:

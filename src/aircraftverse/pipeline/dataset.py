@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import json
-import re
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import AircraftVerseError
+from ..design.load import DESIGN_FOLDER as _FOLDER
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
-
-_FOLDER = re.compile(r"design_(\d+)$")
 
 
 class DesignFiles:
