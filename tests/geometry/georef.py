@@ -1,7 +1,9 @@
 """Test helpers: where the reference data lives, and a tiny reader for Creo STEP AP203 placements.
 
 Only what the tests need: for every ``NEXT_ASSEMBLY_USAGE_OCCURRENCE`` of the top assembly, the
-product name of the child and its ``AXIS2_PLACEMENT_3D`` (origin, z axis, x axis) in mm.
+instance name (the usage's name in this project's files, where one product serves every instance of
+a shape; the child product's name in Creo's, one product per instance) and its
+``AXIS2_PLACEMENT_3D`` (origin, z axis, x axis) in mm.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ def _floats(s: str) -> np.ndarray:
 
 
 def read_placements(path) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """``{PRODUCT NAME: (origin (3,), z axis (3,), x axis (3,))}`` for every placed part [mm]."""
+    """``{instance name: (origin (3,), z axis (3,), x axis (3,))}`` for every placed part [mm]."""
     ent = _entities(Path(path).read_text(errors="replace"))
 
     def refs(i):
@@ -59,7 +61,9 @@ def read_placements(path) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]
         related_pd = refs(nauo)[1]
         pdf = refs(related_pd)[0]
         product = refs(pdf)[0]
-        name = re.match(r"PRODUCT\('([^']*)'", ent[product]).group(1)
+        usage = re.match(r"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('[^']*','([^']*)'", ent[nauo]).group(1)
+        name = usage if usage and usage != "Next assembly relationship" else \
+            re.match(r"PRODUCT\('([^']*)'", ent[product]).group(1)
         m = re.search(r"WITH_TRANSFORMATION\(#(\d+)\)", ent[rel])
         idt = int(m.group(1))
         ax = refs(idt)[-1]

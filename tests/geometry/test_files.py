@@ -67,15 +67,15 @@ def test_point_cloud(geo_1, ref_assemblies):
 
 @needs_shared
 def test_step_names_and_placements(ref_assemblies, tmp_path):
-    """One product per part named as its instance; placements equal the Creo frames; re-importable."""
-    build123d = pytest.importorskip("build123d")
-    from aircraftverse.geometry.brep import solid_volume_mm3, to_brep, write_step
+    """One named usage per part at its Creo frame; each distinct shape written once; re-imports as the solids."""
+    pytest.importorskip("build123d")
+    from aircraftverse.geometry.brep import read_step, solid_volume_mm3, to_brep, write_step
 
     asm = ref_assemblies["design_11"]  # wings, bends, servos
     solids = to_brep(asm)
     assert all(s.is_valid for s in solids.values())
     path = tmp_path / "Geom.stp"
-    write_step(asm, path, solids)
+    write_step(asm, path)
     mine = read_placements(path)
     creo = read_placements(REFERENCE / "design_11" / "Geom.stp")
     assert set(mine) == set(solids)
@@ -83,16 +83,47 @@ def test_step_names_and_placements(ref_assemblies, tmp_path):
         if name.upper() in creo and asm[name].kind != "servo":
             co, cz, cx = creo[name.upper()]
             assert np.linalg.norm(o - co) < 0.01 and np.allclose(z, cz, atol=1e-6) and np.allclose(x, cx, atol=1e-6), name
-    back = build123d.import_step(str(path))
-    labels = {c.label for c in back.children}
-    assert labels == set(solids)
-    wing = next(c for c in back.children if c.label.startswith("Wing_"))
-    assert solid_volume_mm3(wing) == pytest.approx(solid_volume_mm3(solids[wing.label]), rel=1e-6)
+    text = path.read_text()
+    assert text.count("NEXT_ASSEMBLY_USAGE_OCCURRENCE(") == len(solids)
+    assert text.count("PRODUCT(") - 1 < len(solids)  # the assembly + one product per distinct shape
+    back = read_step(path)
+    assert set(back) == set(solids)
+    for name, solid in solids.items():  # mass properties of the re-imported solids agree to 1e-6
+        (v1, c1, i1), (v0, c0, i0) = _volume_props(back[name]), _volume_props(solid)
+        size = v0 ** (1 / 3)
+        assert v1 == pytest.approx(v0, rel=1e-6), name
+        assert np.abs(c1 - c0).max() <= 1e-6 * size, name
+        assert np.abs(i1 - i0).max() <= 1e-6 * np.abs(i0).max(), name
+    wing = next(n for n in back if n.startswith("Wing_"))
+    assert solid_volume_mm3(back[wing]) == pytest.approx(solid_volume_mm3(solids[wing]), rel=1e-6)
+
+
+def _volume_props(solid):
+    """Volume [mm³], centroid [mm] and inertia per volume about the centroid [mm²] of a solid (adaptive integration)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(solid.wrapped, props, 1e-7, False, False)
+    c, m, v = props.CentreOfMass(), props.MatrixOfInertia(), props.Mass()
+    return v, np.array([c.X(), c.Y(), c.Z()]), np.array([[m.Value(i, j) / v for j in (1, 2, 3)] for i in (1, 2, 3)])
+
+
+def test_creo_style_step_reads_by_product_name(tmp_path):
+    """read_step also reads Creo's layout (one product per instance; usages named 'Next assembly relationship')."""
+    pytest.importorskip("build123d")
+    from aircraftverse.geometry.brep import read_step
+
+    path = REFERENCE / "design_1" / "Geom.stp"
+    if not path.is_file():
+        pytest.skip(f"{path} not found (../shared)")
+    names = set(read_step(path))
+    assert set(read_placements(path)) <= names and "MOTOR_1" in names
 
 
 @needs_shared
-def test_brep_solid_cache_keeps_parts_distinct(ref_assemblies):
-    """Cached local solids are reused across calls; each part still gets its own shape and placement."""
+def test_brep_solid_cache_shares_shapes_and_keeps_placements(ref_assemblies):
+    """Cached local solids are reused across calls; equal parts share one shape, each at its own placement."""
     from aircraftverse.geometry import brep
 
     pytest.importorskip("build123d")
@@ -103,8 +134,48 @@ def test_brep_solid_cache_keeps_parts_distinct(ref_assemblies):
     second = brep.to_brep(asm)
     assert len(brep._SOLID_CACHE) == n_cached  # nothing rebuilt
     assert list(first) == list(second)
-    motors = [second[n].wrapped for n in ("Motor_1", "Motor_2", "Motor_3", "Motor_4")]
-    for i in range(4):  # one TShape per part, else XCAF merges them into one STEP product
-        assert not any(motors[i].IsPartner(motors[j]) for j in range(i + 1, 4))
+    motors = [second[n] for n in ("Motor_1", "Motor_2", "Motor_3", "Motor_4")]
+    assert all(motors[0].wrapped.IsPartner(m.wrapped) for m in motors)  # one shape, written once in Geom.stp
+    centers = [np.array(tuple(m.center())) for m in motors]
+    assert min(np.linalg.norm(a - b) for i, a in enumerate(centers) for b in centers[i + 1:]) > 10.0
     for name in first:
         assert brep.solid_volume_mm3(second[name]) == pytest.approx(brep.solid_volume_mm3(first[name]), rel=1e-9)
+
+
+def _check_step_roundtrip(asm, tmp_path) -> None:
+    from aircraftverse.geometry.brep import read_step, step_bytes, to_brep
+
+    solids = to_brep(asm)  # the placed solids the former one-product-per-part file held
+    path = tmp_path / f"{asm.name}.stp"
+    path.write_bytes(step_bytes(asm))
+    back = read_step(path)
+    assert set(back) == set(solids), asm.name
+    for name, solid in solids.items():
+        (v1, c1, i1), (v0, c0, i0) = _volume_props(back[name]), _volume_props(solid)
+        assert v1 == pytest.approx(v0, rel=1e-6), name
+        assert np.abs(c1 - c0).max() <= 1e-6 * v0 ** (1 / 3), name
+        assert np.abs(i1 - i0).max() <= 1e-6 * np.abs(i0).max(), name
+    import build123d
+
+    assert len(build123d.import_step(str(path)).children) == len(solids)  # plain build123d reads it too
+
+
+@needs_shared
+def test_step_roundtrip_reference_designs(ref_assemblies, tmp_path):
+    """The seven reference designs' Geom.stp re-import as the same named, placed solids."""
+    pytest.importorskip("build123d")
+    for asm in ref_assemblies.values():
+        _check_step_roundtrip(asm, tmp_path)
+
+
+def test_step_roundtrip_generated_designs(tmp_path):
+    """Generated designs (every hub type among them) re-import as the same named, placed solids."""
+    pytest.importorskip("build123d")
+    from aircraftverse.catalog import Catalog
+    from aircraftverse.design import Generator, compile_netlist
+    from aircraftverse.geometry import place
+
+    cat = Catalog.load()
+    gen = Generator(catalog=cat)
+    for k in (1, 2, 3, 5, 8):
+        _check_step_roundtrip(place(compile_netlist(gen.design(7, k), cat), cat), tmp_path)

@@ -1,13 +1,14 @@
 """OpenCascade B-rep solids of the parts (build123d) and the ``Geom.stp`` writer.
 
 Each solid is built in its part frame (same local shapes as :mod:`.shapes`) and placed with the part's
-Creo frame, so the STEP file has one product per netlist instance whose ``AXIS2_PLACEMENT_3D`` is the
-Creo placement. Identical local solids (symmetric arms) are built once per call and re-located.
+Creo frame. ``Geom.stp`` holds each distinct part shape once (one product) and one named usage per netlist
+instance whose ``AXIS2_PLACEMENT_3D`` is the Creo placement; local solids are built once per process (LRU).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections import OrderedDict
 from pathlib import Path
 
@@ -17,7 +18,7 @@ from .._io import write_atomic
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part
-from .shapes import HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, hub_directions, wing_sections
+from .shapes import HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, hub_directions, shape_key, wing_sections
 
 
 def _b3d():
@@ -167,7 +168,7 @@ def _local_solid(bd, part: Part, blades: bool):
         if shaft > 0.5 and d.get("shaft_diameter", 0) > 0:
             pieces.append(_cyl(bd, d["shaft_diameter"] / 2, shaft, -0.01))
         solid = pieces[0].fuse(*pieces[1:]).clean() if len(pieces) > 1 else pieces[0]
-        local_thrust = np.round(part.frame.matrix.T @ part.info["thrust_axis"], 9) + 0.0  # as in _key; no -0.0
+        local_thrust = np.round(part.frame.matrix.T @ part.info["thrust_axis"], 9) + 0.0  # as in shape_key; no -0.0
         return solid.moved(_axis_loc(bd, local_thrust))
     if k == "propeller":
         r, t = d["diameter"] / 2, d["hub_thickness"]
@@ -223,20 +224,17 @@ def _bake(bd, solid):
     return bd.Solid(BRepBuilderAPI_Transform(base, loc.Transformation(), True).Shape())
 
 
-def _key(part: Part, blades: bool):
-    extra = ()
-    if part.kind == "motor":
-        extra = tuple(np.round(part.frame.matrix.T @ part.info["thrust_axis"], 9))
-    elif part.kind == "hub":
-        extra = (part.info.get("anghorzconn"), part.info.get("has_top", False))
-    elif part.kind == "wing":
-        extra = (part.choice, part.info.get("naca"), round(float(part.frame.y[2]), 6))
-    return (part.kind, blades, tuple(sorted((k, round(float(v), 9)) for k, v in part.dims.items())), extra)
+def _key(part: Part, blades: bool) -> tuple:
+    return shape_key(part, blades, ndigits=9)
 
 
-SOLID_CACHE_SIZE = 512
-"""Local solids kept per process (LRU), keyed by part kind + dimensions: hubs, flanges, motors, propellers,
-batteries … repeat across designs, so a dataset build constructs each only once."""
+SOLID_CACHE_SIZE = 1024
+"""Local solids kept per process (LRU), keyed by part kind + dimensions: hubs, fuselages, flanges, motors
+… repeat across designs (1,000 generated designs have 243 distinct hubs and 103 distinct fuselages), so a
+dataset build constructs each only once."""
+_PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
+"""Kinds cheap to build (< 1 ms) or nearly unique per design: shared within a design only, so that they
+never push the costly shapes out of the process cache."""
 _SOLID_CACHE: OrderedDict = OrderedDict()
 
 
@@ -245,63 +243,210 @@ def clear_solid_cache() -> None:
     _SOLID_CACHE.clear()
 
 
-def to_brep(asm: Assembly, prop_blades: bool = False):
-    """``{part name: build123d Solid}`` placed in the CAD frame (mm), labelled with the instance name.
-
-    Local solids come from a process-wide LRU cache (``SOLID_CACHE_SIZE``); within one assembly the second
-    and later users of a cached solid get a topological copy (XCAF would otherwise merge the parts into one
-    STEP product).
-    """
+def _local_shapes(asm: Assembly, prop_blades: bool) -> tuple[list, list[tuple[Part, int]]]:
+    """The distinct local solids of an assembly and, per drawn part, the index of its solid (walk order)."""
     bd = _b3d()
-    cache = _SOLID_CACHE
-    used: set = set()
-    out = {}
+    shapes, index, instances, local_cache = [], {}, [], {}
     for p in asm.parts:
         key = _key(p, prop_blades)
+        cache = local_cache if p.kind in _PER_DESIGN_KINDS else _SOLID_CACHE
         if key in cache:
-            cache.move_to_end(key)
+            if cache is _SOLID_CACHE:
+                cache.move_to_end(key)
         else:
             try:
                 local = _local_solid(bd, p, prop_blades)
                 cache[key] = None if local is None else _bake(bd, local)
-                while len(cache) > SOLID_CACHE_SIZE:
-                    cache.popitem(last=False)
             except GeometryBuildError:
                 raise
             except Exception as err:  # OCC failures come as many exception types
                 raise GeometryBuildError(f"{p.name} ({p.kind}): B-rep construction failed: {err}") from err
-        solid = cache[key]
-        if solid is None:
+            while len(_SOLID_CACHE) > SOLID_CACHE_SIZE:
+                _SOLID_CACHE.popitem(last=False)
+        if cache[key] is None:
             continue
-        if key in used:  # a distinct TShape per part, else XCAF merges them into one STEP product
-            from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
+        if key not in index:
+            index[key] = len(shapes)
+            shapes.append(cache[key])
+        instances.append((p, index[key]))
+    return shapes, instances
 
-            solid = bd.Solid(BRepBuilderAPI_Copy(solid.wrapped, True, False).Shape())
-        used.add(key)
-        f = p.frame
-        loc = bd.Location(bd.Plane(origin=tuple(f.origin), x_dir=tuple(f.x), z_dir=tuple(f.z)))
-        placed = solid.moved(loc)
+
+def _placement(bd, part: Part):
+    f = part.frame
+    return bd.Location(bd.Plane(origin=tuple(f.origin), x_dir=tuple(f.x), z_dir=tuple(f.z)))
+
+
+def to_brep(asm: Assembly, prop_blades: bool = False):
+    """``{part name: build123d Solid}`` placed in the CAD frame (mm), labelled with the instance name.
+
+    Local solids come from a process-wide LRU cache (``SOLID_CACHE_SIZE``); parts with the same
+    shape share one local solid, each placed by its own location.
+    """
+    bd = _b3d()
+    shapes, instances = _local_shapes(asm, prop_blades)
+    out = {}
+    for p, i in instances:
+        placed = shapes[i].moved(_placement(bd, p))
         placed.label = p.name
         out[p.name] = placed
     return out
 
 
-def write_step(asm: Assembly, path, solids=None, prop_blades: bool = False) -> None:
-    """Write ``Geom.stp``: an assembly ``UAV_ASM`` with one product per part (instance name), mm."""
+STEP_TIMESTAMP = "2023-01-01T00:00:00"
+"""Fixed ``FILE_NAME`` time stamp, so that the same design always gives the same bytes."""
+ASSEMBLY_NAME = "UAV_ASM"
+STEP_PCURVES = False
+"""Write the faces' parameter-space curves too. They are redundant (readers rebuild them from the 3D
+edges): leaving them out halves the file, and re-imported volumes and centroids still agree to 1e-7."""
+_CREO_USAGE_NAME = "Next assembly relationship"  # Creo's usage name; its instance names are the products'
+_STEP_NAUO = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'(.*?\);)", re.S)
+_LINE_BREAK = re.compile(rb"\r?\n\s*")
+
+
+def _quiet_occ() -> None:
+    from OCP.Message import Message, Message_Gravity
+
+    for printer in Message.DefaultMessenger_s().Printers():
+        printer.SetTraceLevel(Message_Gravity.Message_Fail)
+
+
+def _shape_names(asm: Assembly, instances) -> dict[int, str]:
+    """A product name per distinct solid: its kind and catalog choice, numbered where one choice has several."""
+    names, seen = {}, {}
+    for p, i in instances:
+        if i in names:
+            continue
+        stem = f"{p.kind}:{p.choice}" if p.choice else p.kind
+        seen[stem] = seen.get(stem, 0) + 1
+        names[i] = stem if seen[stem] == 1 else f"{stem}#{seen[stem]}"
+    return names
+
+
+def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
+    """``Geom.stp`` bytes: assembly ``UAV_ASM``, one product per distinct part shape, one named usage per part.
+
+    Each distinct local solid (``_key``) is written once as a product; every netlist instance is a
+    ``NEXT_ASSEMBLY_USAGE_OCCURRENCE`` named as the instance (``Motor_3``) whose
+    ``ITEM_DEFINED_TRANSFORMATION`` is the part's Creo frame (mm). :func:`read_step` gives back one
+    named, placed solid per instance. The bytes are deterministic (fixed time stamp; usages numbered
+    per file, one per line, whatever OCC's process-wide counter says).
+    """
+    from io import BytesIO
+
+    from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.Interface import Interface_Static
+    from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Writer
+    from OCP.STEPControl import STEPControl_StepModelType
+    from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
+    from OCP.TDataStd import TDataStd_Name
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+    from OCP.XSControl import XSControl_WorkSession
+
     bd = _b3d()
-    solids = to_brep(asm, prop_blades) if solids is None else solids
-    comp = bd.Compound(children=list(solids.values()))
-    comp.label = "UAV_ASM"
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp.stp")
-    try:
-        ok = bd.export_step(comp, str(tmp), unit=bd.Unit.MM)
-        if ok is False:
-            raise GeometryBuildError("STEP export failed", file=str(path))
-        write_atomic(path, tmp.read_bytes())
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    shapes, instances = _local_shapes(asm, prop_blades)
+    doc = TDocStd_Document(TCollection_ExtendedString("XCAF"))
+    tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+    top = tool.NewShape()
+    TDataStd_Name.Set_s(top, TCollection_ExtendedString(ASSEMBLY_NAME))
+    labels = []
+    for i, name in sorted(_shape_names(asm, instances).items()):
+        label = tool.AddShape(shapes[i].wrapped, False)
+        TDataStd_Name.Set_s(label, TCollection_ExtendedString(name))
+        labels.append(label)
+    for p, i in instances:
+        usage = tool.AddComponent(top, labels[i], _placement(bd, p).wrapped)
+        TDataStd_Name.Set_s(usage, TCollection_ExtendedString(p.name))
+    tool.UpdateAssemblies()
+
+    _quiet_occ()
+    STEPCAFControl_Controller.Init_s()
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    Interface_Static.SetIVal_s("write.surfacecurve.mode", int(STEP_PCURVES))
+    Interface_Static.SetIVal_s("write.precision.mode", 0)
+    writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
+    writer.SetNameMode(True)
+    writer.SetColorMode(False)
+    writer.SetLayerMode(False)
+    header = APIHeaderSection_MakeHeader(writer.Writer().Model())
+    if not header.IsDone():
+        header = APIHeaderSection_MakeHeader(0)
+        header.Apply(writer.Writer().Model())
+    header.SetName(TCollection_HAsciiString(ASSEMBLY_NAME))
+    header.SetTimeStamp(TCollection_HAsciiString(STEP_TIMESTAMP))
+    header.SetOriginatingSystem(TCollection_HAsciiString("aircraftverse"))
+    if not writer.Transfer(doc, STEPControl_StepModelType.STEPControl_AsIs):
+        raise GeometryBuildError(f"{asm.name}: STEP transfer failed")
+    stream = BytesIO()
+    if writer.WriteStream(stream) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise GeometryBuildError(f"{asm.name}: STEP export failed")
+    counter = iter(range(1, 1 << 30))
+    return _STEP_NAUO.sub(lambda m: b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('%d'" % next(counter)
+                          + _LINE_BREAK.sub(b"", m.group(1)), stream.getvalue())
+
+
+def write_step(asm: Assembly, path, prop_blades: bool = False) -> None:
+    """Write ``Geom.stp`` (see :func:`step_bytes`) atomically."""
+    write_atomic(Path(path), step_bytes(asm, prop_blades))
+
+
+def read_step(path) -> dict:
+    """``{instance name: build123d Solid}`` of a ``Geom.stp``, placed in the CAD frame (mm).
+
+    Names come from the usage occurrences (this project's files) or, where those carry none, from
+    the products (one product per instance, as Creo writes them).
+    """
+    from OCP.STEPCAFControl import STEPCAFControl_Reader
+    from OCP.TCollection import TCollection_AsciiString, TCollection_ExtendedString
+    from OCP.TDataStd import TDataStd_Name
+    from OCP.TDF import TDF_Label
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+    from OCP.collections import Sequence_TDF_Label
+    from OCP.IFSelect import IFSelect_ReturnStatus
+
+    bd = _b3d()
+    _quiet_occ()
+    doc = TDocStd_Document(TCollection_ExtendedString("XCAF"))
+    reader = STEPCAFControl_Reader()
+    reader.SetNameMode(True)
+    if reader.ReadFile(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone or not reader.Transfer(doc):
+        raise GeometryBuildError("cannot read STEP file", file=str(path))
+    tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+
+    def name(label) -> str:
+        attr = TDataStd_Name()
+        return TCollection_AsciiString(attr.Get()).ToCString() if label.FindAttribute(TDataStd_Name.GetID_s(), attr) else ""
+
+    out = {}
+
+    def walk(label, loc) -> None:
+        children = Sequence_TDF_Label()
+        tool.GetComponents_s(label, children)
+        for j in range(1, children.Length() + 1):
+            usage = children.Value(j)
+            ref = TDF_Label()
+            tool.GetReferredShape_s(usage, ref)
+            here = loc * tool.GetLocation_s(usage)
+            if tool.IsAssembly_s(ref):
+                walk(ref, here)
+                continue
+            label_name = name(usage)
+            if not label_name or label_name.startswith("=>") or label_name == _CREO_USAGE_NAME:
+                label_name = name(ref)
+            solid = bd.Solid(tool.GetShape_s(ref).Located(here))
+            solid.label = label_name
+            out[label_name] = solid
+
+    free = Sequence_TDF_Label()
+    tool.GetFreeShapes(free)
+    from OCP.TopLoc import TopLoc_Location
+
+    for j in range(1, free.Length() + 1):
+        walk(free.Value(j), TopLoc_Location())
+    return out
 
 
 def solid_volume_mm3(solid) -> float:
@@ -314,5 +459,5 @@ def solid_volume_mm3(solid) -> float:
     return float(props.Mass())
 
 
-__all__ = ["to_brep", "write_step", "solid_volume_mm3"]
+__all__ = ["to_brep", "step_bytes", "write_step", "read_step", "solid_volume_mm3"]
 _ = math

@@ -9,6 +9,7 @@ dimensions not visible there are documented approximations (docs/geometry.md).
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import manifold3d as mf
@@ -314,13 +315,58 @@ def local_manifold(part: Part, prop_blades: bool = False):
     return None
 
 
+def shape_key(part: Part, prop_blades: bool = False, ndigits: int | None = None) -> tuple:
+    """Everything a part's local solid depends on: kind, dimensions and the few frame-dependent choices.
+
+    Two parts with equal keys have the same solid in their own frames; the mesh cache (exact values)
+    and the B-rep cache and ``Geom.stp`` products (``ndigits=9``, the precision B-rep solids are built
+    from) share parts by it.
+    """
+
+    def num(v):
+        return float(v) if ndigits is None else round(float(v), ndigits) + 0.0  # + 0.0: no -0.0
+
+    k = part.kind
+    dims = tuple(sorted((name, num(v)) for name, v in part.dims.items()))
+    if k == "hub":
+        extra = (part.info.get("anghorzconn"), bool(part.info.get("has_top", False)))
+    elif k == "motor":
+        extra = tuple(num(v) for v in part.frame.matrix.T @ part.info["thrust_axis"])
+    elif k == "wing":
+        extra = (part.info.get("naca", "0012"), wing_camber_sign(part))
+    elif k == "propeller":
+        extra = (bool(prop_blades),)
+    else:
+        extra = ()
+    return (k, dims, extra)
+
+
+MESH_CACHE_SIZE = 2048
+"""Local part manifolds kept per process (LRU) by :func:`shape_key`: hubs, motors, flanges, fuselages
+repeat within and across designs; a cached manifold is the one a fresh build gives (same inputs)."""
+_MESH_CACHE: OrderedDict = OrderedDict()
+
+
+def cached_local_manifold(part: Part, prop_blades: bool = False):
+    """:func:`local_manifold`, evaluated, from the process cache (None for parts without geometry)."""
+    key = shape_key(part, prop_blades)
+    if key in _MESH_CACHE:
+        _MESH_CACHE.move_to_end(key)
+        return _MESH_CACHE[key]
+    m = local_manifold(part, prop_blades)
+    if m is not None and m.is_empty():  # is_empty() also evaluates the lazy booleans, in the local frame
+        raise GeometryBuildError(f"{part.name} ({part.kind}): empty solid for dims {part.dims}")
+    _MESH_CACHE[key] = m
+    while len(_MESH_CACHE) > MESH_CACHE_SIZE:
+        _MESH_CACHE.popitem(last=False)
+    return m
+
+
 def part_manifold(part: Part, prop_blades: bool = False):
     """The part's solid in the CAD frame (mm), or None."""
-    m = local_manifold(part, prop_blades)
+    m = cached_local_manifold(part, prop_blades)
     if m is None:
         return None
-    if m.is_empty():
-        raise GeometryBuildError(f"{part.name} ({part.kind}): empty solid for dims {part.dims}")
     mat = np.hstack([part.frame.matrix, part.frame.origin[:, None]])
     return m.transform(mat)
 

@@ -90,13 +90,10 @@ def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bo
     out.mkdir(parents=True, exist_ok=True)
     t = {}
     if step:
-        from .brep import to_brep, write_step
+        from .brep import write_step
 
         t0 = time.perf_counter()
-        solids = to_brep(result.assembly, prop_blades)
-        t["brep"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        write_step(result.assembly, out / "Geom.stp", solids)
+        write_step(result.assembly, out / "Geom.stp", prop_blades)
         t["step"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     write_stl(result.meshes, out / "cadfile.stl", ascii=ascii_stl)

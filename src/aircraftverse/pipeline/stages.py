@@ -11,19 +11,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from .._io import npy_bytes
+from ..geometry.brep import STEP_TIMESTAMP as _brep_timestamp
 
-_STEP_TIMESTAMP = re.compile(rb"(FILE_NAME\('[^']*',')([^']*)(')")
-_STEP_NAUO = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'(.*?\);)", re.S)
-_LINE_BREAK = re.compile(rb"\r?\n\s*")
 #: fixed STEP header time stamp, so that the same design always gives the same bytes
-STEP_TIMESTAMP = b"2023-01-01T00:00:00"
+STEP_TIMESTAMP = _brep_timestamp.encode()
 
 
 def point_seed(seed: int, k: int) -> int:
@@ -33,19 +28,10 @@ def point_seed(seed: int, k: int) -> int:
 
 
 def step_bytes(assembly) -> bytes:
-    """``Geom.stp`` of an assembly, with a fixed header time stamp (deterministic bytes)."""
-    from ..geometry.brep import to_brep, write_step
+    """``Geom.stp`` of an assembly: each distinct part shape once, one named usage per part, deterministic bytes."""
+    from ..geometry.brep import step_bytes as brep_step_bytes
 
-    with tempfile.TemporaryDirectory(prefix="av-step-") as tmp:
-        path = Path(tmp) / "Geom.stp"
-        write_step(assembly, path, to_brep(assembly))
-        data = path.read_bytes()
-    data = _STEP_TIMESTAMP.sub(lambda m: m.group(1) + STEP_TIMESTAMP + m.group(3), data, count=1)
-    # OpenCascade numbers assembly usages with a process-wide counter (and wraps the line by its
-    # length): renumber them per file and write each usage on one line
-    counter = iter(range(1, 1 << 30))
-    return _STEP_NAUO.sub(
-        lambda m: b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('%d'" % next(counter) + _LINE_BREAK.sub(b"", m.group(1)), data)
+    return brep_step_bytes(assembly)
 
 
 def geometry(ctx: dict, rec, catalog, options) -> None:
