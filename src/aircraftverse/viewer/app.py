@@ -1,0 +1,236 @@
+"""The FastAPI app: three static pages, the JSON API behind them, and the design files (confined to DIR)."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import logging
+import math
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from pathlib import Path
+
+from fastapi import FastAPI, HTTPException, Request
+from fastapi.responses import FileResponse, JSONResponse, Response
+
+from ..pipeline.dataset import Dataset
+from .columns import COLUMNS, ColumnKind
+from .detail import read_detail
+from .files import MEDIA_TYPES, design_file
+from .parts import part_split
+from .predictions import Predictor
+from .query import QueryError, neighbours, parse_query, run_query
+from .summary import dataset_summary
+from .table import DesignTable
+from .thumbs import read_points, thumbnail_svg
+
+log = logging.getLogger(__name__)
+log.addHandler(logging.NullHandler())
+
+STATIC = Path(__file__).parent / "static"
+_ASSET_TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
+                ".css": "text/css; charset=utf-8", ".svg": "image/svg+xml"}
+#: the browser may load only what this server sends; no inline or remote scripts
+SECURITY_HEADERS = {
+    "Content-Security-Policy": "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+                               "img-src 'self' data: blob:; connect-src 'self'; object-src 'none'; "
+                               "base-uri 'none'; form-action 'self'; frame-ancestors 'none'",
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",
+    "X-Frame-Options": "DENY",
+    "Cross-Origin-Resource-Policy": "same-origin",
+}
+
+
+def plotly_js() -> Path | None:
+    """``plotly.min.js`` from the installed plotly package (served locally, no CDN), or None."""
+    spec = importlib.util.find_spec("plotly")
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    path = Path(list(spec.submodule_search_locations)[0]) / "package_data" / "plotly.min.js"
+    return path if path.is_file() else None
+
+
+def static_assets() -> dict[str, Path]:
+    """The files the server hands out under ``/static/``: the package's static folder and plotly.js."""
+    assets = {p.name: p for p in STATIC.iterdir() if p.is_file() and p.suffix in _ASSET_TYPES}
+    js = plotly_js()
+    if js is not None:
+        assets["plotly.min.js"] = js
+    return assets
+
+
+@dataclass(frozen=True)
+class ColumnInfo:
+    """A list column for the filter controls: its choices (choice and count columns) and value range."""
+
+    key: str
+    label: str
+    kind: ColumnKind
+    unit: str
+    choices: list
+    min: float | None
+    max: float | None
+
+
+@dataclass(eq=False)
+class ViewerState:
+    """What the app serves: the resolved dataset folder and its index, read once."""
+
+    root: Path
+    dataset: Dataset
+    table: DesignTable
+    predictor: Predictor
+
+    @cached_property
+    def columns(self) -> list[ColumnInfo]:
+        """The filter controls' data, computed once."""
+        out = []
+        for c in COLUMNS:
+            v = self.table.values[c.key]
+            lo = hi = None
+            if c.is_numeric and (v == v).any():
+                lo, hi = float(min(x for x in v if x == x)), float(max(x for x in v if x == x))
+            out.append(ColumnInfo(c.key, c.label, c.kind, c.unit,
+                                  self.table.choices(c.key) if c.kind in ("choice", "count") else [], lo, hi))
+        return out
+
+    @cached_property
+    def summary(self):
+        """The dataset page's data (the ``aircraftverse stats`` table and the plots), computed once."""
+        from ..pipeline.stats import summary_table
+
+        return dataset_summary(self.table, summary_table(self.dataset.index))
+
+    def position(self, name: str) -> int:
+        """Row of the design ``name`` (its name or folder); 404 when there is none."""
+        r = self.table.find(name)
+        if r is None:
+            raise HTTPException(404, f"no design named {name[:80]!r} in this dataset")
+        return r
+
+
+def _clean(value):
+    """JSON-ready data: NaN and infinities become null."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+def _json(record, status: int = 200) -> JSONResponse:
+    data = dataclasses.asdict(record) if dataclasses.is_dataclass(record) else record
+    return JSONResponse(_clean(data), status_code=status)
+
+
+@lru_cache(maxsize=4096)
+def _thumbnail(path: str, stamp: int) -> str:
+    return thumbnail_svg(read_points(Path(path)))
+
+
+def create_app(root, *, predictions: bool = True) -> FastAPI:
+    """The viewer app over a dataset folder (this project's layout or the original AircraftVerse one).
+
+    Raises
+    ------
+    AircraftVerseError
+        When ``root`` is not a dataset folder or its index cannot be read.
+    """
+    root = Path(root).resolve()
+    dataset = Dataset(root)
+    state = ViewerState(root, dataset, DesignTable.from_index(dataset.index), Predictor(predictions))
+    assets = static_assets()
+    app = FastAPI(title="AircraftVerse viewer", docs_url=None, redoc_url=None, openapi_url=None)
+    app.state.viewer = state
+
+    @app.middleware("http")
+    async def security_headers(request: Request, call_next):
+        response = await call_next(request)
+        for key, value in SECURITY_HEADERS.items():
+            response.headers.setdefault(key, value)
+        return response
+
+    @app.exception_handler(QueryError)
+    async def bad_query(request: Request, err: QueryError):
+        return JSONResponse({"detail": str(err)}, status_code=400)
+
+    @app.exception_handler(Exception)
+    async def internal_error(request: Request, err: Exception):
+        log.exception("error answering %s", request.url.path)
+        return JSONResponse({"detail": "internal error (see the server log)"}, status_code=500)
+
+    def page(name: str) -> FileResponse:
+        return FileResponse(assets[name], media_type=_ASSET_TYPES[".html"], headers={"Cache-Control": "no-cache"})
+
+    @app.get("/", include_in_schema=False)
+    def designs_page():
+        return page("designs.html")
+
+    @app.get("/design/{name}", include_in_schema=False)
+    def design_page(name: str):
+        state.position(name)
+        return page("design.html")
+
+    @app.get("/dataset", include_in_schema=False)
+    def dataset_page():
+        return page("dataset.html")
+
+    @app.get("/static/{asset}", include_in_schema=False)
+    def static(asset: str):
+        path = assets.get(asset)
+        if path is None:
+            raise HTTPException(404, "no such asset")
+        cache = "max-age=86400" if asset == "plotly.min.js" else "no-cache"
+        return FileResponse(path, media_type=_ASSET_TYPES[path.suffix], headers={"Cache-Control": cache})
+
+    @app.get("/api/columns")
+    def columns():
+        return _json([dataclasses.asdict(c) for c in state.columns])
+
+    @app.get("/api/designs")
+    def designs(request: Request):
+        return _json(run_query(state.table, parse_query(request.query_params.multi_items())))
+
+    @app.get("/api/designs/{name}")
+    def design(name: str):
+        return _json(read_detail(state.root, state.table.row(state.position(name))))
+
+    @app.get("/api/designs/{name}/neighbours")
+    def design_neighbours(name: str, request: Request):
+        r = state.position(name)  # the list's whole query is checked; its page (limit, offset) does not matter
+        return _json(neighbours(state.table, parse_query(request.query_params.multi_items()), r))
+
+    @app.get("/api/designs/{name}/parts")
+    def design_parts(name: str):
+        return _json(part_split(state.root, state.table.row(state.position(name)).folder))
+
+    @app.get("/api/designs/{name}/predictions")
+    def design_predictions(name: str):
+        row = state.table.row(state.position(name))
+        folder = design_file(state.root, row.folder, "design_tree.json")
+        return _json(state.predictor.predict(folder.parent if folder else None, row))
+
+    @app.get("/api/stats")
+    def stats():
+        return _json(state.summary)
+
+    @app.get("/files/{name}/{file}")
+    def design_file_route(name: str, file: str):
+        row = state.table.row(state.position(name))
+        path = design_file(state.root, row.folder, file)
+        if path is None:
+            raise HTTPException(404, f"no file {file[:80]!r} for this design")
+        return FileResponse(path, media_type=MEDIA_TYPES[file], filename=file)
+
+    @app.get("/thumbs/{name}.svg", include_in_schema=False)
+    def thumbnail(name: str):
+        row = state.table.row(state.position(name))
+        path = design_file(state.root, row.folder, "pointCloud.npy")
+        svg = _thumbnail(str(path), path.stat().st_mtime_ns) if path else thumbnail_svg(None)
+        return Response(svg, media_type="image/svg+xml", headers={"Cache-Control": "max-age=3600"})
+
+    return app
+

@@ -1,0 +1,68 @@
+"""The dataset page: the ``aircraftverse stats`` summary as data for interactive plots (Figure 4 analogue)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .columns import COLUMN_BY_KEY
+from .table import DesignTable
+
+#: the Figure 4 analogue: counts of these columns, then scatters of (x, y)
+COUNT_KEYS = ("n_propellers", "n_wings")
+SCATTERS = (("Mass", "Hover_Time"), ("Mass", "Max_Speed"), ("Mass", "Max_Distance"), ("Hover_Time", "Max_Distance"))
+
+
+@dataclass(frozen=True)
+class Counts:
+    """How many designs have each value of a column."""
+
+    key: str
+    label: str
+    values: list[int]
+    counts: list[int]
+
+
+@dataclass(frozen=True)
+class Series:
+    """One column over the designs shown (None where missing)."""
+
+    key: str
+    label: str
+    unit: str
+    values: list[float | None]
+
+
+@dataclass(frozen=True)
+class DatasetSummary:
+    """The dataset page: the text summary, counts, and per-design series for the scatters (with names)."""
+
+    designs: int
+    shown: int
+    table: str
+    counts: list[Counts]
+    scatters: list[tuple[str, str]]
+    names: list[str]
+    series: list[Series]
+
+
+def _values(arr: np.ndarray) -> list[float | None]:
+    return [None if math.isnan(v) else float(v) for v in arr.tolist()]
+
+
+def dataset_summary(table: DesignTable, text: str) -> DatasetSummary:
+    """Summarise the designs that did not fail (as ``aircraftverse stats`` does); ``text`` is its table."""
+    status = table.values["status"]
+    keep = np.array([not str(s).startswith("failed") for s in status], dtype=bool)
+    counts = []
+    for key in COUNT_KEYS:
+        v = table.values[key][keep]
+        v = v[~np.isnan(v)].astype(int)
+        uniq, n = np.unique(v, return_counts=True)
+        counts.append(Counts(key, COLUMN_BY_KEY[key].label, uniq.tolist(), n.tolist()))
+    keys = sorted({k for pair in SCATTERS for k in pair}, key=list(COLUMN_BY_KEY).index)
+    series = [Series(k, COLUMN_BY_KEY[k].label, COLUMN_BY_KEY[k].unit, _values(table.values[k][keep])) for k in keys]
+    return DatasetSummary(len(table), int(keep.sum()), text, counts, [tuple(p) for p in SCATTERS],
+                          table.values["name"][keep].tolist(), series)

@@ -1,0 +1,204 @@
+"""End to end in a real headless Chromium (Selenium): list, filter, sort, design page with a drawn 3D view and
+trims, dataset plots with a click that opens a design, missing files, a refused traversal, escaped names.
+
+Skips with the reason when Chromium, chromedriver or selenium is absent. With AIRCRAFTVERSE_VIEWER_FIGURES set to
+a folder, the three page screenshots are also written there (``viewer_designs.png`` …, as in docs/figures).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+from urllib.parse import parse_qs, urlsplit
+
+import pytest
+
+pytest.importorskip("fastapi", reason="the viewer extra (fastapi) is not installed")
+pytest.importorskip("selenium", reason="selenium is not installed (the dev extra)")
+
+from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
+from selenium.webdriver.common.by import By  # noqa: E402
+from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
+
+EVIL = '<img src=x onerror="window.__pwned=1">design_"&\'<b>x'
+
+
+def wait(driver, condition, timeout=40, what="the page"):
+    """Wait until ``condition(driver)`` is truthy; fail with what was awaited."""
+    try:
+        return WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: condition(d))
+    except Exception:
+        logs = [e["message"] for e in driver.get_log("browser")][-5:]
+        pytest.fail(f"timed out waiting for {what}; browser log: {logs}")
+
+
+def data(driver, key):
+    return driver.execute_script("return document.body.dataset[arguments[0]] || null", key)
+
+
+def figure(driver, element, name, tmp_path):
+    """Screenshot of an element as a PIL image (``viewer_*`` ones also copied where AIRCRAFTVERSE_VIEWER_FIGURES says)."""
+    from PIL import Image
+
+    png = element.screenshot_as_png
+    (tmp_path / name).write_bytes(png)
+    out = os.environ.get("AIRCRAFTVERSE_VIEWER_FIGURES")
+    if out and name.startswith("viewer_"):
+        Path(out).mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(tmp_path / name, Path(out) / name)
+    return Image.open(io.BytesIO(png)).convert("RGB")
+
+
+def painted(image, background=(255, 255, 255)):
+    """Share of pixels that differ from the background, and the number of distinct hues among them."""
+    import numpy as np
+
+    pixels = np.asarray(image, dtype=int).reshape(-1, 3)
+    drawn = pixels[np.abs(pixels - np.array(background)).max(axis=1) > 24]
+    hues = {tuple(p) for p in (drawn // 48).tolist()}
+    return len(drawn) / max(1, len(pixels)), len(hues)
+
+
+def rows(driver):
+    return driver.execute_script(
+        "return [...document.querySelectorAll('#designs tbody tr')].map(tr => Object.fromEntries("
+        "[...tr.querySelectorAll('td[data-key]')].map(td => [td.dataset.key, td.textContent]).concat("
+        "[['name', tr.dataset.name]])))")
+
+
+def list_ready(driver, url_part=""):
+    return lambda d: data(d, "loaded") and url_part in d.current_url and d.find_elements(By.CSS_SELECTOR, "#designs tbody tr")
+
+
+def test_list_loads_filters_and_sorts(browser, browser_url, tmp_path):
+    browser.get(browser_url)
+    wait(browser, list_ready(browser), what="the designs list")
+    assert len(rows(browser)) == 12
+    figure(browser, browser.find_element(By.TAG_NAME, "body"), "viewer_designs.png", tmp_path)
+    box = browser.find_element(By.ID, "f-n_propellers-min")
+    box.send_keys("6")
+    browser.execute_script("arguments[0].dispatchEvent(new Event('change'))", box)
+    wait(browser, lambda d: "n_propellers_min=6" in d.current_url and all(
+        int(r["n_propellers"]) >= 6 for r in rows(d)), what="the propeller filter")
+    narrowed = rows(browser)
+    assert 0 < len(narrowed) < 12
+    assert "of " + str(len(narrowed)) in browser.find_element(By.ID, "count").text
+    header = browser.find_element(By.CSS_SELECTOR, "th[data-key=Mass]")
+    header.click()
+    wait(browser, lambda d: "sort=Mass" in d.current_url and "order=asc" in d.current_url, what="sorting")
+    wait(browser, lambda d: [float(r["Mass"]) for r in rows(d)] == sorted(float(r["Mass"]) for r in rows(d)),
+         what="ascending masses")
+    browser.find_element(By.CSS_SELECTOR, "th[data-key=Mass]").click()
+    wait(browser, lambda d: "order=desc" in d.current_url, what="descending order")
+    wait(browser, lambda d: [float(r["Mass"]) for r in rows(d)] == sorted((float(r["Mass"]) for r in rows(d)),
+                                                                          reverse=True), what="descending masses")
+    assert len(rows(browser)) == len(narrowed)  # the filter stays while sorting
+    shared = browser.current_url  # the view is a link: a fresh load shows the same rows
+    before = rows(browser)
+    browser.get(shared)
+    wait(browser, list_ready(browser), what="the shared view")
+    assert rows(browser) == before
+
+
+def test_design_page_draws_the_aircraft_and_its_trims(browser, browser_url, client, tmp_path):
+    hovering = client.get("/api/designs", params={"Hover_Time_min": 0.001, "sort": "Hover_Time",
+                                                  "order": "desc"}).json()["rows"]
+    assert hovering, "the fixture dataset has hovering designs"
+    browser.get(browser_url + "?Hover_Time_min=0.001&sort=Hover_Time&order=desc")
+    wait(browser, list_ready(browser), what="the hovering designs")
+    browser.find_element(By.LINK_TEXT, hovering[0]["name"]).click()
+    wait(browser, lambda d: data(d, "view") == "ready" and data(d, "parts") and data(d, "trims"),
+         what="the 3D view, its part split and the trims plot")
+    assert parse_qs(urlsplit(browser.current_url).query)["sort"] == ["Hover_Time"]  # the list goes along
+    assert browser.find_element(By.ID, "name").text == hovering[0]["name"]
+    assert int(data(browser, "trims")) > 0
+    trims = browser.execute_script("const t = document.getElementById('trims').data[0];"
+                                   "return [t.x.length, t.y.filter(v => v !== null).length]")
+    assert trims[0] == 51 and trims[1] > 0
+    wait(browser, lambda d: d.find_element(By.ID, "predictions-card").is_displayed(), what="the predictions card")
+    time.sleep(0.5)  # let WebGL present the frame
+    view = figure(browser, browser.find_element(By.ID, "view3d"), "view3d.png", tmp_path)
+    share, hues = painted(view.crop((200, 40, view.width, view.height)))  # right of the legend
+    assert share > 0.02 and hues >= 3, (share, hues)  # the mesh, in several part colours
+    kinds = browser.execute_script("return document.getElementById('view3d').data.map(t => t.name)")
+    assert {"hub", "propeller", "motor"} <= set(kinds) and data(browser, "parts") == "known"
+    figure(browser, browser.find_element(By.TAG_NAME, "body"), "viewer_design.png", tmp_path)
+    if len(hovering) > 1:
+        assert browser.find_element(By.ID, "next").get_attribute("title") == hovering[1]["name"]
+    assert browser.find_element(By.ID, "position").text == f"1 of {len(hovering)}"
+    assert browser.find_elements(By.CSS_SELECTOR, "#tree details summary")
+    links = [a.text for a in browser.find_elements(By.CSS_SELECTOR, "#files a")]
+    assert "cadfile.stl" in links and "trims.npy" in links
+    assert "missing" in browser.find_element(By.CSS_SELECTOR, "[data-missing='Geom.stp']").text
+    browser.find_element(By.ID, "show-points").click()
+    wait(browser, lambda d: d.execute_script(
+        "return document.getElementById('view3d').data.some(t => t.type === 'scatter3d' && t.x.length > 0)"),
+        what="the point cloud")
+    select = browser.find_element(By.ID, "trim-column")
+    browser.execute_script("arguments[0].value = '8'; arguments[0].dispatchEvent(new Event('change'))", select)
+    wait(browser, lambda d: d.execute_script("return document.getElementById('trims').data[0].name") == "total_power",
+         what="another trims column")
+
+
+def test_dataset_page_plots_and_a_click_opens_the_design(browser, browser_url, tmp_path):
+    browser.get(browser_url + "dataset")
+    wait(browser, lambda d: data(d, "plots") == "6", what="the six dataset plots")
+    counts = browser.execute_script("return document.getElementById('count-n_propellers').data[0].y")
+    assert sum(counts) == 12
+    figure(browser, browser.find_element(By.TAG_NAME, "body"), "viewer_dataset.png", tmp_path)
+    div = browser.find_element(By.ID, "scatter-Mass-Hover_Time")
+    x, y, name = browser.execute_script(
+        "const gd = document.getElementById('scatter-Mass-Hover_Time'), t = gd.data[0], L = gd._fullLayout;"
+        "const i = t.y.findIndex(v => v > 0);"
+        "return [L._size.l + L.xaxis.l2p(t.x[i]), L._size.t + L.yaxis.l2p(t.y[i]), t.customdata[i]]")
+    rect = div.rect
+    ActionChains(browser).move_to_element_with_offset(div, int(x - rect["width"] / 2), int(y - rect["height"] / 2)) \
+        .pause(0.3).click().perform()
+    wait(browser, lambda d: "/design/" in d.current_url, what="the click to open a design")
+    wait(browser, lambda d: d.find_element(By.ID, "name").text == name, what="the clicked design's page")
+
+
+def test_missing_files_show_as_missing(browser, live_url):
+    browser.get(live_url + "design/design_4")
+    wait(browser, lambda d: data(d, "view"), what="the design without cadfile.stl")
+    assert "cadfile.stl: missing" in browser.find_element(By.ID, "view-note").text
+    assert browser.execute_script("return document.getElementById('view3d').data[0].type") == "scatter3d"
+    browser.get(live_url + "design/design_2")
+    wait(browser, lambda d: data(d, "view"), what="the design with a damaged output.json")
+    assert "output.json: missing (damaged" in browser.find_element(By.ID, "metrics").text
+    assert int(data(browser, "trims")) >= 0
+
+
+def test_traversal_url_is_refused(browser, live_url):
+    for path in ("files/design_1/..%2F..%2F..%2F..%2Fetc%2Fpasswd", "files/design_5/design_tree.json",
+                 "static/..%2Fapp.py"):
+        browser.get(live_url + path)
+        text = browser.find_element(By.TAG_NAME, "body").text
+        assert "Not Found" in text or "no file" in text, (path, text[:200])
+        assert "root:" not in text and "do not serve" not in text
+
+
+@pytest.fixture(scope="module")
+def evil_url(built_dataset, serve_folder, tmp_path_factory):
+    """A live server over an original-layout dataset whose design name carries HTML and quotes."""
+    root = tmp_path_factory.mktemp("evil") / "aircraftverse"
+    shutil.copytree(built_dataset / "design_1", root / "design_1")
+    tree = json.loads((root / "design_1" / "design_tree.json").read_text())
+    tree["name"] = EVIL
+    (root / "design_1" / "design_tree.json").write_text(json.dumps(tree))
+    return serve_folder(root)
+
+
+def test_names_are_shown_as_text_never_as_markup(browser, evil_url):
+    browser.get(evil_url)
+    wait(browser, list_ready(browser), what="the list with a hostile name")
+    assert browser.find_element(By.CSS_SELECTOR, "#designs tbody a").text == EVIL
+    link = browser.find_element(By.CSS_SELECTOR, "#designs tbody a")
+    link.click()
+    wait(browser, lambda d: data(d, "view"), what="the design page of the hostile name")
+    assert browser.find_element(By.ID, "name").text == EVIL
+    assert browser.execute_script("return window.__pwned === undefined && !document.querySelector('main img[src=x]')")
