@@ -1,31 +1,36 @@
-"""Benchmark: end-to-end dataset build rate (designs per hour) on this machine, per-stage breakdown, peak memory.
+"""Benchmark: end-to-end dataset build rate (designs per hour) on this machine, per-stage breakdown, size, peak memory.
 
 Builds ``--n`` designs (default 40) with ``--workers`` processes (default 2) into a temporary folder
-and prints designs/h, the median seconds of every stage, and the ratio to a design-stage-only
-build (generate + compile + the three JSON files) run in the same process as a baseline. With
-``--memory`` it samples the resident memory of the build and all its worker processes (psutil)
-and prints the peak. Targets (issue 6): ≥ 5,000 designs/h on 2 cores; < 2 GB peak for 2,000 designs.
+and prints designs/h, the median and p95 seconds per design (all eight files), the median of every
+stage, MiB per design, the projected time of the full AircraftVerse scale (27,714 designs), and the
+ratio to a design-stage-only build (generate + compile + the three JSON files) run in the same
+process as a baseline. With ``--before REV`` the same build also runs on the package as it was at
+git revision REV (a temporary worktree), in the same run, and both columns are printed. With
+``--memory`` it samples the resident memory of the build and all its worker processes (psutil).
+Targets (issue 15): median <= 0.2 s and p95 <= 0.6 s per design; <= 1 MiB per design; 27,714
+designs with 2 workers in <= 60 min.
 
-    python benchmarks/bench_pipeline.py --n 40
+    python benchmarks/bench_pipeline.py --n 200 --before 399c4d2
     python benchmarks/bench_pipeline.py --n 2000 --memory --no-baseline
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
 import threading
 import time
 from pathlib import Path
 
-import pandas as pd
-
-from aircraftverse.pipeline.build import BuildSpec, build
+FULL_SCALE = 27_714
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _peak_memory_sampler(stop: threading.Event, peak: list) -> None:
-    import os
-
     import psutil
 
     me = psutil.Process(os.getpid())
@@ -39,21 +44,83 @@ def _peak_memory_sampler(stop: threading.Event, peak: list) -> None:
         stop.wait(0.2)
 
 
-def run(n: int, workers: int, seed: int, turns: bool, memory: bool, root: Path) -> tuple[float, pd.DataFrame, float]:
-    peak = [0]
-    stop = threading.Event()
-    sampler = threading.Thread(target=_peak_memory_sampler, args=(stop, peak), daemon=True) if memory else None
-    if sampler:
-        sampler.start()
-    t0 = time.perf_counter()
-    result = build(BuildSpec(n=n, seed=seed, turns=turns), root, workers=workers, quiet=True)
-    wall = time.perf_counter() - t0
-    stop.set()
-    if sampler:
-        sampler.join()
-    df = pd.read_parquet(root / "index.parquet")
-    print(result.summary_line())
-    return n / wall * 3600.0, df, peak[0] / 2**30
+def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline: bool) -> dict:
+    """Build ``n`` designs and return the figures (JSON-ready)."""
+    import pandas as pd
+
+    from aircraftverse.pipeline.build import BuildSpec, build
+
+    out: dict = {"n": n, "workers": workers, "seed": seed}
+    with tempfile.TemporaryDirectory(prefix="av-bench-") as tmp:
+        if baseline:
+            t0 = time.perf_counter()
+            build(BuildSpec(n=n, seed=seed, geometry=False), Path(tmp) / "base", workers=1, quiet=True)
+            out["baseline_designs_per_h"] = n / (time.perf_counter() - t0) * 3600.0
+        peak = [0]
+        stop = threading.Event()
+        sampler = threading.Thread(target=_peak_memory_sampler, args=(stop, peak), daemon=True) if memory else None
+        if sampler:
+            sampler.start()
+        root = Path(tmp) / "full"
+        t0 = time.perf_counter()
+        result = build(BuildSpec(n=n, seed=seed, turns=turns), root, workers=workers, quiet=True)
+        wall = time.perf_counter() - t0
+        stop.set()
+        if sampler:
+            sampler.join()
+        out["summary"] = result.summary_line()
+        df = pd.read_parquet(root / "index.parquet")
+        out["mib_per_design"] = sum(p.stat().st_size for p in root.rglob("*") if p.is_file()) / 2**20 / n
+    out["designs_per_h"] = n / wall * 3600.0
+    out["full_scale_min"] = FULL_SCALE / out["designs_per_h"] * 60.0
+    out["median_s"] = float(df["time_total_s"].median())
+    out["p95_s"] = float(df["time_total_s"].quantile(0.95))
+    cols = [c for c in df.columns if c.startswith("time_") and c != "time_total_s"]
+    out["stages_median_s"] = {c[5:-2]: float(v) for c, v in df[cols].median().sort_values(ascending=False).items()}
+    out["status"] = {str(k): int(v) for k, v in df["status"].value_counts().items()}
+    if memory:
+        out["peak_gib"] = peak[0] / 2**30
+    return out
+
+
+def measure_at(rev: str, args) -> dict:
+    """The same measurement on the package as it was at git revision ``rev`` (temporary worktree)."""
+    with tempfile.TemporaryDirectory(prefix="av-before-") as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(tree), rev],
+                       check=True, capture_output=True)
+        try:
+            env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+            cmd = [sys.executable, __file__, "--json", "--n", str(args.n), "--workers", str(args.workers),
+                   "--seed", str(args.seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
+            done = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+            return json.loads(done.stdout.strip().splitlines()[-1])
+        finally:
+            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], capture_output=True)
+
+
+def _report(now: dict, before: dict | None) -> None:
+    cols = [("now", now)] + ([(f"at {before['rev']}", before)] if before else [])
+    print(now["summary"])
+    print(f"\n{'':34}" + "".join(f"{name:>16}" for name, _ in cols) + ("  ratio now/before" if before else ""))
+    rows = [("designs/h (2 workers)", "designs_per_h", "{:,.0f}"), ("median s per design", "median_s", "{:.3f}"),
+            ("p95 s per design", "p95_s", "{:.3f}"), ("MiB per design", "mib_per_design", "{:.3f}"),
+            (f"{FULL_SCALE:,} designs [min]", "full_scale_min", "{:.1f}")]
+    for label, key, fmt in rows:
+        line = f"{label:34}" + "".join(f"{fmt.format(c[key]):>16}" for _, c in cols)
+        if before:
+            line += f"  {now[key] / before[key]:.3f}"
+        print(line)
+    if "baseline_designs_per_h" in now:
+        print(f"ratio to the design-only baseline ({now['baseline_designs_per_h']:,.0f}/h): "
+              f"{now['designs_per_h'] / now['baseline_designs_per_h']:.4f}")
+    if "peak_gib" in now:
+        print(f"peak resident memory (build + workers): {now['peak_gib']:.2f} GiB")
+    print("median seconds per design and stage:")
+    for stage, sec in now["stages_median_s"].items():
+        old = before["stages_median_s"].get(stage) if before else None
+        print(f"  {stage:<26} {sec:8.3f}" + (f"   (before {old:.3f})" if old is not None else ""))
+    print("status:", ", ".join(f"{k} {v}" for k, v in now["status"].items()))
 
 
 def main() -> None:
@@ -64,27 +131,18 @@ def main() -> None:
     ap.add_argument("--no-turns", action="store_true")
     ap.add_argument("--memory", action="store_true", help="sample the peak resident memory (needs psutil)")
     ap.add_argument("--no-baseline", action="store_true")
+    ap.add_argument("--before", metavar="REV", help="also measure the package at this git revision, same run")
+    ap.add_argument("--json", action="store_true", help="print the figures as one JSON line (no report)")
     args = ap.parse_args()
-    with tempfile.TemporaryDirectory(prefix="av-bench-") as tmp:
-        base_rate = None
-        if not args.no_baseline:
-            t0 = time.perf_counter()
-            build(BuildSpec(n=args.n, seed=args.seed, geometry=False), Path(tmp) / "base", workers=1, quiet=True)
-            base_rate = args.n / (time.perf_counter() - t0) * 3600.0
-        rate, df, peak_gib = run(args.n, args.workers, args.seed, not args.no_turns, args.memory, Path(tmp) / "full")
-        size_mib = sum(p.stat().st_size for p in (Path(tmp) / "full").rglob("*") if p.is_file()) / 2**20
-    print(f"\nend to end: {rate:,.0f} designs/h with {args.workers} workers (target >= 5,000/h)"
-          + (f"; ratio to the design-only baseline ({base_rate:,.0f}/h): {rate / base_rate:.4f}" if base_rate else ""))
-    print(f"dataset size: {size_mib / args.n:.2f} MiB per design")
-    if args.memory:
-        print(f"peak resident memory (build + workers): {peak_gib:.2f} GiB (target < 2 GiB for 2,000 designs)")
-    cols = [c for c in df.columns if c.startswith("time_") and c != "time_total_s"]
-    stages = df[cols].median().sort_values(ascending=False)
-    total = df["time_total_s"].median()
-    print(f"median seconds per design and stage (total {total:.3f} s):")
-    for col, sec in stages.items():
-        print(f"  {col[5:-2]:<26} {sec:8.3f}")
-    print("status:", ", ".join(f"{k} {v}" for k, v in df["status"].value_counts().items()))
+    before = None
+    if args.before:
+        before = measure_at(args.before, args)
+        before["rev"] = args.before
+    now = measure(args.n, args.workers, args.seed, not args.no_turns, args.memory, not args.no_baseline)
+    if args.json:
+        print(json.dumps(now))
+        return
+    _report(now, before)
 
 
 if __name__ == "__main__":

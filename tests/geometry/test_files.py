@@ -69,7 +69,8 @@ def test_point_cloud(geo_1, ref_assemblies):
 def test_step_names_and_placements(ref_assemblies, tmp_path):
     """One named usage per part at its Creo frame; each distinct shape written once; re-imports as the solids."""
     pytest.importorskip("build123d")
-    from aircraftverse.geometry.brep import read_step, solid_volume_mm3, to_brep, write_step
+    from aircraftverse.geometry.brep import solid_volume_mm3, to_brep
+    from aircraftverse.geometry.step import read_step, write_step
 
     asm = ref_assemblies["design_11"]  # wings, bends, servos
     solids = to_brep(asm)
@@ -112,7 +113,7 @@ def _volume_props(solid):
 def test_creo_style_step_reads_by_product_name(tmp_path):
     """read_step also reads Creo's layout (one product per instance; usages named 'Next assembly relationship')."""
     pytest.importorskip("build123d")
-    from aircraftverse.geometry.brep import read_step
+    from aircraftverse.geometry.step import read_step
 
     path = REFERENCE / "design_1" / "Geom.stp"
     if not path.is_file():
@@ -143,7 +144,8 @@ def test_brep_solid_cache_shares_shapes_and_keeps_placements(ref_assemblies):
 
 
 def _check_step_roundtrip(asm, tmp_path) -> None:
-    from aircraftverse.geometry.brep import read_step, step_bytes, to_brep
+    from aircraftverse.geometry.brep import to_brep
+    from aircraftverse.geometry.step import read_step, step_bytes
 
     solids = to_brep(asm)  # the placed solids the former one-product-per-part file held
     path = tmp_path / f"{asm.name}.stp"

@@ -8,6 +8,7 @@ from aircraftverse.catalog import Catalog
 from aircraftverse.design import Generator, compile_netlist
 from aircraftverse.geometry import place
 from aircraftverse.geometry.brep import clear_solid_cache
+from aircraftverse.geometry.step import clear_block_cache
 from aircraftverse.pipeline import EvaluateOptions, evaluate
 from aircraftverse.pipeline.stages import STEP_TIMESTAMP, step_bytes
 
@@ -21,10 +22,11 @@ def _asm(k):
 
 def test_step_bytes_do_not_depend_on_what_was_built_before():
     clear_solid_cache()
+    clear_block_cache()
     fresh = hashlib.sha256(step_bytes(_asm(10))).hexdigest()
     for k in (1, 2, 3, 13, 14, 19):  # fill the solid cache and the writer's counters
         step_bytes(_asm(k))
-    data = step_bytes(_asm(10))
+    data = step_bytes(_asm(10))  # every shape from the caches now
     assert hashlib.sha256(data).hexdigest() == fresh
     assert STEP_TIMESTAMP in data and b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('1'" in data
 

@@ -1,4 +1,4 @@
-"""OpenCascade B-rep solids of the parts (build123d) and the ``Geom.stp`` writer.
+"""OpenCascade B-rep solids of the parts (build123d); :mod:`.step` writes them as ``Geom.stp``.
 
 Each solid is built in its part frame (same local shapes as :mod:`.shapes`) and placed with the part's
 Creo frame. ``Geom.stp`` holds each distinct part shape once (one product) and one named usage per netlist
@@ -8,13 +8,10 @@ instance whose ``AXIS2_PLACEMENT_3D`` is the Creo placement; local solids are bu
 from __future__ import annotations
 
 import math
-import re
 from collections import OrderedDict
-from pathlib import Path
 
 import numpy as np
 
-from .._io import write_atomic
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part
@@ -243,32 +240,43 @@ def clear_solid_cache() -> None:
     _SOLID_CACHE.clear()
 
 
+def local_solid(part: Part, prop_blades: bool = False, key: tuple | None = None):
+    """The part's baked B-rep solid in its own frame (None for parts without geometry), from the caches.
+
+    Costly kinds stay in the process LRU (``SOLID_CACHE_SIZE``); the others are built per call
+    (``_PER_DESIGN_KINDS``), so that they never push hubs and fuselages out.
+    """
+    key = _key(part, prop_blades) if key is None else key
+    if key in _SOLID_CACHE:
+        _SOLID_CACHE.move_to_end(key)
+        return _SOLID_CACHE[key]
+    bd = _b3d()
+    try:
+        local = _local_solid(bd, part, prop_blades)
+        solid = None if local is None else _bake(bd, local)
+    except GeometryBuildError:
+        raise
+    except Exception as err:  # OCC failures come as many exception types
+        raise GeometryBuildError(f"{part.name} ({part.kind}): B-rep construction failed: {err}") from err
+    if part.kind not in _PER_DESIGN_KINDS:
+        _SOLID_CACHE[key] = solid
+        while len(_SOLID_CACHE) > SOLID_CACHE_SIZE:
+            _SOLID_CACHE.popitem(last=False)
+    return solid
+
+
 def _local_shapes(asm: Assembly, prop_blades: bool) -> tuple[list, list[tuple[Part, int]]]:
     """The distinct local solids of an assembly and, per drawn part, the index of its solid (walk order)."""
-    bd = _b3d()
-    shapes, index, instances, local_cache = [], {}, [], {}
+    shapes, index, instances = [], {}, []
     for p in asm.parts:
         key = _key(p, prop_blades)
-        cache = local_cache if p.kind in _PER_DESIGN_KINDS else _SOLID_CACHE
-        if key in cache:
-            if cache is _SOLID_CACHE:
-                cache.move_to_end(key)
-        else:
-            try:
-                local = _local_solid(bd, p, prop_blades)
-                cache[key] = None if local is None else _bake(bd, local)
-            except GeometryBuildError:
-                raise
-            except Exception as err:  # OCC failures come as many exception types
-                raise GeometryBuildError(f"{p.name} ({p.kind}): B-rep construction failed: {err}") from err
-            while len(_SOLID_CACHE) > SOLID_CACHE_SIZE:
-                _SOLID_CACHE.popitem(last=False)
-        if cache[key] is None:
-            continue
         if key not in index:
-            index[key] = len(shapes)
-            shapes.append(cache[key])
-        instances.append((p, index[key]))
+            solid = local_solid(p, prop_blades, key)
+            index[key] = None if solid is None else len(shapes)
+            if solid is not None:
+                shapes.append(solid)
+        if index[key] is not None:
+            instances.append((p, index[key]))
     return shapes, instances
 
 
@@ -293,162 +301,6 @@ def to_brep(asm: Assembly, prop_blades: bool = False):
     return out
 
 
-STEP_TIMESTAMP = "2023-01-01T00:00:00"
-"""Fixed ``FILE_NAME`` time stamp, so that the same design always gives the same bytes."""
-ASSEMBLY_NAME = "UAV_ASM"
-STEP_PCURVES = False
-"""Write the faces' parameter-space curves too. They are redundant (readers rebuild them from the 3D
-edges): leaving them out halves the file, and re-imported volumes and centroids still agree to 1e-7."""
-_CREO_USAGE_NAME = "Next assembly relationship"  # Creo's usage name; its instance names are the products'
-_STEP_NAUO = re.compile(rb"NEXT_ASSEMBLY_USAGE_OCCURRENCE\('\d+'(.*?\);)", re.S)
-_LINE_BREAK = re.compile(rb"\r?\n\s*")
-
-
-def _quiet_occ() -> None:
-    from OCP.Message import Message, Message_Gravity
-
-    for printer in Message.DefaultMessenger_s().Printers():
-        printer.SetTraceLevel(Message_Gravity.Message_Fail)
-
-
-def _shape_names(asm: Assembly, instances) -> dict[int, str]:
-    """A product name per distinct solid: its kind and catalog choice, numbered where one choice has several."""
-    names, seen = {}, {}
-    for p, i in instances:
-        if i in names:
-            continue
-        stem = f"{p.kind}:{p.choice}" if p.choice else p.kind
-        seen[stem] = seen.get(stem, 0) + 1
-        names[i] = stem if seen[stem] == 1 else f"{stem}#{seen[stem]}"
-    return names
-
-
-def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
-    """``Geom.stp`` bytes: assembly ``UAV_ASM``, one product per distinct part shape, one named usage per part.
-
-    Each distinct local solid (``_key``) is written once as a product; every netlist instance is a
-    ``NEXT_ASSEMBLY_USAGE_OCCURRENCE`` named as the instance (``Motor_3``) whose
-    ``ITEM_DEFINED_TRANSFORMATION`` is the part's Creo frame (mm). :func:`read_step` gives back one
-    named, placed solid per instance. The bytes are deterministic (fixed time stamp; usages numbered
-    per file, one per line, whatever OCC's process-wide counter says).
-    """
-    from io import BytesIO
-
-    from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.Interface import Interface_Static
-    from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Writer
-    from OCP.STEPControl import STEPControl_StepModelType
-    from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
-    from OCP.TDataStd import TDataStd_Name
-    from OCP.TDocStd import TDocStd_Document
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
-    from OCP.XSControl import XSControl_WorkSession
-
-    bd = _b3d()
-    shapes, instances = _local_shapes(asm, prop_blades)
-    doc = TDocStd_Document(TCollection_ExtendedString("XCAF"))
-    tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-    top = tool.NewShape()
-    TDataStd_Name.Set_s(top, TCollection_ExtendedString(ASSEMBLY_NAME))
-    labels = []
-    for i, name in sorted(_shape_names(asm, instances).items()):
-        label = tool.AddShape(shapes[i].wrapped, False)
-        TDataStd_Name.Set_s(label, TCollection_ExtendedString(name))
-        labels.append(label)
-    for p, i in instances:
-        usage = tool.AddComponent(top, labels[i], _placement(bd, p).wrapped)
-        TDataStd_Name.Set_s(usage, TCollection_ExtendedString(p.name))
-    tool.UpdateAssemblies()
-
-    _quiet_occ()
-    STEPCAFControl_Controller.Init_s()
-    Interface_Static.SetCVal_s("write.step.unit", "MM")
-    Interface_Static.SetIVal_s("write.surfacecurve.mode", int(STEP_PCURVES))
-    Interface_Static.SetIVal_s("write.precision.mode", 0)
-    writer = STEPCAFControl_Writer(XSControl_WorkSession(), False)
-    writer.SetNameMode(True)
-    writer.SetColorMode(False)
-    writer.SetLayerMode(False)
-    header = APIHeaderSection_MakeHeader(writer.Writer().Model())
-    if not header.IsDone():
-        header = APIHeaderSection_MakeHeader(0)
-        header.Apply(writer.Writer().Model())
-    header.SetName(TCollection_HAsciiString(ASSEMBLY_NAME))
-    header.SetTimeStamp(TCollection_HAsciiString(STEP_TIMESTAMP))
-    header.SetOriginatingSystem(TCollection_HAsciiString("aircraftverse"))
-    if not writer.Transfer(doc, STEPControl_StepModelType.STEPControl_AsIs):
-        raise GeometryBuildError(f"{asm.name}: STEP transfer failed")
-    stream = BytesIO()
-    if writer.WriteStream(stream) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise GeometryBuildError(f"{asm.name}: STEP export failed")
-    counter = iter(range(1, 1 << 30))
-    return _STEP_NAUO.sub(lambda m: b"NEXT_ASSEMBLY_USAGE_OCCURRENCE('%d'" % next(counter)
-                          + _LINE_BREAK.sub(b"", m.group(1)), stream.getvalue())
-
-
-def write_step(asm: Assembly, path, prop_blades: bool = False) -> None:
-    """Write ``Geom.stp`` (see :func:`step_bytes`) atomically."""
-    write_atomic(Path(path), step_bytes(asm, prop_blades))
-
-
-def read_step(path) -> dict:
-    """``{instance name: build123d Solid}`` of a ``Geom.stp``, placed in the CAD frame (mm).
-
-    Names come from the usage occurrences (this project's files) or, where those carry none, from
-    the products (one product per instance, as Creo writes them).
-    """
-    from OCP.STEPCAFControl import STEPCAFControl_Reader
-    from OCP.TCollection import TCollection_AsciiString, TCollection_ExtendedString
-    from OCP.TDataStd import TDataStd_Name
-    from OCP.TDF import TDF_Label
-    from OCP.TDocStd import TDocStd_Document
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
-    from OCP.collections import Sequence_TDF_Label
-    from OCP.IFSelect import IFSelect_ReturnStatus
-
-    bd = _b3d()
-    _quiet_occ()
-    doc = TDocStd_Document(TCollection_ExtendedString("XCAF"))
-    reader = STEPCAFControl_Reader()
-    reader.SetNameMode(True)
-    if reader.ReadFile(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone or not reader.Transfer(doc):
-        raise GeometryBuildError("cannot read STEP file", file=str(path))
-    tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-
-    def name(label) -> str:
-        attr = TDataStd_Name()
-        return TCollection_AsciiString(attr.Get()).ToCString() if label.FindAttribute(TDataStd_Name.GetID_s(), attr) else ""
-
-    out = {}
-
-    def walk(label, loc) -> None:
-        children = Sequence_TDF_Label()
-        tool.GetComponents_s(label, children)
-        for j in range(1, children.Length() + 1):
-            usage = children.Value(j)
-            ref = TDF_Label()
-            tool.GetReferredShape_s(usage, ref)
-            here = loc * tool.GetLocation_s(usage)
-            if tool.IsAssembly_s(ref):
-                walk(ref, here)
-                continue
-            label_name = name(usage)
-            if not label_name or label_name.startswith("=>") or label_name == _CREO_USAGE_NAME:
-                label_name = name(ref)
-            solid = bd.Solid(tool.GetShape_s(ref).Located(here))
-            solid.label = label_name
-            out[label_name] = solid
-
-    free = Sequence_TDF_Label()
-    tool.GetFreeShapes(free)
-    from OCP.TopLoc import TopLoc_Location
-
-    for j in range(1, free.Length() + 1):
-        walk(free.Value(j), TopLoc_Location())
-    return out
-
-
 def solid_volume_mm3(solid) -> float:
     """Volume of a B-rep solid by adaptive integration (OCC's default is ~20 % off on lofts)."""
     from OCP.BRepGProp import BRepGProp
@@ -459,5 +311,5 @@ def solid_volume_mm3(solid) -> float:
     return float(props.Mass())
 
 
-__all__ = ["to_brep", "step_bytes", "write_step", "read_step", "solid_volume_mm3"]
+__all__ = ["to_brep", "local_solid", "solid_volume_mm3"]
 _ = math

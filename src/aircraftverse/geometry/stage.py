@@ -90,7 +90,7 @@ def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bo
     out.mkdir(parents=True, exist_ok=True)
     t = {}
     if step:
-        from .brep import write_step
+        from .step import write_step
 
         t0 = time.perf_counter()
         write_step(result.assembly, out / "Geom.stp", prop_blades)

@@ -15,10 +15,10 @@ import json
 import numpy as np
 
 from .._io import npy_bytes
-from ..geometry.brep import STEP_TIMESTAMP as _brep_timestamp
+from ..geometry.step import STEP_TIMESTAMP as _step_timestamp
 
 #: fixed STEP header time stamp, so that the same design always gives the same bytes
-STEP_TIMESTAMP = _brep_timestamp.encode()
+STEP_TIMESTAMP = _step_timestamp.encode()
 
 
 def point_seed(seed: int, k: int) -> int:
@@ -29,9 +29,9 @@ def point_seed(seed: int, k: int) -> int:
 
 def step_bytes(assembly) -> bytes:
     """``Geom.stp`` of an assembly: each distinct part shape once, one named usage per part, deterministic bytes."""
-    from ..geometry.brep import step_bytes as brep_step_bytes
+    from ..geometry.step import step_bytes as geometry_step_bytes
 
-    return brep_step_bytes(assembly)
+    return geometry_step_bytes(assembly)
 
 
 def geometry(ctx: dict, rec, catalog, options) -> None:
