@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import tempfile
-from pathlib import Path
 
 from ._options import MAX_POINTS, SEED, positive_int
 from ._output import check_folder, check_image
@@ -44,15 +42,13 @@ def register(subparsers) -> None:
 def _cad(args: argparse.Namespace) -> int:
     from .._io import write_folder
     from ..design.load import read_checked_netlist
-    from ..geometry.stage import build_geometry, write_cad
+    from ..geometry.stage import build_geometry, cad_files
 
     out = check_folder(args.out, CAD_FILES, force=args.force)
     netlist = read_checked_netlist(args.design)
     res = build_geometry(netlist, n_points=args.points, seed=args.seed, prop_blades=args.prop_blades)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=out.parent, prefix=f".{out.name}.tmp") as tmp:
-        write_cad(res, tmp, ascii_stl=args.ascii, step=not args.no_step, prop_blades=args.prop_blades)
-        write_folder(out, {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir())})
+    files, _ = cad_files(res, ascii_stl=args.ascii, step=not args.no_step, prop_blades=args.prop_blades)
+    write_folder(out, files)
     s = res.summary()
     print(json.dumps({"name": s["name"], "mass_kg": round(s["mass_kg"], 4),
                       "interferences": len(s["interferences"]), "drag_areas_m2": s["drag_areas_m2"],

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import write_atomic
+from .._io import npy_bytes, write_atomic
 from .assembly import Assembly
 from .drag import DragAreas, drag_areas
-from .files import DEFAULT_POINTS, sample_points, write_points, write_stl
+from .files import DEFAULT_POINTS, sample_points, stl_bytes
 from .interference import Interference, interferences
 from .massprops import DEFAULT_MATERIALS, MassProperties, Materials, mass_properties
 from .placement import place
@@ -83,21 +83,30 @@ def build_geometry(design, catalog=None, n_points: int = DEFAULT_POINTS, seed: i
     return GeometryResult(asm, meshes, mass, inter, drag, pts, t)
 
 
+def cad_files(result: GeometryResult, ascii_stl: bool = False, step: bool = True,
+              prop_blades: bool = False) -> tuple[dict[str, bytes], dict]:
+    """The bytes of ``Geom.stp`` (if ``step``), ``cadfile.stl``, ``pointCloud.npy``, ``massprops.json``; step timings [s]."""
+    t, files = {}, {}
+    if step:
+        from .step import step_bytes
+
+        t0 = time.perf_counter()
+        files["Geom.stp"] = step_bytes(result.assembly, prop_blades)
+        t["step"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    files["cadfile.stl"] = stl_bytes(result.meshes, ascii=ascii_stl)
+    files["pointCloud.npy"] = npy_bytes(np.asarray(result.points, dtype=np.float32))
+    files["massprops.json"] = (json.dumps(result.summary(), indent=2) + "\n").encode()
+    t["files"] = time.perf_counter() - t0
+    return files, t
+
+
 def write_cad(result: GeometryResult, out_dir, ascii_stl: bool = False, step: bool = True,
               prop_blades: bool = False) -> dict:
     """Write ``Geom.stp``, ``cadfile.stl``, ``pointCloud.npy`` and ``massprops.json``; returns step timings [s]."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    t = {}
-    if step:
-        from .step import write_step
-
-        t0 = time.perf_counter()
-        write_step(result.assembly, out / "Geom.stp", prop_blades)
-        t["step"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    write_stl(result.meshes, out / "cadfile.stl", ascii=ascii_stl)
-    write_points(result.points, out / "pointCloud.npy")
-    write_atomic(out / "massprops.json", json.dumps(result.summary(), indent=2) + "\n")
-    t["files"] = time.perf_counter() - t0
+    files, t = cad_files(result, ascii_stl, step, prop_blades)
+    for name, data in files.items():
+        write_atomic(out / name, data)
     return t
