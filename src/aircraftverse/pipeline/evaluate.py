@@ -55,10 +55,22 @@ class EvaluateOptions:
             raise AircraftVerseError(f"unknown artifact {unknown[0]!r}; expected some of: {', '.join(DESIGN_FILES)}")
 
 
-def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
-    tree: DesignTree = ctx["tree"]
+@dataclass
+class StageContext:
+    """What one design's stages hand on to the next: the inputs, then each stage's result."""
+
+    tree: DesignTree
+    seed: int = 0
+    k: int = 0
+    netlist: object = None
+    geometry: object = None
+    trimmed_speeds: int | None = None
+
+
+def _stage_design(ctx: StageContext, rec: DesignRecord, catalog, options) -> None:
+    tree = ctx.tree
     netlist = compile_netlist(tree, catalog)
-    ctx["netlist"] = netlist
+    ctx.netlist = netlist
     rec.files[TREE] = dumps_tree(tree).encode()
     rec.files[SEQ] = dumps_sequence(tree).encode()
     rec.files[LOW_LEVEL] = netlist.dumps().encode()
@@ -75,13 +87,13 @@ def _stage_design(ctx: dict, rec: DesignRecord, catalog, options) -> None:
     )
 
 
-def _stage_geometry(ctx: dict, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
+def _stage_geometry(ctx: StageContext, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
     from . import stages
 
     stages.geometry(ctx, rec, catalog, options)
 
 
-def _stage_physics(ctx: dict, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
+def _stage_physics(ctx: StageContext, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
     from . import stages
 
     stages.physics(ctx, rec, catalog, options)
@@ -115,7 +127,7 @@ def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = Evaluate
 
         catalog = Catalog.load()
     rec = DesignRecord(name=tree.name, k=k)
-    ctx = {"tree": tree, "seed": seed, "k": k if k is not None else 0}
+    ctx = StageContext(tree, seed, k if k is not None else 0)
     for stage, fn in STAGES:
         if (stage == "geometry" and not options.geometry) or (stage == "physics" and not (options.physics and options.geometry)):
             continue
@@ -129,7 +141,7 @@ def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = Evaluate
             rec.timings_s[stage] = time.perf_counter() - t0
             break
         rec.timings_s[stage] = time.perf_counter() - t0
-    if rec.is_ok and ctx.get("trimmed_speeds") == 0:
+    if rec.is_ok and ctx.trimmed_speeds == 0:
         rec.status = STATUS_NO_TRIM
     rec.files = {name: data for name, data in rec.files.items() if name in options.artifacts}
     rec.timings_s["total"] = sum(rec.timings_s.values())

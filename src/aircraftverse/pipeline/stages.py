@@ -11,11 +11,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._io import npy_bytes
 from ..geometry.step import STEP_TIMESTAMP as _step_timestamp
+
+if TYPE_CHECKING:
+    from .evaluate import StageContext
 
 #: fixed STEP header time stamp, so that the same design always gives the same bytes
 STEP_TIMESTAMP = _step_timestamp.encode()
@@ -34,13 +38,13 @@ def step_bytes(assembly) -> bytes:
     return geometry_step_bytes(assembly)
 
 
-def geometry(ctx: dict, rec, catalog, options) -> None:
+def geometry(ctx: StageContext, rec, catalog, options) -> None:
     """Run the geometry stage: fills ``Geom.stp``, ``cadfile.stl``, ``pointCloud.npy`` and the summary."""
     from ..geometry.files import stl_bytes
     from ..geometry.stage import build_geometry
 
-    res = build_geometry(ctx["netlist"], catalog, n_points=options.points, seed=point_seed(ctx["seed"], ctx["k"]))
-    ctx["geometry"] = res
+    res = build_geometry(ctx.netlist, catalog, n_points=options.points, seed=point_seed(ctx.seed, ctx.k))
+    ctx.geometry = res
     if "Geom.stp" in options.artifacts:
         rec.files["Geom.stp"] = step_bytes(res.assembly)
     if "cadfile.stl" in options.artifacts:
@@ -56,15 +60,15 @@ def geometry(ctx: dict, rec, catalog, options) -> None:
         rec.summary[f"time_geometry_{step}_s"] = float(seconds)
 
 
-def physics(ctx: dict, rec, catalog, options) -> None:
+def physics(ctx: StageContext, rec, catalog, options) -> None:
     """Run the flight-dynamics stage: fills ``trims.npy``, ``output.json`` and the summary."""
     from ..physics import sweep
     from ..physics.designs import model_from_assembly
 
-    res = ctx["geometry"]
+    res = ctx.geometry
     d = res.drag
     model = model_from_assembly(
-        res.assembly, ctx["netlist"], catalog,
+        res.assembly, ctx.netlist, catalog,
         mass_kg=res.mass.mass_kg, cg_m=res.mass.cg_m, inertia_kg_m2=res.mass.inertia_kgm2,
         drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m, source=rec.name,
     )
@@ -76,4 +80,4 @@ def physics(ctx: dict, rec, catalog, options) -> None:
     rec.summary["output"] = output
     trimmed = int(np.count_nonzero(np.any(trims != 0.0, axis=1)))
     rec.summary["trimmed_speed_count"] = trimmed
-    ctx["trimmed_speeds"] = trimmed
+    ctx.trimmed_speeds = trimmed
