@@ -135,7 +135,7 @@ def test_a_failing_design_is_recorded_and_the_rest_completes(tmp_path, monkeypat
     original = ev.STAGES
 
     def boom(ctx, rec, catalog, options):
-        if ctx["k"] == 3:
+        if ctx.k == 3:
             raise RuntimeError("simulated geometry failure")
 
     monkeypatch.setattr(ev, "STAGES", (original[0], ("geometry", boom)))

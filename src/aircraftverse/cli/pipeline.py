@@ -11,8 +11,7 @@ from ._options import MAX_POINTS, SEED, finite_float, positive_int
 from ._output import check_folder, check_image
 
 #: what a dataset folder written by ``build`` holds
-DATASET_ENTRIES = ("records", "index.parquet", "splits.json", "DATACARD.md", "croissant.json", "figures",
-                   "build.json", "screening.jsonl", "learn_cache")
+
 
 
 def _cmd_evaluate(args) -> int:
@@ -42,13 +41,17 @@ def _cmd_evaluate(args) -> int:
 
 def is_dataset_entry(path: Path) -> bool:
     """True for the entries ``build`` writes in a dataset folder."""
+    from ..pipeline.store import DATASET_ENTRIES
+
     return path.name in DATASET_ENTRIES or bool(_DESIGN_FOLDER.match(path.name))
 
 
 def check_dataset_folder(root: Path) -> Path:
     """A build's output folder: absent, empty, or a dataset that ``build`` wrote (records/ or build.json)."""
+    from ..pipeline.store import BUILD_INFO, RECORDS_DIR
+
     root = Path(root)
-    if root.is_dir() and any(root.iterdir()) and not ((root / "records").is_dir() or (root / "build.json").is_file()):
+    if root.is_dir() and any(root.iterdir()) and not ((root / RECORDS_DIR).is_dir() or (root / BUILD_INFO).is_file()):
         raise AircraftVerseError("--out: folder is not empty and is not a dataset written by build; nothing was "
                                  "changed. Choose a new or empty folder", file=str(root))
     return check_folder(root, is_dataset_entry)
@@ -123,7 +126,9 @@ def _cmd_stats(args) -> int:
     from ..pipeline.dataset import Dataset
     from ..pipeline.stats import summary_figure, summary_table
 
-    fig = Path(args.figure) if args.figure else Path(args.dir) / "figures" / "summary.png"
+    from ..pipeline.store import FIGURES_DIR
+
+    fig = Path(args.figure) if args.figure else Path(args.dir) / FIGURES_DIR / "summary.png"
     ds = Dataset(args.dir)
     fmt = check_image(fig, force=args.force, option="--figure")
     df = ds.index

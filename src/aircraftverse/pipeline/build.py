@@ -21,7 +21,7 @@ from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord
-from .store import clean_temporaries, finished_designs, store_record
+from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, store_record
 
 _WORKER_STATE: dict = {}
 
@@ -190,7 +190,7 @@ def _check_same_spec(root: Path, spec: BuildSpec) -> None:
     """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow)."""
     import json
 
-    path = root / "build.json"
+    path = root / BUILD_INFO
     if not path.is_file():
         return
     try:
@@ -252,7 +252,6 @@ def _run_dask(spec, batches, root, workers, scheduler, on_done):
             cluster.close()
 
 
-SCREENING = "screening.jsonl"
 #: a filtered build gives up when fewer designs than n pass in this many draws per design
 MAX_DRAWS_PER_DESIGN = 200
 

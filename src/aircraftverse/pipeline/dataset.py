@@ -12,6 +12,7 @@ from ..errors import AircraftVerseError
 from ..design.load import DESIGN_FOLDER as _FOLDER
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
+from .store import INDEX
 
 
 class DesignFiles:
@@ -85,7 +86,7 @@ class Dataset:
             raise AircraftVerseError("not a dataset folder", file=str(self.root))
         self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)),
                               key=lambda p: int(_FOLDER.match(p.name).group(1)))
-        self.is_native = (self.root / "index.parquet").exists()
+        self.is_native = (self.root / INDEX).exists()
         if not self.folders and not self.is_native:
             raise AircraftVerseError("no design_<k> folders and no index.parquet", file=str(self.root))
 
@@ -108,7 +109,7 @@ class Dataset:
         import pandas as pd
 
         if self.is_native:
-            path = self.root / "index.parquet"
+            path = self.root / INDEX
             try:
                 return pd.read_parquet(path)
             except Exception as err:  # pyarrow raises several types for a damaged file

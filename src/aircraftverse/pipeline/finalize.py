@@ -10,9 +10,10 @@ from pathlib import Path
 from .. import __version__
 from .._io import write_atomic
 from .index import OUTPUT_KEYS, SPLIT_FRACTIONS, index_rows, write_index, write_splits
+from .store import BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, INDEX
 from .stats import PAPER_PROPELLER_COUNTS, PAPER_WING_COUNTS, summary_figure, summary_table
 
-FIGURE = "figures/summary.png"
+FIGURE = f"{FIGURES_DIR}/summary.png"
 
 
 def _sha256(path: Path) -> str:
@@ -36,9 +37,9 @@ def finalize_dataset(root, spec, result=None) -> dict:
                             "wall_s": round(result.wall_s, 3)}
         if result.screening is not None:
             info["screening"] = result.screening
-    write_atomic(root / "build.json", json.dumps(info, indent=1))
-    write_atomic(root / "DATACARD.md", datacard(df, spec, info))
-    write_atomic(root / "croissant.json", json.dumps(croissant(root, df, spec), indent=1))
+    write_atomic(root / BUILD_INFO, json.dumps(info, indent=1))
+    write_atomic(root / DATACARD, datacard(df, spec, info))
+    write_atomic(root / CROISSANT, json.dumps(croissant(root, df, spec), indent=1))
     return info
 
 
@@ -150,7 +151,7 @@ def croissant(root, df, spec) -> dict:
             "description": f"AircraftVerse output.json key {col}" if col in OUTPUT_KEYS else f"index column {col}",
             "dataType": kind, "source": {"fileObject": {"@id": "index.parquet"}, "extract": {"column": col}},
         })
-    index_path = root / "index.parquet"
+    index_path = root / INDEX
     return {
         "@context": {
             "@language": "en", "@vocab": "https://schema.org/", "sc": "https://schema.org/",

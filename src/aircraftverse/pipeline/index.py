@@ -7,14 +7,9 @@ import json
 from pathlib import Path
 
 from .._io import write_atomic
-from .store import RECORDS_DIR, design_folder_name
+from ..physics.outputs import OUTPUT_KEYS  # the output.json keys, described in physics
+from .store import INDEX, RECORDS_DIR, SPLITS, design_folder_name
 
-#: the 16 keys of an AircraftVerse ``output.json``
-OUTPUT_KEYS = (
-    "Interferences", "Mass", "Batt_amps_ratio_MFD", "Batt_amps_ratio_MxSpd", "Distance_MxSpd", "Max_Distance",
-    "Hover_Time", "Max_Speed", "Max_uc_at_MFD", "Mot_amps_ratio_MFD", "Mot_amps_ratio_MxSpd",
-    "Mot_power_ratio_MFD", "Mot_power_ratio_MxSpd", "Power_MFD", "Power_MxSpd", "Speed_MFD",
-)
 SPLIT_FRACTIONS = {"train": 0.7, "val": 0.1, "test": 0.2}
 SPLIT_SEED = 0
 _COLUMNS = ("id", "k", "folder", "status", "error", "hub_type", "n_propellers", "n_wings", "n_batteries",
@@ -40,8 +35,9 @@ def index_rows(root) -> list[dict]:
     for path in sorted((root / RECORDS_DIR).glob("design_*.json"), key=lambda p: int(p.stem.split("_")[1])):
         meta = json.loads(path.read_text())
         k = int(meta["k"])
+        failed = str(meta.get("status")).startswith("failed")
         row = {
-            "id": meta.get("name"), "k": k, "folder": design_folder_name(k) if not str(meta.get("status")).startswith("failed") else None,
+            "id": meta.get("name"), "k": k, "folder": None if failed else design_folder_name(k),
             "status": meta.get("status"), "error": meta.get("error"),
         }
         for col in _COLUMNS[5:]:
@@ -51,7 +47,8 @@ def index_rows(root) -> list[dict]:
             v = output.get(key)
             row[key] = None if v is None else float(v)
         for key, value in sorted(meta.items()):
-            if key.endswith(("_kg", "_m", "_m2", "_s", "_count")) and key not in row and isinstance(value, (int, float)):
+            is_number = isinstance(value, (int, float))
+            if key.endswith(("_kg", "_m", "_m2", "_s", "_count")) and key not in row and is_number:
                 row[key] = value
         for stage, seconds in (meta.get("timings_s") or {}).items():
             row[f"time_{stage}_s"] = float(seconds)
@@ -70,8 +67,8 @@ def write_index(root, rows: list[dict]) -> Path:
         df = pd.DataFrame(columns=list(_COLUMNS) + list(OUTPUT_KEYS) + ["split"])
     tmp = root / ".index.parquet.tmp"
     df.to_parquet(tmp, index=False)
-    tmp.replace(root / "index.parquet")
-    return root / "index.parquet"
+    tmp.replace(root / INDEX)
+    return root / INDEX
 
 
 def write_splits(root, rows: list[dict], seed: int = SPLIT_SEED) -> Path:
@@ -81,5 +78,5 @@ def write_splits(root, rows: list[dict], seed: int = SPLIT_SEED) -> Path:
     splits = {name: [r["id"] for r in usable if r["split"] == name] for name in SPLIT_FRACTIONS}
     doc = {"seed": seed, "fractions": SPLIT_FRACTIONS, "method": "sha256(f'{seed}:{design id}') mapped to [0,1)",
            **splits}
-    write_atomic(root / "splits.json", json.dumps(doc, indent=1))
-    return root / "splits.json"
+    write_atomic(root / SPLITS, json.dumps(doc, indent=1))
+    return root / SPLITS

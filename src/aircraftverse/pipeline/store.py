@@ -9,7 +9,19 @@ from pathlib import Path
 from .._io import write_atomic, write_folder
 from .record import DESIGN_FILES, DesignRecord
 
-RECORDS_DIR = "records"
+# The layout of a dataset folder (besides the design_<k>/ folders): one description for the builder,
+# the readers and the command line.
+RECORDS_DIR = "records"            # one JSON record per design: status, error, summary, timings
+INDEX = "index.parquet"            # one row per design (pipeline.index)
+SPLITS = "splits.json"             # the fixed, seeded train/val/test split
+BUILD_INFO = "build.json"          # the build specification and the last run's counts
+DATACARD = "DATACARD.md"
+CROISSANT = "croissant.json"
+FIGURES_DIR = "figures"
+SCREENING = "screening.jsonl"      # every draw a --filter build screened
+LEARN_CACHE = "learn_cache"        # the learning package's feature cache
+DATASET_ENTRIES = (RECORDS_DIR, INDEX, SPLITS, DATACARD, CROISSANT, FIGURES_DIR, BUILD_INFO, SCREENING, LEARN_CACHE)
+"""Every entry a dataset folder holds besides its design folders."""
 
 
 def design_folder_name(k: int) -> str:
