@@ -51,7 +51,8 @@ def main() -> int:
 
     numpy_too = _kernels.AVAILABLE and not args.no_numpy
     print(f"kernel: {'numba' if _kernels.AVAILABLE else 'numpy only'}")
-    print(f"{'model':<12} {'fast ms':>9} {'trimmed':>8} {'turns ms':>9}" + (f" {'np ms':>8} {'np turns':>9}" if numpy_too else "")
+    print(f"{'model':<12} {'fast ms':>9} {'trimmed':>8} {'turns ms':>9}"
+          + (f" {'np ms':>8} {'np turns':>9}" if numpy_too else "")
           + f" {'ref s':>8} {'trimmed':>8} {'speed-up':>9}")
     ratios, fast_all, full_all, np_all, np_full_all = [], [], [], [], []
 
@@ -88,9 +89,11 @@ def main() -> int:
         ratios.append(ratio)
         print(f"{name:<12} {fast_ms:9.1f} {n_fast:8d} {full_ms:9.1f}{extra} {ref_s:8.2f} {n_ref:8d} {ratio:8.0f}x")
     if fast_all:
-        print(f"median fast straight sweep {statistics.median(fast_all):.1f} ms, with turns {statistics.median(full_all):.1f} ms")
+        print(f"median fast straight sweep {statistics.median(fast_all):.1f} ms, "
+              f"with turns {statistics.median(full_all):.1f} ms")
     if np_all:
-        print(f"numpy fallback: median straight {statistics.median(np_all):.1f} ms, with turns {statistics.median(np_full_all):.1f} ms")
+        print(f"numpy fallback: median straight {statistics.median(np_all):.1f} ms, "
+              f"with turns {statistics.median(np_full_all):.1f} ms")
     if ratios:
         print(f"median speed-up {statistics.median(ratios):.0f}x over {len(ratios)} models")
     return 0

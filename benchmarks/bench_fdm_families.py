@@ -63,9 +63,11 @@ def main() -> int:
         total += len(rows)
         inside_total += inside
         pick_total += pick
-        print(f"{name:<10} {len(rows):>5} {inside:>10} {pick:>10}  {'; '.join(outside)}  [{time.perf_counter() - t0:.0f} s]")
+        print(f"{name:<10} {len(rows):>5} {inside:>10} {pick:>10}  {'; '.join(outside)}  "
+              f"[{time.perf_counter() - t0:.0f} s]")
     if total:
-        print(f"all: {inside_total}/{total} reference rows inside our trim family ({100 * inside_total / total:.0f} %); "
+        print(f"all: {inside_total}/{total} reference rows inside our trim family "
+              f"({100 * inside_total / total:.0f} %); "
               f"{pick_total}/{total} within 1 % of the fast solver's pick")
     return 0
 

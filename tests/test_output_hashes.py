@@ -95,7 +95,8 @@ def _check(group: str, current: dict) -> None:
     assert sorted(current) == sorted(expected), f"{group}: other cases than recorded"
     bad = [f"{case}/{name}: {current[case].get(name)} != recorded {h}"
            for case in sorted(expected) for name, h in sorted(expected[case].items()) if current[case].get(name) != h]
-    bad += [f"{case}/{name}: not recorded" for case in sorted(current) for name in current[case] if name not in expected[case]]
+    bad += [f"{case}/{name}: not recorded" for case in sorted(current) for name in current[case]
+            if name not in expected[case]]
     assert not bad, f"{group}: {len(bad)} output(s) differ from the recorded bytes:\n" + "\n".join(bad)
 
 

@@ -27,7 +27,8 @@ from aircraftverse.design.generator import Generator, raw_trees
 from aircraftverse.design.validate import count_parts
 
 #: paper Figure 4 (spec §8.2): counts over the 27,714 released designs
-PAPER_PROPS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401, 81, 385, 78, 381)))
+PAPER_PROPS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036,
+                                       246, 986, 127, 1401, 81, 385, 78, 381)))
 PAPER_WINGS = dict(zip(range(0, 13, 2), (21371, 4253, 1271, 439, 238, 54, 88)))
 
 

@@ -287,7 +287,8 @@ def test_n_and_num_designs_spellings_agree(tmp_path, capsys):
         assert rc == 0, err
     rc, _, err = run(["build", "-n", "0", "--out", tmp_path / "b"], capsys)
     rc2, _, err2 = run(["generate", "-n", "0", "--out", tmp_path / "b"], capsys)
-    assert rc == rc2 == 2 and "expected an integer in 1..1,000,000" in err and "expected an integer in 1..1,000,000" in err2
+    assert (rc == rc2 == 2 and "expected an integer in 1..1,000,000" in err
+            and "expected an integer in 1..1,000,000" in err2)
 
 
 def test_damaged_index_parquet(dataset, tmp_path, capsys):

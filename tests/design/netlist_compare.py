@@ -28,7 +28,9 @@ def normalise(obj) -> dict:
     r = _renamer(obj)
     comps = sorted((r(c["component_instance"]), c["component_type"], c["component_choice"]) for c in obj["components"])
     params = sorted(
-        (r(p["parameter_name"]), p["value"], tuple((r(t["component_name"]), t["component_property"]) for t in p["component_properties"]), p.get("optimization"))
+        (r(p["parameter_name"]), p["value"],
+         tuple((r(t["component_name"]), t["component_property"]) for t in p["component_properties"]),
+         p.get("optimization"))
         for p in obj["parameters"]
     )
     conns = [(r(c["from_ci"]), c["from_conn"], r(c["to_ci"]), c["to_conn"]) for c in obj["connections"]]

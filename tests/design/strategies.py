@@ -67,7 +67,8 @@ def fuselages(draw):
     fcls = n.DualBatteryFuselage if dual else n.SingleBatteryFuselage
     vals = {}
     for spec in fcls.FIELDS:
-        vals[spec.name] = draw(st.floats(50, 200) if spec.name in ("length", "vertDiameter", "horzDiameter") else st.floats(-100, 100))
+        vals[spec.name] = draw(st.floats(50, 200) if spec.name in ("length", "vertDiameter", "horzDiameter")
+                               else st.floats(-100, 100))
     vals["floorHeight"] = draw(st.floats(0, vals["vertDiameter"] / 2))
     gcls = n.DualBatteryFuselageWithComponents if dual else n.SingleBatteryFuselageWithComponents
     return gcls(n.Battery(draw(st.sampled_from(BATTERIES))), fcls(**vals))

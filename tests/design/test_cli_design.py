@@ -87,7 +87,9 @@ def test_cli_entry_point_runs_as_a_process(design_dir):
     import subprocess
     import sys
 
-    r = subprocess.run([sys.executable, "-m", "aircraftverse", "validate", "-q", str(design_dir)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "aircraftverse", "validate", "-q", str(design_dir)],
+                       capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout == ""
-    r = subprocess.run([sys.executable, "-m", "aircraftverse", "validate", str(design_dir / "nope.json")], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "aircraftverse", "validate", str(design_dir / "nope.json")],
+                       capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr and "file not found" in r.stderr

@@ -84,7 +84,8 @@ def _any_reference():
 
 def test_symmetric_hub_compiles_child_per_connector():
     arm = n.PropArm(100.0, n.Motor("m"), n.Prop("p"), n.FlangeWithSide(0.0, 30.0))
-    fus = n.SingleBatteryFuselageWithComponents(n.Battery("b"), n.SingleBatteryFuselage(*([60.0] * 3 + [5.0] + [0.0] * 14)))
+    fus = n.SingleBatteryFuselageWithComponents(n.Battery("b"),
+                                                n.SingleBatteryFuselage(*([60.0] * 3 + [5.0] + [0.0] * 14)))
     net = compile_netlist(n.DesignTree("UAV2_gen12", "x", n.ConnectedHub6_Sym(arm), fus))
     arm_len = [p for p in net.parameters if p.name.endswith("_Length")]
     assert len(arm_len) == 1 and len(arm_len[0].targets) == 6

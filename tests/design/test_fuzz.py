@@ -8,7 +8,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import trees
 
-from aircraftverse.design import compile_netlist, from_sequence, loads_sequence, loads_tree, to_sequence, tree_from_dict, tree_to_dict, validate
+from aircraftverse.design import (
+    compile_netlist,
+    from_sequence,
+    loads_sequence,
+    loads_tree,
+    to_sequence,
+    tree_from_dict,
+    tree_to_dict,
+    validate,
+)
 from aircraftverse.errors import AircraftVerseError
 
 JUNK = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),

@@ -12,7 +12,14 @@ import pytest
 from aircraftverse.catalog import Catalog
 from aircraftverse.cli import main
 from aircraftverse.design import nodes as n
-from aircraftverse.design.gen_random import Categorical, Constant, RandomStream, Uniform, UniformChoice, categorical_pick
+from aircraftverse.design.gen_random import (
+    Categorical,
+    Constant,
+    RandomStream,
+    Uniform,
+    UniformChoice,
+    categorical_pick,
+)
 from aircraftverse.design.generator import (
     CENTER,
     DEFAULT_CONFIG,
@@ -154,7 +161,8 @@ def test_non_generated_hub_can_be_enabled(catalog):
 
 
 def test_change_a_parameter(catalog):
-    g = Generator(DEFAULT_CONFIG.with_parameters({"Wing.span": Constant(777.0), "armLength": Uniform(60.0, 61.0)}), catalog)
+    g = Generator(DEFAULT_CONFIG.with_parameters({"Wing.span": Constant(777.0), "armLength": Uniform(60.0, 61.0)}),
+                  catalog)
     for t in raw_trees(g, 0, 300):
         for seg in n.iter_segments(t):
             if hasattr(seg, "wing"):
@@ -164,7 +172,8 @@ def test_change_a_parameter(catalog):
 
 
 def test_change_a_probability(catalog):
-    g = Generator(DEFAULT_CONFIG.with_segment("general", p_terminal=1.0).with_segment("center", p_terminal=1.0), catalog)
+    g = Generator(DEFAULT_CONFIG.with_segment("general", p_terminal=1.0).with_segment("center", p_terminal=1.0),
+                  catalog)
     for t in raw_trees(g, 0, 300):
         assert all(s.node_type in n.TERMINAL_SEGMENT_TYPES for s in n.iter_segments(t))
 
@@ -223,7 +232,8 @@ def test_extra_named_generator(catalog):
 
 
 def test_runaway_recursion_is_rejected(catalog):
-    cfg = dataclasses.replace(DEFAULT_CONFIG.with_segment("general", p_terminal=0.0).with_segment("center", p_terminal=0.0),
+    cfg = dataclasses.replace(DEFAULT_CONFIG.with_segment("general", p_terminal=0.0)
+                              .with_segment("center", p_terminal=0.0),
                               max_attempts=3)
     g = Generator(cfg, catalog)
     with pytest.raises(GenerationError, match="max_depth"):

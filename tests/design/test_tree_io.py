@@ -45,7 +45,8 @@ def _minimal():
                                    "battery": {"batteryType": "TurnigyGraphene2200mAh3S75C"},
                                    "fuselage": {k: 10.0 for k in (
                                        "length vertDiameter horzDiameter floorHeight batteryX batteryY rpmX rpmY "
-                                       "autoPilotX autoPilotY currentX currentY voltageX voltageY gpsX gpsY varioX varioY").split()}},
+                                       "autoPilotX autoPilotY currentX currentY voltageX voltageY "
+                                       "gpsX gpsY varioX varioY").split()}},
     }
 
 
@@ -63,7 +64,8 @@ def test_hub4_1_2_1_needs_no_main_segment():
     [
         (lambda o: o["hub"]["mainSegment"]["motor"].pop("motorType"), "hub.mainSegment.motor.motorType", "missing"),
         (lambda o: o["hub"]["mainSegment"].__setitem__("armLength", "long"), "hub.mainSegment.armLength", "number"),
-        (lambda o: o["hub"]["mainSegment"].__setitem__("node_type", "PropArmX"), "hub.mainSegment.node_type", "unknown node_type"),
+        (lambda o: o["hub"]["mainSegment"].__setitem__("node_type", "PropArmX"), "hub.mainSegment.node_type",
+         "unknown node_type"),
         (lambda o: o["hub"].__setitem__("colour", "red"), "hub.colour", "unexpected field"),
         (lambda o: o.__setitem__("hub", []), "hub", "object"),
     ],

@@ -48,13 +48,15 @@ def test_negative_arm_length():
 def test_non_finite_and_bias_ranges():
     wing = n.Wing("Wing_vert_hole", "0012", 500.0, 200.0, 100.0, False, 1.5, float("nan"), 300.0, 40.0, 270.0)
     hub = n.ConnectedHub4_2_2(ARM, n.WingArm(100.0, wing, n.Servo("Hitec_HS_82MG")))
-    assert sorted(_paths(validate(design(hub), CAT))) == ["hub.rearSegment.wing.aileronBias", "hub.rearSegment.wing.flapBias"]
+    assert sorted(_paths(validate(design(hub), CAT))) == ["hub.rearSegment.wing.aileronBias",
+                                                          "hub.rearSegment.wing.flapBias"]
 
 
 def test_unknown_naca_and_wing_type():
     wing = n.Wing("Wing_round_hole", "9999", 500.0, 200.0, 100.0, False, 0.5, 0.5, 300.0, 40.0, 270.0)
     hub = n.ConnectedHub4_2_2(ARM, n.WingArm(100.0, wing, n.Servo("Hitec_HS_82MG")))
-    assert sorted(_paths(validate(design(hub), CAT))) == ["hub.rearSegment.wing.nacaProfile", "hub.rearSegment.wing.wingType"]
+    assert sorted(_paths(validate(design(hub), CAT))) == ["hub.rearSegment.wing.nacaProfile",
+                                                          "hub.rearSegment.wing.wingType"]
 
 
 def test_floor_height_rule():

@@ -83,7 +83,8 @@ def test_step_names_and_placements(ref_assemblies, tmp_path):
     for name, (o, z, x) in mine.items():
         if name.upper() in creo and asm[name].kind != "servo":
             co, cz, cx = creo[name.upper()]
-            assert np.linalg.norm(o - co) < 0.01 and np.allclose(z, cz, atol=1e-6) and np.allclose(x, cx, atol=1e-6), name
+            assert np.linalg.norm(o - co) < 0.01, name
+            assert np.allclose(z, cz, atol=1e-6) and np.allclose(x, cx, atol=1e-6), name
     text = path.read_text()
     assert text.count("NEXT_ASSEMBLY_USAGE_OCCURRENCE(") == len(solids)
     assert text.count("PRODUCT(") - 1 < len(solids)  # the assembly + one product per distinct shape

@@ -62,11 +62,12 @@ def test_trims_fit_design_1():
 @needs_shared
 @pytest.mark.parametrize("design", ["design_1", "design_2", "design_11"])
 def test_small_fuselage_wall_cuts_the_outer_sensors(design, ref_assemblies):
-    """The two pairs found by intersecting the parts of the reference cadfile.stl: fuselage vs the sensors at |y| ≈ 100."""
+    """The two pairs found by intersecting the reference cadfile.stl's parts: fuselage vs the sensors at |y| ≈ 100."""
     from aircraftverse.geometry.interference import interferences
 
     asm = ref_assemblies[design]
-    shell = {frozenset((i.part1, i.part2)): i.volume_mm3 for i in interferences(asm) if "Fuselage_1" in (i.part1, i.part2)}
+    shell = {frozenset((i.part1, i.part2)): i.volume_mm3 for i in interferences(asm)
+             if "Fuselage_1" in (i.part1, i.part2)}
     assert set(shell) == {frozenset(("Fuselage_1", "Sensor_1")), frozenset(("Fuselage_1", "Sensor_4"))}
     # Creo's overlaps (filleted sensors, exact ellipse): 25.0 and 5.9 mm³; ours are the same order
     for v in shell.values():
@@ -125,7 +126,8 @@ def test_box_front_face_and_shielding():
     assert 1.18 * 0.25 * 0.125 < da.X_fuseuu < 1.03 * 1.18 * 0.25 * 0.125
     assert 1.18 * 0.25 * 0.25 < da.Z_fuseww < 1.03 * 1.18 * 0.25 * 0.25
     two = Assembly("t2", [
-        Part(name=n, kind="cargo_case", type="", choice="", frame=Frame.make([x, 0, 0], [0, 0, 1], [1, 0, 0]), dims=dims)
+        Part(name=n, kind="cargo_case", type="", choice="", frame=Frame.make([x, 0, 0], [0, 0, 1], [1, 0, 0]),
+             dims=dims)
         for n, x in (("A", 0.0), ("B", -300.0))])
     d2 = drag.drag_areas(two)
     # forward case: wind along +x, A is upstream; B sits 50 mm (xd ≈ 0.2) behind → m = 0.01, IA = 1

@@ -74,7 +74,8 @@ def test_dask_local_cluster_gives_identical_files(local_build, tmp_path):
     assert result.built + result.failed == N
     assert tree_hashes(other) == tree_hashes(root)
     cols = [c for c in pd.read_parquet(root / "index.parquet").columns if not c.startswith("time_")]
-    pd.testing.assert_frame_equal(pd.read_parquet(other / "index.parquet")[cols], pd.read_parquet(root / "index.parquet")[cols])
+    pd.testing.assert_frame_equal(pd.read_parquet(other / "index.parquet")[cols],
+                                  pd.read_parquet(root / "index.parquet")[cols])
 
 
 def test_existing_dask_scheduler_address(local_build, tmp_path):
@@ -85,7 +86,8 @@ def test_existing_dask_scheduler_address(local_build, tmp_path):
         result = build(spec, tmp_path / "tcp", scheduler=cluster.scheduler_address, quiet=True)
     assert cluster.scheduler_address.startswith("tcp://") and result.built + result.failed == 4
     ours = tree_hashes(tmp_path / "tcp")
-    assert ours and ours == {k: v for k, v in tree_hashes(root).items() if k.split("/")[0] in {f"design_{i}" for i in range(1, 5)}}
+    first_four = {f"design_{i}" for i in range(1, 5)}
+    assert ours and ours == {k: v for k, v in tree_hashes(root).items() if k.split("/")[0] in first_four}
 
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path):
@@ -102,7 +104,10 @@ def test_sigkill_then_resume_gives_the_same_dataset(local_build, tmp_path):
            "--no-turns", "--workers", "2", "--out", str(killed), "-q"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
-    while time.time() < deadline and len(list((killed / "records").glob("*.json"))) < 4 if (killed / "records").exists() else time.time() < deadline:
+    def records() -> int:
+        return len(list((killed / "records").glob("*.json"))) if (killed / "records").exists() else 0
+
+    while time.time() < deadline and records() < 4:
         time.sleep(0.2)
         if proc.poll() is not None:
             break

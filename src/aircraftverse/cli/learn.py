@@ -169,7 +169,8 @@ def register(sub) -> None:
     p.add_argument("--data", required=True, metavar="DIR", help="dataset folder")
     p.add_argument("--out", required=True, metavar="DIR", help="report folder (e.g. docs/benchmark)")
     p.add_argument("--profile", choices=list(PROFILES), default="full", help="training budget (default full)")
-    p.add_argument("--models", nargs="+", metavar="MODEL", help=f"models to run (default all: {', '.join(MODEL_NAMES)})")
+    p.add_argument("--models", nargs="+", metavar="MODEL",
+                   help=f"models to run (default all: {', '.join(MODEL_NAMES)})")
     p.add_argument("--tasks", nargs="+", metavar="TASK", help="tasks to run (default all)")
     p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
     p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")

@@ -26,7 +26,8 @@ def _cmd_evaluate(args) -> int:
     catalog = Catalog.load()
     tree = read_tree(args.design)
     check(tree, catalog, file=str(args.design))
-    rec = evaluate(tree, catalog, EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl))
+    options = EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl)
+    rec = evaluate(tree, catalog, options)
     if not rec.is_ok:
         raise AircraftVerseError(f"evaluation failed in stage {rec.failed_stage}: {rec.error}", file=str(args.design))
     write_folder(out, {name: rec.files[name] for name in DESIGN_FILES if name in rec.files})
@@ -84,7 +85,8 @@ def parse_artifacts(text: str | None) -> tuple[str, ...]:
         left_out = {n for _, n in names}
         return tuple(n for n in DESIGN_FILES if n not in left_out)
     if any(minus for minus, _ in names):
-        raise AircraftVerseError("--artifacts: either name the files to write or the ones to leave out (-step), not both")
+        raise AircraftVerseError("--artifacts: either name the files to write or the ones to leave out (-step), "
+                                 "not both")
     chosen = {n for _, n in names}
     return tuple(n for n in DESIGN_FILES if n in chosen)
 

@@ -115,12 +115,15 @@ def register(subparsers) -> None:
         "tokenize",
         help="write the raw 749-dim AircraftVerse tokens of a design (.npy) or of a folder of designs (.npz)",
         description="Encode design_seq.json (else design_tree.json) as the AircraftVerse token matrix "
-                    "X (L-2, 749) float32 (the AircraftVerse 749-dim encoding). DESIGN is a sequence or tree file or a design folder "
+                    "X (L-2, 749) float32 (the AircraftVerse 749-dim encoding). "
+                    "DESIGN is a sequence or tree file or a design folder "
                     "(-> .npy), or a folder of design folders (-> one .npz, one array per folder name).",
     )
     p.add_argument("design", metavar="DESIGN", help="design_seq.json, design folder, or folder of design folders")
-    p.add_argument("--out", required=True, metavar="FILE", help="output .npy (one design) or .npz (a folder of designs)")
+    p.add_argument("--out", required=True, metavar="FILE",
+                   help="output .npy (one design) or .npz (a folder of designs)")
     p.add_argument("--unknown", choices=("error", "ignore"), default="error",
                    help="unknown keys/values: fail naming file and entry (default), or leave them zero")
-    p.add_argument("--force", action="store_true", help="replace an existing output file that this command did not write")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing output file that this command did not write")
     p.set_defaults(func=_cmd_tokenize)

@@ -258,7 +258,8 @@ class GrammarSegmentGenerator:
     def __post_init__(self):
         object.__setattr__(self, "terminals", tuple((float(p), str(t)) for p, t in self.terminals))
         object.__setattr__(self, "recursive", tuple(self.recursive))
-        object.__setattr__(self, "child_overrides", tuple(((str(a), str(b)), str(s)) for (a, b), s in self.child_overrides))
+        object.__setattr__(self, "child_overrides",
+                           tuple(((str(a), str(b)), str(s)) for (a, b), s in self.child_overrides))
         if not 0.0 <= self.p_terminal <= 1.0:
             raise ValueError(f"p_terminal must lie in [0, 1], got {self.p_terminal!r}")
         if not self.terminals and self.p_terminal > 0:
@@ -438,9 +439,11 @@ class GeneratorConfig:
             if not hasattr(dist, "sample"):
                 raise TypeError(f"parameter {key!r} must be a distribution with .sample(stream), got {dist!r}")
         if not (0 <= self.min_props <= self.max_props):
-            raise ValueError(f"need 0 <= min_props <= max_props, got min_props={self.min_props!r}, max_props={self.max_props!r}")
+            raise ValueError(f"need 0 <= min_props <= max_props, "
+                             f"got min_props={self.min_props!r}, max_props={self.max_props!r}")
         if not (0 <= self.min_wings <= self.max_wings):
-            raise ValueError(f"need 0 <= min_wings <= max_wings, got min_wings={self.min_wings!r}, max_wings={self.max_wings!r}")
+            raise ValueError(f"need 0 <= min_wings <= max_wings, "
+                             f"got min_wings={self.min_wings!r}, max_wings={self.max_wings!r}")
         if self.max_attempts < 1:
             raise ValueError(f"max_attempts must be >= 1, got {self.max_attempts!r}")
 
@@ -452,7 +455,8 @@ class GeneratorConfig:
 
     # -- convenience copies (the config itself is immutable) --------------------------------
 
-    def with_parameters(self, parameters: Mapping[str, Distribution] | None = None, /, **more: Distribution) -> "GeneratorConfig":
+    def with_parameters(self, parameters: Mapping[str, Distribution] | None = None, /,
+                        **more: Distribution) -> "GeneratorConfig":
         """A copy with some parameter distributions replaced (keys as in :data:`DEFAULT_PARAMETERS`)."""
         merged = {**self.parameters, **(parameters or {}), **more}
         return dataclasses.replace(self, parameters=merged)
@@ -728,7 +732,8 @@ class Generator:
     True
     """
 
-    def __init__(self, config: GeneratorConfig | None = None, catalog=None, *, components: ComponentChoices | None = None):
+    def __init__(self, config: GeneratorConfig | None = None, catalog=None, *,
+                 components: ComponentChoices | None = None):
         self.config = DEFAULT_CONFIG if config is None else config
         if not isinstance(self.config, GeneratorConfig):
             raise TypeError(f"config must be a GeneratorConfig, got {type(self.config).__name__}")

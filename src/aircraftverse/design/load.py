@@ -14,7 +14,8 @@ from pathlib import Path
 from .._io import read_json
 from ..errors import AircraftVerseError, NetlistError
 
-__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "DESIGN_FOLDER", "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
+__all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "DESIGN_FOLDER",
+           "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
 #: the name of a dataset's design folder, ``design_<k>`` (group 1 is k)
@@ -43,7 +44,8 @@ def read_tree(path, breadth_first: bool = False):
         if isinstance(data, list):
             return from_sequence(data, breadth_first=breadth_first or path.name == SEQ_BF, file=str(path))
         if _is_netlist(data):
-            raise AircraftVerseError("this is a low-level netlist; a design tree or sequence is needed here", file=str(path))
+            raise AircraftVerseError("this is a low-level netlist; a design tree or sequence is needed here",
+                                     file=str(path))
         return tree_from_dict(data)
     except AircraftVerseError as err:
         raise err.with_file(path)

@@ -193,7 +193,8 @@ class Netlist:
                 raise NetlistError(f"missing field {key!r}", file=file, path=path)
             v = o[key]
             if not isinstance(v, kind):
-                raise NetlistError(f"field {key!r} has the wrong type ({type(v).__name__})", file=file, path=f"{path}.{key}")
+                raise NetlistError(f"field {key!r} has the wrong type ({type(v).__name__})",
+                                   file=file, path=f"{path}.{key}")
             return v
 
         name = need(obj, "name", str, "")

@@ -495,7 +495,8 @@ class ConnectedHub5_Sym(ConnectedHub):
 
     mainSegment: MainSegment
     N = 5
-    CONNECTORS = (("mainSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"), ("mainSegment", "L"), ("mainSegment", "L"))
+    CONNECTORS = (("mainSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"),
+                  ("mainSegment", "L"), ("mainSegment", "L"))
 
 
 @dataclass(frozen=True)
@@ -505,7 +506,8 @@ class ConnectedHub5_4_1(ConnectedHub):
     centerSegment: MainSegment
     mainSegment: MainSegment
     N = 5
-    CONNECTORS = (("centerSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"), ("mainSegment", "L"), ("mainSegment", "L"))
+    CONNECTORS = (("centerSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"),
+                  ("mainSegment", "L"), ("mainSegment", "L"))
 
 
 @dataclass(frozen=True)
@@ -516,7 +518,8 @@ class ConnectedHub5_2_2_1(ConnectedHub):
     frontSegment: MainSegment
     rearSegment: MainSegment
     N = 5
-    CONNECTORS = (("centerSegment", "F"), ("frontSegment", "R"), ("rearSegment", "R"), ("rearSegment", "L"), ("frontSegment", "L"))
+    CONNECTORS = (("centerSegment", "F"), ("frontSegment", "R"), ("rearSegment", "R"),
+                  ("rearSegment", "L"), ("frontSegment", "L"))
 
 
 @dataclass(frozen=True)
@@ -526,7 +529,8 @@ class ConnectedHub6_Sym(ConnectedHub):
     mainSegment: MainSegment
     N = 6
     ROT_DEG = 30.0
-    CONNECTORS = (("mainSegment", "L"), ("mainSegment", "R"), ("mainSegment", "R"), ("mainSegment", "R"), ("mainSegment", "L"), ("mainSegment", "L"))
+    CONNECTORS = (("mainSegment", "L"), ("mainSegment", "R"), ("mainSegment", "R"),
+                  ("mainSegment", "R"), ("mainSegment", "L"), ("mainSegment", "L"))
     GENERATED = True
 
 
@@ -536,7 +540,8 @@ class ConnectedHub6_Sym_Aligned(ConnectedHub):
 
     mainSegment: MainSegment
     N = 6
-    CONNECTORS = (("mainSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"), ("mainSegment", "B"), ("mainSegment", "L"), ("mainSegment", "L"))
+    CONNECTORS = (("mainSegment", "F"), ("mainSegment", "R"), ("mainSegment", "R"),
+                  ("mainSegment", "B"), ("mainSegment", "L"), ("mainSegment", "L"))
     GENERATED = True
     CENTER_FIELDS = ("mainSegment",)
 
@@ -550,7 +555,8 @@ class ConnectedHub6_2_2_2(ConnectedHub):
     rearSegment: MainSegment
     N = 6
     ROT_DEG = 30.0
-    CONNECTORS = (("frontSegment", "L"), ("frontSegment", "R"), ("middleSegment", "R"), ("rearSegment", "R"), ("rearSegment", "L"), ("middleSegment", "L"))
+    CONNECTORS = (("frontSegment", "L"), ("frontSegment", "R"), ("middleSegment", "R"),
+                  ("rearSegment", "R"), ("rearSegment", "L"), ("middleSegment", "L"))
     GENERATED = True
 
 
@@ -563,7 +569,8 @@ class ConnectedHub6_1_2_2_1(ConnectedHub):
     rearSegment: MainSegment
     rearCenterSegment: MainSegment
     N = 6
-    CONNECTORS = (("frontCenterSegment", "F"), ("frontSegment", "R"), ("rearSegment", "R"), ("rearCenterSegment", "B"), ("rearSegment", "L"), ("frontSegment", "L"))
+    CONNECTORS = (("frontCenterSegment", "F"), ("frontSegment", "R"), ("rearSegment", "R"),
+                  ("rearCenterSegment", "B"), ("rearSegment", "L"), ("frontSegment", "L"))
     GENERATED = True
     CENTER_FIELDS = ("frontCenterSegment", "rearCenterSegment")
 

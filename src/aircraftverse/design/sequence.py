@@ -69,7 +69,8 @@ class _Cursor:
 
     def __init__(self, entries):
         if not isinstance(entries, list):
-            raise SequenceError(f"a sequence must be a JSON list of {{key: value}} objects, got {type(entries).__name__}")
+            raise SequenceError(f"a sequence must be a JSON list of {{key: value}} objects, "
+                                f"got {type(entries).__name__}")
         self.entries = entries
         self.i = 0
 
@@ -78,7 +79,8 @@ class _Cursor:
             raise SequenceError(f"sequence ended early: expected {key!r}", path=f"entry {self.i}")
         entry = self.entries[self.i]
         if not isinstance(entry, dict) or len(entry) != 1:
-            raise SequenceError(f"expected a one-entry object {{{key!r}: value}}, got {entry!r}", path=f"entry {self.i}")
+            raise SequenceError(f"expected a one-entry object {{{key!r}: value}}, got {entry!r}",
+                                path=f"entry {self.i}")
         (got, value), = entry.items()
         if not isinstance(got, str) or got.lower() != key.lower():
             raise SequenceError(f"unexpected key {got!r}, expected {key!r}", path=f"entry {self.i}")

@@ -154,7 +154,8 @@ def sized_name(name: str, fwc: FuselageWithComponents) -> str:
     return name + ("_dw" if isinstance(fwc, DualBatteryFuselageWithComponents) else "_s")
 
 
-def size_tree(tree: DesignTree, catalog, *, rules: FuselageSizingRules = SIZING_RULES, mark_name: bool = False) -> DesignTree:
+def size_tree(tree: DesignTree, catalog, *, rules: FuselageSizingRules = SIZING_RULES,
+              mark_name: bool = False) -> DesignTree:
     """Apply :func:`size_fuselage` to a whole design, looking the battery up in ``catalog``.
 
     Parameters

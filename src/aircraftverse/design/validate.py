@@ -180,7 +180,8 @@ def _walk(node: n.Node, path: str, problems: list, choices) -> None:
     if isinstance(node, (n.SingleBatteryFuselage, n.DualBatteryFuselage)):
         if node.floorHeight > node.vertDiameter / 2.0:
             problems.append(Problem(f"{path}.floorHeight",
-                                    f"{node.floorHeight!r} exceeds vertDiameter/2 = {node.vertDiameter / 2.0!r} (floor-height rule)"))
+                                    f"{node.floorHeight!r} exceeds vertDiameter/2 = {node.vertDiameter / 2.0!r} "
+                                    f"(floor-height rule)"))
 
 
 def _suggest(value: str, known) -> str:

@@ -22,7 +22,8 @@ def _b3d():
     try:
         import build123d as bd
     except ImportError as err:  # pragma: no cover - optional dependency
-        raise GeometryBuildError(f"B-rep/STEP output needs build123d (pip install 'aircraftverse[cad]'): {err}") from None
+        raise GeometryBuildError(
+            f"B-rep/STEP output needs build123d (pip install 'aircraftverse[cad]'): {err}") from None
     return bd
 
 

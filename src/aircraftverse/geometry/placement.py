@@ -197,8 +197,10 @@ class _Walker:
             frame = Frame.make(m, d, np.cross(d, x))
         else:
             frame = Frame.make(m, np.cross(d, x), x)
-        dims = {k.lower(): spec[k] for k in ("LENGTH", "CAN_DIAMETER", "CAN_LENGTH", "TOTAL_LENGTH", "SHAFT_DIAMETER") if k in spec}
-        self.emit(inst, "motor", frame, dims, spec.get("WEIGHT"), mounted_on=parent, thrust_axis=thrust.copy(), base=base)
+        dims = {k.lower(): spec[k] for k in ("LENGTH", "CAN_DIAMETER", "CAN_LENGTH", "TOTAL_LENGTH", "SHAFT_DIAMETER")
+                if k in spec}
+        self.emit(inst, "motor", frame, dims, spec.get("WEIGHT"), mounted_on=parent, thrust_axis=thrust.copy(),
+                  base=base)
         nxt = self.port(inst, "Prop_Connector")
         if nxt is None:
             return
@@ -259,7 +261,8 @@ class _Walker:
         span = wdims["span"]
         chord = (wdims["chord1"] + wdims["chord2"]) / 2.0
         origin = wframe.to_global([[0.44 * chord, -5.4, span / 2.0]])[0]
-        size = (min(K.SERVO_SIZE[0], 0.3 * chord), min(K.SERVO_SIZE[1], 0.06 * chord * wdims["thickness_pct"] / 12.0 + 1.0),
+        size = (min(K.SERVO_SIZE[0], 0.3 * chord),
+                min(K.SERVO_SIZE[1], 0.06 * chord * wdims["thickness_pct"] / 12.0 + 1.0),
                 K.SERVO_SIZE[2])
         self.emit(inst, "servo", Frame.make(origin, wframe.z, -wframe.y),
                   {"length": size[0], "thickness": size[1], "height": size[2]},

@@ -85,7 +85,7 @@ def build_geometry(design, catalog=None, n_points: int = DEFAULT_POINTS, seed: i
 
 def cad_files(result: GeometryResult, ascii_stl: bool = False, step: bool = True,
               prop_blades: bool = False) -> tuple[dict[str, bytes], dict]:
-    """The bytes of ``Geom.stp`` (if ``step``), ``cadfile.stl``, ``pointCloud.npy``, ``massprops.json``; step timings [s]."""
+    """The bytes of ``Geom.stp`` (if ``step``), ``cadfile.stl``, ``pointCloud.npy``, ``massprops.json``; timings [s]."""
     t, files = {}, {}
     if step:
         from .step import step_bytes

@@ -346,7 +346,9 @@ def read_step(path) -> dict:
 
     def name(label) -> str:
         attr = TDataStd_Name()
-        return TCollection_AsciiString(attr.Get()).ToCString() if label.FindAttribute(TDataStd_Name.GetID_s(), attr) else ""
+        if not label.FindAttribute(TDataStd_Name.GetID_s(), attr):
+            return ""
+        return TCollection_AsciiString(attr.Get()).ToCString()
 
     out = {}
 

@@ -321,7 +321,8 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     root = Path(root)
     done = finished_designs(root) if root.is_dir() else {}
     if done and not resume:
-        raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an empty folder",
+        raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an "
+                                 "empty folder",
                                  file=str(root))
     _check_same_spec(root, spec)
     root.mkdir(parents=True, exist_ok=True)

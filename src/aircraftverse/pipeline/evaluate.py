@@ -129,7 +129,9 @@ def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = Evaluate
     rec = DesignRecord(name=tree.name, k=k)
     ctx = StageContext(tree, seed, k if k is not None else 0)
     for stage, fn in STAGES:
-        if (stage == "geometry" and not options.geometry) or (stage == "physics" and not (options.physics and options.geometry)):
+        skipped = (stage == "geometry" and not options.geometry) or \
+            (stage == "physics" and not (options.physics and options.geometry))
+        if skipped:
             continue
         t0 = time.perf_counter()
         try:

@@ -50,7 +50,8 @@ def _count_table(df, col, paper) -> str:
     n_ours, n_paper = max(1, sum(ours.values())), sum(paper.values())
     lines = ["| count | this dataset | share | paper (27,714) | share |", "|---|---|---|---|---|"]
     for k in keys:
-        lines.append(f"| {k} | {ours.get(k, 0)} | {ours.get(k, 0) / n_ours:.1%} | {paper.get(k, 0)} | {paper.get(k, 0) / n_paper:.1%} |")
+        lines.append(f"| {k} | {ours.get(k, 0)} | {ours.get(k, 0) / n_ours:.1%} | {paper.get(k, 0)} | "
+                     f"{paper.get(k, 0) / n_paper:.1%} |")
     return "\n".join(lines)
 
 
@@ -60,6 +61,7 @@ def datacard(df, spec, info) -> str:
     status = df["status"].astype(str).str.split(":").str[0].value_counts().to_dict() if n else {}
     failures = df[df["status"].astype(str).str.startswith("failed")]["status"].value_counts().to_dict() if n else {}
     s = spec
+    shares = "/".join(str(int(SPLIT_FRACTIONS[part] * 100)) for part in ("train", "val", "test"))
     text = f"""# Data card: aircraftverse dataset
 
 Generated {date.today().isoformat()} by aircraftverse {info['aircraftverse_version']} (an open
@@ -86,7 +88,7 @@ tree), `design_seq.json` (its pre-order sequence), `design_low_level.json` (comp
 `Geom.stp` (STEP assembly, mm), `cadfile.stl` (mm, z down), `pointCloud.npy` (float32, {s.points} × 3,
 mm), `output.json` (16 performance metrics) and `trims.npy` (51 × 12 steady trims at 0–50 m/s).
 `index.parquet` has one row per design (status, hub type, counts, every `output.json` field,
-per-stage timings, split); `splits.json` holds the fixed {int(SPLIT_FRACTIONS['train']*100)}/{int(SPLIT_FRACTIONS['val']*100)}/{int(SPLIT_FRACTIONS['test']*100)} split (hash of the design id);
+per-stage timings, split); `splits.json` holds the fixed {shares} split (hash of the design id);
 `records/` the per-design status and timings.
 
 Propellers per design, against the paper's Figure 4:
@@ -178,7 +180,8 @@ def croissant(root, df, spec) -> dict:
         "url": "https://doi.org/10.5281/zenodo.6525446",
         "version": "1.0.0",
         "datePublished": date.today().isoformat(),
-        "citeAs": "Cobb et al., AircraftVerse: A Large-Scale Multimodal Dataset of Aerial Vehicle Designs, NeurIPS 2023 Datasets and Benchmarks",
+        "citeAs": "Cobb et al., AircraftVerse: A Large-Scale Multimodal Dataset of Aerial Vehicle Designs, "
+                  "NeurIPS 2023 Datasets and Benchmarks",
         "creator": {"@type": "sc:Organization", "name": "aircraftverse project"},
         "distribution": [
             {"@type": "cr:FileObject", "@id": "index.parquet", "name": "index.parquet", "contentUrl": "index.parquet",

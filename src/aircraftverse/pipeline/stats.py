@@ -7,7 +7,8 @@ from pathlib import Path
 from .._io import figure_bytes, write_atomic
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
-PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401, 81, 385, 78, 381)))
+PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401,
+                                                 81, 385, 78, 381)))
 PAPER_WING_COUNTS = dict(zip(range(0, 13, 2), (21371, 4253, 1271, 439, 238, 54, 88)))
 
 
@@ -22,7 +23,8 @@ def summary_table(df) -> str:
         for status, count in df["status"].astype(str).str.split(":").str[0].value_counts().items():
             lines.append(f"  {status:<10} {count:>7} ({count / max(1, len(df)):.1%})")
     ok = _ok(df)
-    for col, title in (("hub_type", "hub types"), ("n_propellers", "propellers per design"), ("n_wings", "wings per design")):
+    for col, title in (("hub_type", "hub types"), ("n_propellers", "propellers per design"),
+                       ("n_wings", "wings per design")):
         if col in ok and ok[col].notna().any():
             counts = ok[col].value_counts().sort_index()
             lines.append(f"{title}: " + ", ".join(f"{k}: {v}" for k, v in counts.items()))
@@ -53,7 +55,8 @@ def summary_figure(df, path, fmt: str = "png") -> Path:
 
     ok = _ok(df)
     fig, axes = plt.subplots(2, 3, figsize=(18, 9))
-    for ax, col, title in ((axes[0, 0], "n_propellers", "Number of propellers"), (axes[0, 1], "n_wings", "Number of wings")):
+    for ax, col, title in ((axes[0, 0], "n_propellers", "Number of propellers"),
+                           (axes[0, 1], "n_wings", "Number of wings")):
         counts = ok[col].dropna().astype(int).value_counts().sort_index() if col in ok else []
         if len(counts):
             bars = ax.bar(counts.index.astype(str), counts.values, color="#4c72b0")

@@ -58,7 +58,8 @@ def store_record(record: DesignRecord, root: Path, seed: int) -> dict:
     elif folder.exists():
         shutil.rmtree(folder)
     meta = record_meta(record, seed)
-    write_atomic(root / RECORDS_DIR / f"{design_folder_name(record.k)}.json", json.dumps(meta, indent=1, sort_keys=True))
+    write_atomic(root / RECORDS_DIR / f"{design_folder_name(record.k)}.json",
+                 json.dumps(meta, indent=1, sort_keys=True))
     return meta
 
 
