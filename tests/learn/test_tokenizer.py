@@ -179,7 +179,8 @@ def test_unknown_value_names_file_and_entry(tokenizer, sequences):
 
 
 def test_unknown_key_suggests_the_close_one(tokenizer):
-    with pytest.raises(AircraftVerseError, match=r"x\.json: at entry 3: unknown key 'armLenght'; did you mean 'armLength'"):
+    with pytest.raises(AircraftVerseError,
+                       match=r"x\.json: at entry 3: unknown key 'armLenght'; did you mean 'armLength'"):
         tokenizer.encode(_seq(("node_type", "PropArm"), ("armLenght", 1.0)), file="x.json")
 
 
@@ -241,7 +242,8 @@ def test_norm_stats_by_hand(tokenizer, sequences):
     # motor block: z-score over all 146 corpus motors (unbiased std)
     _, motors = tokenizer.corpus_attributes("Motor")
     m = np.flatnonzero(X[:, k["motorType"]])[0]
-    np.testing.assert_allclose(Xn[m, MOTOR], (X[m, MOTOR] - motors.mean(0)) / motors.std(0, ddof=1), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(Xn[m, MOTOR], (X[m, MOTOR] - motors.mean(0)) / motors.std(0, ddof=1), rtol=1e-5,
+                               atol=1e-6)
     # rows without attributes keep zero blocks
     other = np.flatnonzero(X[:, k["node_type"]])
     np.testing.assert_array_equal(Xn[other, 716:748], 0.0)

@@ -35,7 +35,8 @@ def _table(name):
     from aircraftverse.catalog import PropellerTable
 
     assert name.endswith("PER3_TEST.dat")
-    return PropellerTable(j=[0.0, 1.0], omega_rad_s=[100.0, 2000.0], ct=[[0.1, 0.0], [0.1, 0.0]], cp=[[0.05, 0.02], [0.05, 0.02]])
+    return PropellerTable(j=[0.0, 1.0], omega_rad_s=[100.0, 2000.0], ct=[[0.1, 0.0], [0.1, 0.0]],
+                          cp=[[0.05, 0.02], [0.05, 0.02]])
 
 
 def test_parse_values_and_units():

@@ -36,6 +36,25 @@ def test_trims_array_shape_rounding_and_columns():
     assert t[0, 4] == pytest.approx(2.0 * 9.8, abs=0.01)
 
 
+def test_the_file_columns_are_described_once():
+    """output.json keys and trims.npy columns: one description each (physics.outputs), with a unit for every one;
+    the trims columns are TrimPoint fields in file order."""
+    from aircraftverse.physics.outputs import OUTPUT_UNITS, TRIMS_COLUMNS, TRIMS_DECIMALS, TRIMS_SPEC, TRIMS_UNITS
+    from aircraftverse.physics.sweep import TrimPoint
+    from aircraftverse.pipeline.index import OUTPUT_KEYS as INDEX_KEYS
+    from aircraftverse.viewer.detail import OUTPUT_UNITS as VIEWER_UNITS
+
+    assert len(OUTPUT_KEYS) == 16 and tuple(OUTPUT_UNITS) == OUTPUT_KEYS and all(OUTPUT_UNITS.values())
+    assert INDEX_KEYS is OUTPUT_KEYS and VIEWER_UNITS is OUTPUT_UNITS
+    with pytest.raises(TypeError):
+        OUTPUT_UNITS["Mass"] = "g"  # read-only
+    assert len(TRIMS_SPEC) == 12 and TRIMS_COLUMNS[0] == "distance" and TRIMS_COLUMNS[-1] == "frac_current"
+    assert (TRIMS_UNITS, TRIMS_DECIMALS) == (tuple(c.unit for c in TRIMS_SPEC), tuple(c.decimals for c in TRIMS_SPEC))
+    assert {c.field for c in TRIMS_SPEC} <= set(TrimPoint.__dataclass_fields__)
+    pt = sweep(_quad(), speeds=[0.0]).straight.points[0]
+    assert pt.summary_row() == [getattr(pt, c.field) for c in TRIMS_SPEC]
+
+
 def test_output_json_keys_and_failure_encodings():
     ok = sweep(_quad(), speeds=np.arange(0.0, 4.0))
     out = ok.output_json()

@@ -59,8 +59,8 @@ def test_inertia_tensor_uses_entries_as_given():
 
 def _pair(cp=0.05, ct=0.1):
     table = PropellerTable(j=[0.0, 1.0], omega_rad_s=[100.0, 2000.0], ct=[[ct, ct], [ct, ct]], cp=[[cp, cp], [cp, cp]])
-    motor = Motor("m", kv_rpm_per_V=500.0, kt_Nm_per_A=60 / (2 * math.pi * 500), resistance_ohm=0.05, idle_current_A=1.0,
-                  max_current_A=40.0, max_power_W=800.0)
+    motor = Motor("m", kv_rpm_per_V=500.0, kt_Nm_per_A=60 / (2 * math.pi * 500), resistance_ohm=0.05,
+                  idle_current_A=1.0, max_current_A=40.0, max_power_W=800.0)
     prop = Propeller("p", [0, 0, 0], [0, 0, -1], 1, 0.3, table, motor, channel=0)
     return prop, table, motor
 
@@ -104,7 +104,8 @@ def test_rotorset_lookup_matches_catalog_table_scaled():
     t2 = PropellerTable(j=[0.0, 0.5, 1.0], omega_rad_s=[200.0, 400.0, 600.0, 1000.0],
                         ct=rng.random((4, 3)), cp=rng.random((4, 3)))
     prop, _, motor = _pair()
-    props = [Propeller("a", [0, 0, 0], [0, 0, -1], 1, 0.3, t1, motor, 0), Propeller("b", [0, 0, 0], [0, 0, -1], 1, 0.3, t2, motor, 0)]
+    props = [Propeller("a", [0, 0, 0], [0, 0, -1], 1, 0.3, t1, motor, 0),
+             Propeller("b", [0, 0, 0], [0, 0, -1], 1, 0.3, t2, motor, 0)]
     rs = RotorSet(props, ct_scale=0.9, cp_scale=1.1, air_density=1.225)
     j = rng.uniform(-0.2, 1.6, (50, 2))
     w = rng.uniform(50, 1200, (50, 2))

@@ -100,8 +100,8 @@ def test_turning_sweep_matches_the_original_tables(swri_report, swri_output):
         for v, r in ref.items():
             if v in ours:
                 p = ours[v]
-                errs.append(max(abs(p.current_A / r[8] - 1), abs(p.total_power_W / r[9] - 1), abs(p.thrust_N / r[5] - 1),
-                                abs(p.flight_time_s / r[1] - 1)))
+                errs.append(max(abs(p.current_A / r[8] - 1), abs(p.total_power_W / r[9] - 1),
+                                abs(p.thrust_N / r[5] - 1), abs(p.flight_time_s / r[1] - 1)))
         within.append(sum(e <= 0.01 for e in errs) / len(ref))
         medians.append(float(np.median(errs)))
     # measured: R = +500 m 42/43 within 1 % (max 1.01 %); R = -300 m 29/40 (the original's own

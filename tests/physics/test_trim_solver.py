@@ -47,7 +47,8 @@ def test_analytic_control_jacobian_matches_finite_differences(swri_model, oracle
     assert lin.dpower_duc == pytest.approx(fd_pow, abs=1e-6 * np.abs(fd_pow).max())
     assert lin.dcurrent_duc == pytest.approx(fd_cur, abs=1e-6 * np.abs(fd_cur).max())
     plain = dyn.accelerations(uc, th, ph, v, r, newton_iterations=30)
-    assert lin.acc == pytest.approx(plain.acc, abs=1e-9) and lin.motor_power_W == pytest.approx(plain.motor_power_W, rel=1e-9)
+    assert lin.acc == pytest.approx(plain.acc, abs=1e-9)
+    assert lin.motor_power_W == pytest.approx(plain.motor_power_W, rel=1e-9)
 
 
 @pytest.mark.parametrize("problem_type", [TrimProblem, NumpyTrimProblem], ids=["compiled", "numpy"])
@@ -118,9 +119,11 @@ def test_single_point_rotating_drag_option(swri_model, swri_output):
 
     from aircraftverse.physics.dynamics import Dynamics
 
-    one = Dynamics(swri_model.with_changes(settings=dataclasses.replace(swri_model.settings, rotating_drag_points=False)))
+    one = Dynamics(swri_model.with_changes(settings=dataclasses.replace(swri_model.settings,
+                                                                        rotating_drag_points=False)))
     t = [t for t in swri_output[2]["trims"] if not t["warning"] and t["speed"] == 40.0][0]
-    args = (np.array([t["controls"]]), np.radians([t["pitch_deg"]]), np.radians([t["roll_deg"]]), np.array([40.0]), np.array([40.0 / -300.0]))
+    args = (np.array([t["controls"]]), np.radians([t["pitch_deg"]]), np.radians([t["roll_deg"]]), np.array([40.0]),
+            np.array([40.0 / -300.0]))
     err_one = np.abs(one.accelerations(*args).acc[0] - t["acc"]).max()
     err_two = np.abs(Dynamics(swri_model).accelerations(*args).acc[0] - t["acc"]).max()
     assert err_two < 2e-5 < 0.1 < err_one
@@ -190,7 +193,8 @@ def test_compiled_solver_matches_the_numpy_solver(swri_model):
 
 
 def test_minimax_step_solves_the_chebyshev_lp():
-    """The minimax round's small LP (min max |a + J d| in a box) agrees with HiGHS at every scale, degenerate cases included."""
+    """The minimax round's small LP (min max |a + J d| in a box) agrees with HiGHS at every scale, degenerate cases
+    included."""
     from scipy.optimize import linprog
 
     from aircraftverse.physics._kernels import minimax_step

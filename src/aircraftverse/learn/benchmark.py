@@ -19,7 +19,7 @@ import numpy as np
 from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
 from .data import LearningSet
-from .models import MODEL_NAMES, POINT_TASKS, Profile
+from .models import MODEL_NAMES, Profile, applies_to, is_torch_model
 from .tasks import TASKS, Task
 from .train import split_indices, train
 
@@ -51,7 +51,7 @@ class Run:
 def plan(models=MODEL_NAMES, tasks=BENCHMARK_TASKS) -> list[Run]:
     """The cells to run, model by model (the cheap models first, so that an interrupted run has them):
     every model on every task it applies to (point-cloud models: hover and interference)."""
-    return [Run(t, m) for m in models for t in tasks if m not in ("pointnet", "dgcnn") or t in POINT_TASKS]
+    return [Run(t, m) for m in models for t in tasks if applies_to(m, TASKS[t])]
 
 
 def _load_results(path: Path, key: dict) -> dict:
@@ -92,7 +92,7 @@ def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAME
     if not resume and results_path.exists():
         results_path.unlink()
     curves = {}
-    fast = [m for m in models if m in ("trivial", "gbm", "ours")]
+    fast = [m for m in models if not is_torch_model(m)]
     slow = [m for m in models if m not in fast]
     for run in plan(fast, tasks):
         _run_cell(run, data, profile, seed, done, key, results_path, progress, save_models)
@@ -135,7 +135,7 @@ def _write_report(data, profile, done, key, command, seed, out, curves, learning
     report = _report(data, profile, done, key, command, seed)
     write_atomic(out / "benchmark.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
     write_atomic(out / "benchmark.md", markdown(report, curves, learning_curve_model))
-    for t in ("hover", "interference"):
+    for t in (name for name, spec in TASKS.items() if spec.is_classification):
         rows = [r for (task, _, size), r in done.items() if task == t and size is None and "test_probability" in r]
         if rows:
             write_atomic(out / f"roc_pr_{t}.png", roc_pr_png(rows, TASKS[t]))
@@ -281,13 +281,12 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
 
     prof = PROFILES.get(report["profile"])
     if prof is not None:
-        lines += ["", f"Budget (profile `{prof.name}`, this machine): boosting up to {prof.gbm_rounds:,} trees with early "
-                  f"stopping on the validation split; each torch model {prof.torch_seconds:.0f} s per task at "
+        lines += ["", f"Budget (profile `{prof.name}`, this machine): boosting up to {prof.gbm_rounds:,} trees with "
+                  f"early stopping on the validation split; each torch model {prof.torch_seconds:.0f} s per task at "
                   f"{prof.threads} threads (transformer {prof.transformer}, LSTM {prof.lstm}, point models on "
                   f"{prof.point_points} points), keeping the epoch with the best validation loss. The paper trained "
                   "its baselines for 200-2,000 epochs on a GPU."]
-        torch_rows = [r for r in report.get("training", []) if r["model"] in ("transformer", "lstm", "pointnet",
-                                                                               "dgcnn")]
+        torch_rows = [r for r in report.get("training", []) if is_torch_model(r["model"])]
         if torch_rows:
             lines += ["", "| torch model | task | training | best epoch |", "|---|---|---|---|"]
             lines += [f"| {r['model']} | {r['task']} | {r['note']} | {r['best_step']} |" for r in torch_rows]

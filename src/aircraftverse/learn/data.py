@@ -14,9 +14,10 @@ import numpy as np
 
 from ..errors import AircraftVerseError
 from ..design.load import LOW_LEVEL, SEQ, TREE
+from .tasks import TASKS
 
-#: ``output.json`` keys kept as labels
-LABEL_COLUMNS = ("Mass", "Hover_Time", "Max_Distance", "Max_Speed", "Interferences")
+#: ``output.json`` keys kept as labels: the columns of the tasks
+LABEL_COLUMNS = tuple(dict.fromkeys(t.column for t in TASKS.values()))
 #: point-cloud coordinates are divided by this (mm → m), so that a model still sees the size
 POINT_SCALE_MM = 1000.0
 

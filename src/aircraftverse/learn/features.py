@@ -254,8 +254,8 @@ FEATURES: tuple = (
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 #: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
-PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n.startswith(("hover_margin", "hover_moment", "hover_alloc_",
-                                                                         "trim_")))
+PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES
+                                if n.startswith(("hover_margin", "hover_moment", "hover_alloc_", "trim_")))
 #: the plain tabular features (counts, totals, catalog figures, static propulsion, layout) of the baseline
 BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
@@ -702,7 +702,8 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     if fus:
         d = fus[0].dims
         o = fus[0].frame.origin * 1e-3
-        half = np.array([d["length"] / 2 + d["vert_diameter"] / 2, d["horz_diameter"] / 2, d["vert_diameter"] / 2]) * 1e-3
+        half = np.array([d["length"] / 2 + d["vert_diameter"] / 2, d["horz_diameter"] / 2,
+                         d["vert_diameter"] / 2]) * 1e-3
         n_fus = sum(_boxes_meet(blo, bhi, o - half, o + half) for blo, bhi in boxes)
     f["n_prop_fuselage_overlaps"] = n_fus
     n_wing = 0
@@ -769,8 +770,9 @@ def _capped_thrust(s: "_Static", motor) -> tuple[float, float, float]:
 
 def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, catalog, f) -> dict:
     """Hover margin (LP) and the least-power balanced allocation of rotor thrusts (level hover, CAD z down)."""
-    out = dict.fromkeys(("hover_margin", "hover_margin_exact", "hover_margin_free", "hover_moment_slack", *_HOVER_PITCHES_DEG, "hover_alloc_power_W", "hover_alloc_current_A",
-                         "hover_alloc_time_s", "hover_alloc_motor_ratio_max", "hover_alloc_battery_ratio"), 0.0)
+    out = dict.fromkeys(("hover_margin", "hover_margin_exact", "hover_margin_free", "hover_moment_slack",
+                         *_HOVER_PITCHES_DEG, "hover_alloc_power_W", "hover_alloc_current_A", "hover_alloc_time_s",
+                         "hover_alloc_motor_ratio_max", "hover_alloc_battery_ratio"), 0.0)
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         out["hover_moment_slack"] = NO_BALANCE_SLACK
@@ -792,7 +794,8 @@ def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, ca
     out["hover_margin_free"] = margin(free, target, tol)
     for key, deg in _HOVER_PITCHES_DEG.items():
         tilt = math.radians(deg)
-        out[key] = max(margin(a_full, np.r_[weight * np.array([sg * math.sin(tilt), 0.0, -math.cos(tilt)]), 0, 0, 0], tol)
+        out[key] = max(margin(a_full, np.r_[weight * np.array([sg * math.sin(tilt), 0.0, -math.cos(tilt)]), 0, 0, 0],
+                              tol)
                        for sg in (-1.0, 1.0))
     if out["hover_margin_free"] >= 1.0:
         # the smallest moment tolerance (a multiple of the one above) at which the rotors still hold the weight
@@ -816,7 +819,8 @@ def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, ca
     i_batt = cur / c.esc_efficiency
     out["hover_alloc_power_W"] = pw / c.esc_efficiency
     out["hover_alloc_current_A"] = i_batt
-    out["hover_alloc_time_s"] = c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0 / i_batt if i_batt else 0.0
+    out["hover_alloc_time_s"] = (c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0 / i_batt
+                                 if i_batt else 0.0)
     out["hover_alloc_motor_ratio_max"] = ratio
     cont = f["battery_cont_current_A"]
     out["hover_alloc_battery_ratio"] = i_batt / cont if cont > 0 else 0.0
@@ -914,8 +918,8 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     u = np.stack([v * np.cos(th), np.zeros(n_g), v * np.sin(th)], axis=1)       # body velocity (fdm-spec §1.8)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
     fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
-    fixed -= 0.5 * rho * np.stack([area_x * u[:, 0] * np.abs(u[:, 0]), np.zeros(n_g), area_z * u[:, 2] * np.abs(u[:, 2])],
-                                  axis=1)
+    fixed -= 0.5 * rho * np.stack([area_x * u[:, 0] * np.abs(u[:, 0]), np.zeros(n_g),
+                                   area_z * u[:, 2] * np.abs(u[:, 2])], axis=1)
     mom = np.zeros((n_g, 3))
     pitch_col = np.zeros((n_g, 6, 1))
     pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)

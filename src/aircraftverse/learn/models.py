@@ -22,9 +22,6 @@ from .data import DesignInputs
 from .tasks import Task
 
 CHECKPOINT_FORMAT = "aircraftverse.surrogate/1"
-MODEL_NAMES = ("trivial", "gbm", "transformer", "lstm", "pointnet", "dgcnn", "ours")
-#: the tasks a point-cloud model is trained for (the paper's GCNN: hover and interference only)
-POINT_TASKS = ("hover", "interference")
 
 
 @dataclass(frozen=True)
@@ -87,10 +84,17 @@ class TrainLog:
 
 
 class Surrogate:
-    """Base class: a model of one task."""
+    """Base class: a model of one task.
+
+    The class attributes describe the model: ``name`` (its registry key), ``needs_points`` (it reads point
+    clouds, so it is trained only for the tasks with ``Task.is_point_task``), ``is_tabular`` (it reads the tabular
+    features, so its checkpoint records their names) and ``is_torch`` (a torch network: the slow models).
+    """
 
     name = "base"
     needs_points = False
+    is_tabular = False
+    is_torch = False
 
     def __init__(self, task: Task, profile: Profile, seed: int = 0):
         self.task, self.profile, self.seed = task, profile, seed
@@ -215,6 +219,7 @@ class GBMModel(Surrogate):
     """LightGBM on the plain tabular features (:data:`aircraftverse.learn.features.BASIC_FEATURES`)."""
 
     name = "gbm"
+    is_tabular = True
 
     def _fit(self, train, y_train, val, y_val):
         log = TrainLog()
@@ -232,10 +237,6 @@ class GBMModel(Surrogate):
         self.booster = _load_booster(folder / "booster.txt")
 
 
-#: zero-inflated targets: 0 unless the design hovers (hover_time) or trims at some speed (distance, speed)
-_GATES = frozenset({"hover_time", "max_distance", "max_speed"})
-
-
 #: weights of the hurdle product tried against the direct regression (on the validation split)
 _BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
@@ -243,16 +244,17 @@ _BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 class OursModel(Surrogate):
     """Ours: physics features + gradient boosting, shaped by what the labels are.
 
-    * Zero-inflated targets (hover time, max distance, max speed are 0 when nothing trims) are a
-      hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor trained on the
-      positive designs only (the product is the MSE-optimal prediction), blended with a direct
-      regressor at the weight that does best on the validation split.
-    * Mass is learnt as the ratio to the closed-form mass estimate of the features (so the trees
-      only correct the estimate's 5–10 % bias per part mix).
+    * Zero-inflated targets (``Task.is_zero_inflated``: hover time, max distance, max speed are 0 when
+      nothing trims) are a hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor
+      trained on the positive designs only (the product is the MSE-optimal prediction), blended with a
+      direct regressor at the weight that does best on the validation split.
+    * A target with a closed-form estimate among the features (``Task.estimate_feature``: the mass) is
+      learnt as the ratio to it (so the trees only correct the estimate's 5–10 % bias per part mix).
     * Classification tasks: boosting with more trees and leaves than the ``gbm`` baseline.
     """
 
     name = "ours"
+    is_tabular = True
 
     def _fit(self, train, y_train, val, y_val):
         from .features import FEATURE_NAMES
@@ -261,7 +263,7 @@ class OursModel(Surrogate):
         params = Profile(**{**asdict(self.profile), "gbm_leaves": self.profile.gbm_leaves * 2,
                             "gbm_rounds": self.profile.gbm_rounds * 2})
         self.mode = "plain"
-        if self.task.name in _GATES:
+        if self.task.is_zero_inflated:
             self.mode = "hurdle"
             pos, pos_v = y_train > 0, y_val > 0
             if pos.sum() < 5:
@@ -280,10 +282,11 @@ class OursModel(Surrogate):
                 hurdle, direct = self._parts(val.features)
                 scores = {w: -np.mean((w * hurdle + (1.0 - w) * direct - y_val) ** 2) for w in _BLEND_WEIGHTS}
                 self.blend = max(scores, key=scores.get)
-            log.note = f"hurdle: P(y>0) x E[y | y>0], blended {self.blend:.2f} : {1 - self.blend:.2f} with a direct regressor"
-        elif self.task.name == "mass":
+            log.note = (f"hurdle: P(y>0) x E[y | y>0], blended {self.blend:.2f} : {1 - self.blend:.2f} "
+                        "with a direct regressor")
+        elif self.task.estimate_feature is not None:
             self.mode = "ratio"
-            est = FEATURE_NAMES.index("mass_estimate_kg")
+            est = FEATURE_NAMES.index(self.task.estimate_feature)
             ratio = y_train / np.maximum(train.features[:, est], 1e-6)
             ratio_v = y_val / np.maximum(val.features[:, est], 1e-6)
             self.booster = _train_booster(train.features, ratio, val.features, ratio_v, "regression", params,
@@ -308,7 +311,7 @@ class OursModel(Surrogate):
         if self.mode == "ratio":
             from .features import FEATURE_NAMES
 
-            est = x[:, FEATURE_NAMES.index("mass_estimate_kg")]
+            est = x[:, FEATURE_NAMES.index(self.task.estimate_feature)]
             return np.asarray(self.booster.predict(x) * est, dtype=np.float64)
         return np.asarray(self.booster.predict(x), dtype=np.float64)
 
@@ -334,6 +337,7 @@ class OursModel(Surrogate):
 class TorchModel(Surrogate):
     """Shared life of the torch baselines: z-scored targets, BCE/MSE, best-validation checkpoint."""
 
+    is_torch = True
     optimizer = dict(optimizer="sgd", lr=0.1, grad_clip=0.5)
 
     #: the network class in :mod:`aircraftverse.learn.nets`; its config is the profile field named like the model
@@ -369,8 +373,8 @@ class TorchModel(Surrogate):
         self.net = trainer.build_model(self.net_class(), self.net_config(), seed=self.seed)
         batch = self.profile.point_batch_size if self.needs_points else self.profile.batch_size
         config = trainer.TrainConfig(epochs=self.profile.torch_epochs, batch_size=batch, seed=self.seed,
-                                     max_seconds=self.profile.torch_seconds, threads=self.profile.threads, eval_batch_size=512,
-                                     **self.optimizer)
+                                     max_seconds=self.profile.torch_seconds, threads=self.profile.threads,
+                                     eval_batch_size=512, **self.optimizer)
         result = trainer.fit(self.net, self.data(train, z), self.data(val, zv) if len(val) else None, loss, config,
                              on_epoch=getattr(self, "on_epoch", None))
         return TrainLog(result.train_loss, result.val_loss, result.best_epoch, step_name="epoch",
@@ -468,8 +472,10 @@ class DGCNNModel(PointModel):
     net_name = "DGCNN"
 
 
+#: the model registry: name → class (its class attributes say what it reads; see :class:`Surrogate`)
 MODEL_CLASSES = {m.name: m for m in (TrivialModel, GBMModel, TransformerModel, LSTMModel, PointNetModel, DGCNNModel,
                                      OursModel)}
+MODEL_NAMES = tuple(MODEL_CLASSES)
 
 
 def make_model(name: str, task: Task, profile: Profile, seed: int = 0) -> Surrogate:
@@ -477,6 +483,18 @@ def make_model(name: str, task: Task, profile: Profile, seed: int = 0) -> Surrog
     if name not in MODEL_CLASSES:
         raise AircraftVerseError(f"unknown model {name!r}; expected one of: {', '.join(MODEL_CLASSES)}")
     return MODEL_CLASSES[name](task, profile, seed)
+
+
+def applies_to(model_name: str, task: Task) -> bool:
+    """Whether a model is trained for a task: a point-cloud model only for the tasks with ``is_point_task``."""
+    cls = MODEL_CLASSES.get(model_name)
+    return cls is None or not cls.needs_points or task.is_point_task
+
+
+def is_torch_model(model_name: str) -> bool:
+    """Whether a model name is one of the torch networks (False for an unknown name)."""
+    cls = MODEL_CLASSES.get(model_name)
+    return cls is not None and cls.is_torch
 
 
 def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
@@ -488,7 +506,7 @@ def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
 
     meta = {"format": CHECKPOINT_FORMAT, "task": model.task.name, "model": model.name, "profile": model.profile.name,
             "seed": model.seed, "config": model.config(), **(extra or {})}
-    if isinstance(model, (GBMModel, OursModel)):
+    if model.is_tabular:
         meta["features"] = list(FEATURE_NAMES)
     if getattr(model, "val_positive_probabilities", None) is not None:
         meta["val_positive_probabilities"] = model.val_positive_probabilities
@@ -513,7 +531,7 @@ def load_model(folder, task: str | None = None) -> Surrogate:
         if task is not None and meta["task"] != task:
             raise AircraftVerseError(f"this checkpoint is a {meta['task']} model, not {task}", file=str(meta_path))
         model = make_model(meta["model"], model_task, get_profile(meta["profile"]), int(meta.get("seed", 0)))
-        if isinstance(model, (GBMModel, OursModel)):
+        if model.is_tabular:
             from .features import FEATURE_NAMES
 
             if meta.get("features") != list(FEATURE_NAMES):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -10,19 +11,35 @@ from ..errors import AircraftVerseError
 from .data import read_design_inputs
 from .metrics import THRESHOLD
 from .models import load_model
+from .tasks import TASKS
 
 #: the predictors shipped with the package (one checkpoint folder per task)
 DEFAULT_PREDICTORS = Path(__file__).parent / "predictors"
-#: output column → (task, how a prediction becomes the column)
-COLUMNS = {
-    "hover_probability": "hover",
-    "hover": "hover",
-    "hover_time_s": "hover_time",
-    "mass_kg": "mass",
-    "max_distance_m": "max_distance",
-    "max_speed_mps": "max_speed",
-    "interference_probability": "interference",
-}
+
+
+@dataclass(frozen=True)
+class PredictionColumn:
+    """One column of :func:`predict_designs`: a task's prediction as the model gives it (a probability for a
+    classification, a value clipped at 0 for a regression: every regression target is non-negative) or, with
+    ``is_decision``, the probability thresholded at :data:`~aircraftverse.learn.metrics.THRESHOLD`."""
+
+    name: str
+    task: str
+    is_decision: bool = False
+
+
+#: the prediction columns, in order (a column of a task with ``Task.gated_by`` is 0 where the gate says no)
+PREDICTIONS = (
+    PredictionColumn("hover_probability", "hover"),
+    PredictionColumn("hover", "hover", is_decision=True),
+    PredictionColumn("hover_time_s", "hover_time"),
+    PredictionColumn("mass_kg", "mass"),
+    PredictionColumn("max_distance_m", "max_distance"),
+    PredictionColumn("max_speed_mps", "max_speed"),
+    PredictionColumn("interference_probability", "interference"),
+)
+#: output column → task
+COLUMNS = {c.name: c.task for c in PREDICTIONS}
 PREDICTION_COLUMNS = ("design", *COLUMNS)
 
 
@@ -52,16 +69,18 @@ def predict_designs(paths, models: dict | None = None):
     inputs = read_design_inputs(paths)
     frame = {"design": [str(p) for p in paths]}
     predicted = {task: models[task].predict(inputs) for task in set(COLUMNS.values()) if task in models}
-    for column, task in COLUMNS.items():
-        if task not in predicted:
-            frame[column] = np.full(len(inputs), np.nan)
+    for col in PREDICTIONS:
+        if col.task not in predicted:
+            frame[col.name] = np.full(len(inputs), np.nan)
             continue
-        value = predicted[task]
-        if column == "hover":
+        value = predicted[col.task]
+        if col.is_decision:
             value = value > THRESHOLD
-        elif column in ("hover_time_s", "max_distance_m", "max_speed_mps", "mass_kg"):
+        elif not TASKS[col.task].is_classification:
             value = np.maximum(value, 0.0)
-        frame[column] = value
-    if "hover" in models and "hover_time" in models:  # consistency: no hover time without hover
-        frame["hover_time_s"] = np.where(frame["hover"], frame["hover_time_s"], 0.0)
+        frame[col.name] = value
+    for col in PREDICTIONS:  # consistency: no hover time without hover
+        gate = TASKS[col.task].gated_by
+        if gate in predicted and col.task in predicted:
+            frame[col.name] = np.where(predicted[gate] > THRESHOLD, frame[col.name], 0.0)
     return pd.DataFrame(frame, columns=list(PREDICTION_COLUMNS))

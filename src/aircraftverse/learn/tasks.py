@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -22,21 +23,39 @@ class Task:
         ``hover``, ``hover_time``, ``mass``, ``max_distance``, ``max_speed``, ``interference``,
         ``interference_count``.
     kind
-        ``classification`` (a probability of the positive class) or ``regression`` (a value in ``unit``).
+        ``classification`` (a probability of the positive class: the ``column`` value > 0) or ``regression``
+        (a value in ``unit``).
     column
         The ``output.json`` key the label comes from.
     unit
         Unit of a regression target (original units: s, kg, m, m/s, count).
     metrics
         The metrics reported, the first being the headline one.
+    description
+        One line for reports.
+    max_label
+        Designs whose label is at or above it are left out of the task (the mass task: < 35 kg), or None [unit].
+    is_zero_inflated
+        The target is 0 unless the design trims (hovers, for the hover time) at some speed.
+    gated_by
+        The classification task whose "no" makes this target 0 (the hover time is 0 without hover), or None.
+    estimate_feature
+        A tabular feature that estimates the target in closed form (``ours`` learns the ratio to it), or None.
+    is_point_task
+        The point-cloud models are trained for it (as the paper's GCNN: hover and interference).
     """
 
     name: str
-    kind: str
+    kind: Literal["classification", "regression"]
     column: str
     unit: str
     metrics: tuple[str, ...]
     description: str
+    max_label: float | None = None
+    is_zero_inflated: bool = False
+    gated_by: str | None = None
+    estimate_feature: str | None = None
+    is_point_task: bool = False
 
     @property
     def is_classification(self) -> bool:
@@ -44,14 +63,14 @@ class Task:
         return self.kind == "classification"
 
     def labels(self, outputs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """``(y, keep)``: the target of every design and which designs take part (finite labels; mass < 35 kg)."""
+        """``(y, keep)``: the target of every design and which designs take part (finite labels below ``max_label``)."""
         if self.column not in outputs:
             raise AircraftVerseError(f"the dataset has no {self.column} labels (output.json) for the {self.name} task")
         raw = np.asarray(outputs[self.column], dtype=np.float64)
         keep = np.isfinite(raw)
-        if self.name == "mass":
-            keep &= raw < MAX_MASS_KG
-        if self.name in ("hover", "interference"):
+        if self.max_label is not None:
+            keep &= raw < self.max_label
+        if self.is_classification:
             y = (np.nan_to_num(raw) > 0).astype(np.float64)
         else:
             y = np.nan_to_num(raw)
@@ -60,16 +79,22 @@ class Task:
 
 TASKS = {t.name: t for t in (
     Task("hover", "classification", "Hover_Time", "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1"),
-         "airworthy: Hover_Time > 0"),
+         "airworthy: Hover_Time > 0", is_point_task=True),
     Task("hover_time", "regression", "Hover_Time", "s", ("r2", "r2_hovering"),
-         "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper"),
-    Task("mass", "regression", "Mass", "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper"),
-    Task("max_distance", "regression", "Max_Distance", "m", ("r2",), "Max_Distance [m] (0 when nothing trims)"),
-    Task("max_speed", "regression", "Max_Speed", "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)"),
+         "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper", is_zero_inflated=True,
+         gated_by="hover"),
+    Task("mass", "regression", "Mass", "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper",
+         max_label=MAX_MASS_KG, estimate_feature="mass_estimate_kg"),
+    Task("max_distance", "regression", "Max_Distance", "m", ("r2",), "Max_Distance [m] (0 when nothing trims)",
+         is_zero_inflated=True),
+    Task("max_speed", "regression", "Max_Speed", "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)",
+         is_zero_inflated=True),
     Task("interference", "classification", "Interferences", "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),
-         "any interference between parts"),
+         "any interference between parts", is_point_task=True),
     Task("interference_count", "regression", "Interferences", "count", ("r2",), "number of interferences"),
 )}
+#: the tasks a point-cloud model is trained for (the paper's GCNN: hover and interference only)
+POINT_TASKS: tuple[str, ...] = tuple(name for name, t in TASKS.items() if t.is_point_task)
 
 
 def get_task(name: str) -> Task:

@@ -497,7 +497,8 @@ class Tokenizer:
 
     def __repr__(self) -> str:
         v = self.vocabulary
-        return f"<Tokenizer D={v.dim} (K={v.n_keys}, V={v.n_values}, attributes={v.n_attributes}) unknown={self.unknown!r}>"
+        return (f"<Tokenizer D={v.dim} (K={v.n_keys}, V={v.n_values}, attributes={v.n_attributes}) "
+                f"unknown={self.unknown!r}>")
 
     @property
     def dim(self) -> int:

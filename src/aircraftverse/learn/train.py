@@ -13,8 +13,8 @@ from .._io import figure_bytes
 from ..errors import AircraftVerseError
 from .data import LearningSet
 from .metrics import task_metrics
-from .models import POINT_TASKS, Profile, Surrogate, TrainLog, make_model, save_model
-from .tasks import Task
+from .models import Profile, Surrogate, TrainLog, applies_to, make_model, save_model
+from .tasks import POINT_TASKS, Task
 
 #: fewest labelled training designs a fit accepts
 MIN_TRAIN = 10
@@ -44,7 +44,7 @@ class TrainOutcome:
 
 def check_model_task(model_name: str, task: Task) -> None:
     """Refuse a model that is not trained for a task (the point-cloud models: hover and interference only)."""
-    if model_name in ("pointnet", "dgcnn") and task.name not in POINT_TASKS:
+    if not applies_to(model_name, task):
         raise AircraftVerseError(f"the point-cloud models are trained for {', '.join(POINT_TASKS)} only "
                                  f"(as the paper's GCNN), not {task.name}")
 

@@ -14,6 +14,7 @@ the CAD frame (mm, z down) are converted at the boundary. Read in this order:
 * :mod:`.oracle` — numpy counterparts of the compiled kernels (the tests' oracle; not used in production);
 * :mod:`.family` — the range of a quantity over all valid trims at one speed (over-actuated designs);
 * :mod:`.sweep` — speed sweeps → ``trims.npy``, ``output.json``, the JSON record;
+* :mod:`.outputs` — the ``output.json`` keys and ``trims.npy`` columns with their units (described once);
 * :mod:`.swri_output` — reader of the original program's printed output (validation).
 
 Example
@@ -28,20 +29,22 @@ Example
 import warnings
 
 from .constants import DEFAULT_SETTINGS, FAST_SOLVER, FastSolverSettings, FDMSettings
-from .designs import (DesignModel, ReferenceValues, design_model, fit_drag_areas, model_from_assembly, model_from_design,
-                      model_from_netlist, read_reference)
+from .designs import (DesignModel, ReferenceValues, design_model, fit_drag_areas, model_from_assembly,
+                      model_from_design, model_from_netlist, read_reference)
 from .dynamics import Accelerations, Dynamics, FlightState, Linearisation, dynamics_of
 from .family import TrimRange, trim_range, trim_ranges
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
 from .namelist import model_from_namelist, model_from_namelist_file, parse_namelist
-from .sweep import OUTPUT_KEYS, TRIMS_COLUMNS, FlightReport, TrimPass, TrimPoint, sweep
+from .outputs import OUTPUT_KEYS, OUTPUT_UNITS, TRIMS_COLUMNS, TRIMS_UNITS
+from .sweep import FlightReport, TrimPass, TrimPoint, sweep
 from .swri_output import read_fdm_output
 from .trim import TrimProblem, TrimSolution, fast_pass, solve_pass
 
 __all__ = [
-    "Accelerations", "AircraftModel", "Battery", "DEFAULT_SETTINGS", "DesignModel", "Dynamics", "FAST_SOLVER", "FDMSettings",
-    "FastSolverSettings", "FlightReport", "FlightState", "Linearisation", "Motor", "OUTPUT_KEYS", "Propeller",
-    "ReferenceValues", "TRIMS_COLUMNS", "TrimPass", "TrimPoint", "TrimProblem", "TrimRange", "TrimSolution", "Wing",
+    "Accelerations", "AircraftModel", "Battery", "DEFAULT_SETTINGS", "DesignModel", "Dynamics", "FAST_SOLVER",
+    "FDMSettings", "FastSolverSettings", "FlightReport", "FlightState", "Linearisation", "Motor", "OUTPUT_KEYS",
+    "OUTPUT_UNITS", "Propeller", "ReferenceValues", "TRIMS_COLUMNS", "TRIMS_UNITS", "TrimPass", "TrimPoint",
+    "TrimProblem", "TrimRange", "TrimSolution", "Wing",
     "design_model", "dynamics_of", "fast_pass", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
     "model_from_design", "model_from_namelist", "model_from_namelist_file", "model_from_netlist", "parse_namelist",
     "read_fdm_output", "read_reference", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",

@@ -29,7 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["AVAILABLE", "TrimArrays", "bland_simplex", "flat", "accelerations", "linearisation", "lm_batch", "residual_jacobian", "minimax_step"]
+__all__ = ["AVAILABLE", "TrimArrays", "bland_simplex", "flat", "accelerations", "linearisation", "lm_batch",
+           "residual_jacobian", "minimax_step"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -48,7 +49,7 @@ if not AVAILABLE:  # pragma: no cover - depends on the environment
 
 
 class TrimArrays(NamedTuple):
-    """One trim pass's constants, as the LM kernel reads them (built by :class:`~aircraftverse.physics.trim.TrimProblem`)."""
+    """One trim pass's constants, as the LM kernel reads them (built by :class:`~.trim.TrimProblem`)."""
 
     lo: np.ndarray              #: (n,) lower bounds of [uc..., θ(, φ)] [-, rad]
     hi: np.ndarray              #: (n,) upper bounds [-, rad]
@@ -139,18 +140,8 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
      r_drag_points_m, r_wing_m, wing_ny, wing_nz, wing_incidence_rad, wing_area_m2, wing_lift_slope_per_rad,
      wing_cl0, wing_cl_max, wing_cl_min, wing_cd0, wing_k, wing_cd_flat_plate, wing_channel1, wing_channel2,
      wing_bias1, wing_bias2, delta_min_rad, delta_range_rad, tau_a, wing_channels, wing_slope_step_rad) = M
-    r_cross_n, rot_inertia, diameter, kv, kt = r_cross_axis_m, rotor_inertia_kg_m2, diameter_m, kv_rad_s_per_V, kt_Nm_per_A
-    rw, i0, volt, eta = resistance_ohm, idle_current_A, rotor_voltage_V, esc_efficiency
-    w_axes, ct_tab, cp_tab = omega_axes, ct_table, cp_table
-    mass, inertia, inv, g, rho = mass_kg, inertia_kg_m2, inertia_inv, gravity_m_s2, air_density_kg_m3
-    areas, r_fuse, r_pts = drag_areas_m2, r_drag_m, r_drag_points_m
-    r_wing, w_ny, w_nz, w_inc, w_area = r_wing_m, wing_ny, wing_nz, wing_incidence_rad, wing_area_m2
-    w_a, w_cl0, w_clmax, w_clmin = wing_lift_slope_per_rad, wing_cl0, wing_cl_max, wing_cl_min
-    w_cd0, w_k, w_cdfp = wing_cd0, wing_k, wing_cd_flat_plate
-    w_ch1, w_ch2, w_bias1, w_bias2 = wing_channel1, wing_channel2, wing_bias1, wing_bias2
-    d_min, d_range = delta_min_rad, delta_range_rad
     n_p = channel.shape[0]
-    n_w = r_wing.shape[0]
+    n_w = r_wing_m.shape[0]
     n_ch = ucr.shape[0]
     co = vec[0:6]
     force = vec[6:9]
@@ -170,23 +161,21 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
     dom = scr[4]
     st, ct_ = math.sin(theta), math.cos(theta)
     sp, cp_ = math.sin(phi), math.cos(phi)
-    v = speed
-    r_w = yaw_rate
-    v_b[0], v_b[1], v_b[2] = v * ct_, v * (sp * st), v * (cp_ * st)
+    v_b[0], v_b[1], v_b[2] = speed * ct_, speed * (sp * st), speed * (cp_ * st)
     c_z[0], c_z[1], c_z[2] = -st, sp * ct_, cp_ * ct_
-    om[0], om[1], om[2] = r_w * c_z[0], r_w * c_z[1], r_w * c_z[2]
-    rotating = r_w != 0.0
+    om[0], om[1], om[2] = yaw_rate * c_z[0], yaw_rate * c_z[1], yaw_rate * c_z[2]
+    rotating = yaw_rate != 0.0
     # ---------------- rotors: steady motor speed (propulsion.solve_motor_speed)
     for i in range(n_p):
         u = ucr[channel[i]]
         v_ax = v_b[0] * axis[i, 0] + v_b[1] * axis[i, 1] + v_b[2] * axis[i, 2]
         if v_ax < 0.0:
             v_ax = 0.0
-        bc = rw[i] * i0[i]
+        bc = resistance_ohm[i] * idle_current_A[i]
         on = u > 0.0
-        v_m = (volt[i] - bc) * u + bc if on else 0.0
-        a = kt[i] / rw[i] * (v_m - rw[i] * i0[i])
-        bb = kt[i] / (rw[i] * kv[i])
+        v_m = (rotor_voltage_V[i] - bc) * u + bc if on else 0.0
+        a = kt_Nm_per_A[i] / resistance_ohm[i] * (v_m - resistance_ohm[i] * idle_current_A[i])
+        bb = kt_Nm_per_A[i] / (resistance_ohm[i] * kv_rad_s_per_V[i])
         kp = k_power[i]
         on_a = a > 0.0
         if not on_a:
@@ -199,11 +188,11 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         omega_free = a / bb
         hi = 4.0 * omega_free + 1.0
         lo = 0.0
-        vd = v_ax * _TWO_PI / diameter[i]
+        vd = v_ax * _TWO_PI / diameter_m[i]
         for _ in range(iterations):
             w = max(omega, 1e-9)
             jj = vd / w
-            _coeffs(i, jj, w, j_axes, w_axes, ct_tab, cp_tab, nj, nw, co)
+            _coeffs(i, jj, w, j_axes, omega_axes, ct_table, cp_table, nj, nw, co)
             f = a - bb * w - co[1] * kp * w * w
             df = -bb - kp * (2.0 * w * co[1] - w * jj * co[2] + w * w * co[3])
             if f > 0.0:
@@ -220,28 +209,29 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
             omega = 0.0
         # ---------------- operating point (propulsion.motor_operating_point)
         w = max(omega, 1e-9)
-        jj = v_ax * _TWO_PI / (w * diameter[i])
-        _coeffs(i, jj, w, j_axes, w_axes, ct_tab, cp_tab, nj, nw, co)
+        jj = v_ax * _TWO_PI / (w * diameter_m[i])
+        _coeffs(i, jj, w, j_axes, omega_axes, ct_table, cp_table, nj, nw, co)
         w2 = omega * omega
         thrust_p[i] = max(co[0], 0.0) * k_thrust[i] * w2
         shaft = max(co[1], 0.0) * kp * w2 * omega
         torque_p[i] = shaft / w if on else 0.0
-        cur = max((v_m - omega / kv[i]) / rw[i], i0[i]) if on else 0.0
-        power_out[i] = v_m * cur / eta
+        cur = max((v_m - omega / kv_rad_s_per_V[i]) / resistance_ohm[i], idle_current_A[i]) if on else 0.0
+        power_out[i] = v_m * cur / esc_efficiency
         omega_out[i] = omega
         cur_out[i] = cur
         if jacobian:
             wj = w * jj
             gq = 2.0 * w * co[1] - wj * co[2] + w2 * co[3]
             dfi = min(-bb - kp * gq, -1e-3 * bb)
-            dvm = volt[i] - bc
-            d_omega = (kt[i] / rw[i]) * dvm / (-dfi)
+            dvm = rotor_voltage_V[i] - bc
+            d_omega = (kt_Nm_per_A[i] / resistance_ohm[i]) * dvm / (-dfi)
             gt = 2.0 * w * co[0] - wj * co[4] + w2 * co[5]
             dth[i] = (k_thrust[i] * gt if co[0] > 0.0 else 0.0) * d_omega
             dtq[i] = (kp * gq if co[1] > 0.0 else 0.0) * d_omega
             dom[i] = d_omega
-            d_cur = (dvm - d_omega / kv[i]) / rw[i] if (v_m - omega / kv[i]) / rw[i] > i0[i] else 0.0
-            d_pow = (dvm * cur + v_m * d_cur) / eta
+            d_cur = ((dvm - d_omega / kv_rad_s_per_V[i]) / resistance_ohm[i]
+                     if (v_m - omega / kv_rad_s_per_V[i]) / resistance_ohm[i] > idle_current_A[i] else 0.0)
+            d_pow = (dvm * cur + v_m * d_cur) / esc_efficiency
             for c in range(n_ch):
                 dpow_out[i, c] = 0.0
                 dcur_out[i, c] = 0.0
@@ -254,8 +244,8 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         hs = 0.0
         for i in range(n_p):
             fs += thrust_p[i] * axis[i, k]
-            ms += thrust_p[i] * r_cross_n[i, k] - spin[i] * torque_p[i] * axis[i, k]
-            hs += rot_inertia[i] * spin[i] * omega_out[i] * axis[i, k]
+            ms += thrust_p[i] * r_cross_axis_m[i, k] - spin[i] * torque_p[i] * axis[i, k]
+            hs += rotor_inertia_kg_m2[i] * spin[i] * omega_out[i] * axis[i, k]
         force[k] = fs
         mom[k] = ms
         hrot[k] = hs
@@ -263,23 +253,23 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         mom[0] -= om[1] * hrot[2] - om[2] * hrot[1]
         mom[1] -= om[2] * hrot[0] - om[0] * hrot[2]
         mom[2] -= om[0] * hrot[1] - om[1] * hrot[0]
-        # body drag at two half-area points r_fuse ± k
+        # body drag at two half-area points r_drag_m ± k
         for pt in range(2):
-            rx, ry, rz = r_pts[pt, 0], r_pts[pt, 1], r_pts[pt, 2]
+            rx, ry, rz = r_drag_points_m[pt, 0], r_drag_points_m[pt, 1], r_drag_points_m[pt, 2]
             vl[0] = v_b[0] + (om[1] * rz - om[2] * ry)
             vl[1] = v_b[1] + (om[2] * rx - om[0] * rz)
             vl[2] = v_b[2] + (om[0] * ry - om[1] * rx)
             for k in range(3):
-                fw[k] = 0.5 * (-0.5 * rho * areas[k] * abs(vl[k]) * vl[k])
+                fw[k] = 0.5 * (-0.5 * air_density_kg_m3 * drag_areas_m2[k] * abs(vl[k]) * vl[k])
                 force[k] += fw[k]
             mom[0] += ry * fw[2] - rz * fw[1]
             mom[1] += rz * fw[0] - rx * fw[2]
             mom[2] += rx * fw[1] - ry * fw[0]
     else:
         for k in range(3):
-            fw[k] = -0.5 * rho * areas[k] * abs(v_b[k]) * v_b[k]
+            fw[k] = -0.5 * air_density_kg_m3 * drag_areas_m2[k] * abs(v_b[k]) * v_b[k]
             force[k] += fw[k]
-        rx, ry, rz = r_fuse[0], r_fuse[1], r_fuse[2]
+        rx, ry, rz = r_drag_m[0], r_drag_m[1], r_drag_m[2]
         mom[0] += ry * fw[2] - rz * fw[1]
         mom[1] += rz * fw[0] - rx * fw[2]
         mom[2] += rx * fw[1] - ry * fw[0]
@@ -289,25 +279,28 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
                 dacc_out[k, c] = 0.0
     # ---------------- wings
     for wi in range(n_w):
-        rx, ry, rz = r_wing[wi, 0], r_wing[wi, 1], r_wing[wi, 2]
+        rx, ry, rz = r_wing_m[wi, 0], r_wing_m[wi, 1], r_wing_m[wi, 2]
         if rotating:
             u_w = v_b[0] + (om[1] * rz - om[2] * ry)
             v_w = v_b[1] + (om[2] * rx - om[0] * rz)
             w_w = v_b[2] + (om[0] * ry - om[1] * rx)
         else:
             u_w, v_w, w_w = v_b[0], v_b[1], v_b[2]
-        vn = w_w * w_nz[wi] + v_w * w_ny[wi]
+        vn = w_w * wing_nz[wi] + v_w * wing_ny[wi]
         alpha = math.atan2(vn, u_w)
-        d1 = w_bias1[wi] * (d_min + d_range * ucr[w_ch1[wi]]) if w_ch1[wi] >= 0 else 0.0
-        d2 = w_bias2[wi] * (d_min + d_range * ucr[w_ch2[wi]]) if w_ch2[wi] >= 0 else 0.0
-        alpha_e = alpha + tau_a * (d1 + d2) + w_inc[wi]
-        cl, cd = _wing_cl_cd(alpha_e, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
-        qs = 0.5 * rho * (u_w * u_w + vn * vn) * w_area[wi]
+        d1 = (wing_bias1[wi] * (delta_min_rad + delta_range_rad * ucr[wing_channel1[wi]])
+              if wing_channel1[wi] >= 0 else 0.0)
+        d2 = (wing_bias2[wi] * (delta_min_rad + delta_range_rad * ucr[wing_channel2[wi]])
+              if wing_channel2[wi] >= 0 else 0.0)
+        alpha_e = alpha + tau_a * (d1 + d2) + wing_incidence_rad[wi]
+        cl, cd = _wing_cl_cd(alpha_e, wing_lift_slope_per_rad[wi], wing_cl0[wi], wing_cl_max[wi], wing_cl_min[wi],
+                             wing_cd0[wi], wing_k[wi], wing_cd_flat_plate[wi])
+        qs = 0.5 * air_density_kg_m3 * (u_w * u_w + vn * vn) * wing_area_m2[wi]
         lift = qs * cl
         drag = qs * cd
         sa, ca = math.sin(alpha), math.cos(alpha)
         fperp = -lift * ca - drag * sa
-        fw[0], fw[1], fw[2] = lift * sa - drag * ca, fperp * w_ny[wi], fperp * w_nz[wi]
+        fw[0], fw[1], fw[2] = lift * sa - drag * ca, fperp * wing_ny[wi], fperp * wing_nz[wi]
         for k in range(3):
             force[k] += fw[k]
         mom[0] += ry * fw[2] - rz * fw[1]
@@ -315,17 +308,18 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
         mom[2] += rx * fw[1] - ry * fw[0]
         if jacobian:
             hh = wing_slope_step_rad
-            cl2, cd2 = _wing_cl_cd(alpha_e + hh, w_a[wi], w_cl0[wi], w_clmax[wi], w_clmin[wi], w_cd0[wi], w_k[wi], w_cdfp[wi])
+            cl2, cd2 = _wing_cl_cd(alpha_e + hh, wing_lift_slope_per_rad[wi], wing_cl0[wi], wing_cl_max[wi],
+                                   wing_cl_min[wi], wing_cd0[wi], wing_k[wi], wing_cd_flat_plate[wi])
             dl = qs * (cl2 - cl) / hh
             dd = qs * (cd2 - cd) / hh
             dfp = -dl * ca - dd * sa
-            dfw[0], dfw[1], dfw[2] = dl * sa - dd * ca, dfp * w_ny[wi], dfp * w_nz[wi]
+            dfw[0], dfw[1], dfw[2] = dl * sa - dd * ca, dfp * wing_ny[wi], dfp * wing_nz[wi]
             mx = ry * dfw[2] - rz * dfw[1]
             my = rz * dfw[0] - rx * dfw[2]
             mz = rx * dfw[1] - ry * dfw[0]
             for k in range(3):
-                d_rot[k] = dfw[k] / mass
-                d_rot[3 + k] = mx * inv[k, 0] + my * inv[k, 1] + mz * inv[k, 2]
+                d_rot[k] = dfw[k] / mass_kg
+                d_rot[3 + k] = mx * inertia_inv[k, 0] + my * inertia_inv[k, 1] + mz * inertia_inv[k, 2]
             for c in range(n_ch):
                 wc = wing_channels[wi, c]
                 if wc != 0.0:
@@ -333,20 +327,20 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
                         dacc_out[k, c] += d_rot[k] * wc
     # ---------------- rigid body
     for k in range(3):
-        acc_out[k] = g * c_z[k] + force[k] / mass
+        acc_out[k] = gravity_m_s2 * c_z[k] + force[k] / mass_kg
     if rotating:
         p, q, r = om[0], om[1], om[2]
         acc_out[0] += r * v_b[1] - q * v_b[2]
         acc_out[1] += p * v_b[2] - r * v_b[0]
         acc_out[2] += q * v_b[0] - p * v_b[1]
-        iw0 = inertia[0, 0] * p + inertia[0, 1] * q + inertia[0, 2] * r
-        iw1 = inertia[1, 0] * p + inertia[1, 1] * q + inertia[1, 2] * r
-        iw2 = inertia[2, 0] * p + inertia[2, 1] * q + inertia[2, 2] * r
+        iw0 = inertia_kg_m2[0, 0] * p + inertia_kg_m2[0, 1] * q + inertia_kg_m2[0, 2] * r
+        iw1 = inertia_kg_m2[1, 0] * p + inertia_kg_m2[1, 1] * q + inertia_kg_m2[1, 2] * r
+        iw2 = inertia_kg_m2[2, 0] * p + inertia_kg_m2[2, 1] * q + inertia_kg_m2[2, 2] * r
         mom[0] -= q * iw2 - r * iw1
         mom[1] -= r * iw0 - p * iw2
         mom[2] -= p * iw1 - q * iw0
     for k in range(3):
-        acc_out[3 + k] = mom[0] * inv[k, 0] + mom[1] * inv[k, 1] + mom[2] * inv[k, 2]
+        acc_out[3 + k] = mom[0] * inertia_inv[k, 0] + mom[1] * inertia_inv[k, 1] + mom[2] * inertia_inv[k, 2]
     if jacobian:
         for i in range(n_p):
             for k in range(6):
@@ -359,7 +353,7 @@ def _eval_row(M, ucr, theta, phi, speed, yaw_rate, ogr, use_guess, iterations, j
                 cy = om[2] * hx - om[0] * hz
                 cz = om[0] * hy - om[1] * hx
                 for k in range(3):
-                    d_rot[3 + k] -= cx * inv[k, 0] + cy * inv[k, 1] + cz * inv[k, 2]
+                    d_rot[3 + k] -= cx * inertia_inv[k, 0] + cy * inertia_inv[k, 1] + cz * inertia_inv[k, 2]
             c = channel[i]
             for k in range(6):
                 dacc_out[k, c] += d_rot[k]
@@ -386,7 +380,6 @@ def _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw):
     """Residual vector of one evaluated case (:class:`TrimProblem` residuals with the pull, the
     power offset and, with ``lim_on``, the motor-current hinge)."""
     (lo, hi, weights, w3, n_ch, n_att, tol, current_limit_A) = P     # TrimArrays field order (tested)
-    cur_lim = current_limit_A
     for k in range(6):
         z[k] = acc[k] * (aw[k] * weights[k])
     n_p = power.shape[0]
@@ -397,14 +390,15 @@ def _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw):
         z[m + c] = sw * (ucr[c] - 0.5)
     if lim_on:
         for i in range(n_p):
-            ex = cur[i] / cur_lim[i] - S.limit_margin
+            ex = cur[i] / current_limit_A[i] - S.limit_margin
             z[m + n_ch + i] = lw * ex if ex > 0.0 else 0.0
 
 
 def _work(n_p, n_ch, n, big_m):
     """Scratch arrays of :func:`_resjac_row`."""
     return (np.empty((5, n_p)), np.empty(40), np.empty(n_p), np.empty(n_p), np.empty((6, n_ch)), np.empty((n_p, n_ch)),
-            np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m), np.empty(n))
+            np.empty((n_p, n_ch)), np.empty(6), np.empty(n_p), np.empty(n_p), np.empty(n_p), np.empty(big_m),
+            np.empty(n))
 
 
 def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, acc, om, W):
@@ -412,7 +406,6 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
     attitude columns; W is :func:`_work`."""
     (scr, vec, power, cur, dacc, dpow, dcur, acc2, pow2, om2, cur2, z2, yp) = W
     (lo, hi, weights, w3, n_ch, n_att, tol, current_limit_A) = P     # TrimArrays field order (tested)
-    cur_lim = current_limit_A
     step = S.attitude_step_rad
     n_p = power.shape[0]
     m = 6 + n_p
@@ -421,7 +414,8 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
     iters = S.newton_warm if use_guess else S.newton_cold
     phi = y[n_ch + 1] if n_att == 2 else 0.0
     ucr = y[:n_ch]
-    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur, dcur)
+    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur,
+              dcur)
     _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw)
     for j in range(n):
         for k in range(big_m):
@@ -436,8 +430,8 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
         jt[c, m + c] = sw
         if lim_on:
             for i in range(n_p):
-                if cur[i] / cur_lim[i] - S.limit_margin > 0.0:
-                    jt[c, m + n_ch + i] = dcur[i, c] * (lw / cur_lim[i])
+                if cur[i] / current_limit_A[i] - S.limit_margin > 0.0:
+                    jt[c, m + n_ch + i] = dcur[i, c] * (lw / current_limit_A[i])
     for a in range(n_att):
         for k in range(n):
             yp[k] = y[k]
@@ -460,8 +454,8 @@ def _resjac_batch(M, P, S, y, speeds, yaw, omega_guess, use_guess, sw, z_out, jt
     aw = np.ones(6)
     for b in range(y.shape[0]):
         og = omega_guess[b] if use_guess else om_out[b]
-        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, False, 0.0, z_out[b], jt_out[b], acc_out[b],
-                    om_out[b], W)
+        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, False, 0.0, z_out[b], jt_out[b],
+                    acc_out[b], om_out[b], W)
 
 
 def _solve(a, b, x):
@@ -654,7 +648,8 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
             amax = _amax(acc)
             small_acc = amax <= tol_done
             tiny = predicted <= S.settle_gain * cost
-            settled = ((amax <= tol) and ((ok and gain <= S.settle_gain * ct) or tiny)) or (predicted <= S.min_predicted_gain * cost)
+            settled = (((amax <= tol) and ((ok and gain <= S.settle_gain * ct) or tiny))
+                       or (predicted <= S.min_predicted_gain * cost))
             stalled = lam > S.lambda_stalled
             stuck = (not ok) and small_acc and lam > S.lambda_stuck
             far = amax > tol

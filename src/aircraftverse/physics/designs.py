@@ -41,8 +41,8 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_netlist", "design_model", "read_reference", "ReferenceValues", "DesignModel",
-           "model_from_design", "fit_drag_areas"]
+__all__ = ["model_from_assembly", "model_from_netlist", "design_model", "read_reference", "ReferenceValues",
+           "DesignModel", "model_from_design", "fit_drag_areas"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -281,9 +281,9 @@ class DesignModel:
     reference: ReferenceValues
 
 
-def model_from_netlist(netlist, catalog, *, reference: ReferenceValues = ReferenceValues(), use_reference_mass: bool = True,
-                       fit_reference_drag: bool = False, count_interferences: bool = False, settings=DEFAULT_SETTINGS,
-                       source: str = "") -> DesignModel:
+def model_from_netlist(netlist, catalog, *, reference: ReferenceValues = ReferenceValues(),
+                       use_reference_mass: bool = True, fit_reference_drag: bool = False,
+                       count_interferences: bool = False, settings=DEFAULT_SETTINGS, source: str = "") -> DesignModel:
     """Model of a design given as a netlist, with the already-read reference values of its folder.
 
     Parameters
@@ -327,7 +327,8 @@ def model_from_netlist(netlist, catalog, *, reference: ReferenceValues = Referen
     drag = None
     if fit_reference_drag and reference.trims is not None:
         drag = fit_drag_areas(reference.trims, mass or 1.0, rho=settings.air_density)
-    model = model_from_assembly(asm, netlist, catalog, mass_kg=mass, drag_areas_m2=drag, settings=settings, source=source)
+    model = model_from_assembly(asm, netlist, catalog, mass_kg=mass, drag_areas_m2=drag, settings=settings,
+                                source=source)
     return DesignModel(model, count, reference)
 
 
@@ -337,7 +338,8 @@ def read_reference(folder) -> ReferenceValues:
 
     folder = Path(folder)
     out, trims = folder / "output.json", folder / "trims.npy"
-    return ReferenceValues(output=read_json(out) if out.is_file() else None, trims=np.load(trims) if trims.is_file() else None)
+    return ReferenceValues(output=read_json(out) if out.is_file() else None,
+                           trims=np.load(trims) if trims.is_file() else None)
 
 
 def design_model(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
@@ -376,7 +378,7 @@ def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fi
     """
     warnings.warn("model_from_design is deprecated; use design_model (returns a DesignModel)", DeprecationWarning,
                   stacklevel=2)
-    dm = design_model(path, catalog=catalog, use_reference_mass=use_reference_mass, fit_reference_drag=fit_reference_drag,
-                      count_interferences=interferences, settings=settings)
+    dm = design_model(path, catalog=catalog, use_reference_mass=use_reference_mass,
+                      fit_reference_drag=fit_reference_drag, count_interferences=interferences, settings=settings)
     ref = {k: v for k, v in (("output", dm.reference.output), ("trims", dm.reference.trims)) if v is not None}
     return dm.model, {"interferences": dm.interferences, "reference": ref}

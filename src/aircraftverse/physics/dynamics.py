@@ -215,7 +215,7 @@ def _wing_arrays(model, n_ch: int, cg, tau_a: float, d_range: float) -> dict:
 
 
 def model_arrays(model, rotors: RotorSet) -> ModelArrays:
-    """The :class:`ModelArrays` of an :class:`~aircraftverse.physics.model.AircraftModel` (the one place they are built).
+    """The :class:`ModelArrays` of an :class:`~.model.AircraftModel` (the one place they are built).
 
     Parameters
     ----------
@@ -253,7 +253,8 @@ def model_arrays(model, rotors: RotorSet) -> ModelArrays:
         kv_rad_s_per_V=f(rs.kv_rad_s_per_V), kt_Nm_per_A=f(rs.kt_Nm_per_A), resistance_ohm=f(rs.resistance_ohm),
         idle_current_A=f(rs.idle_current_A), k_thrust=f(rs.k_thrust), k_power=f(rs.k_power), cp00=f(rs.cp00),
         rotor_voltage_V=f(batt_voltage[rs.battery]), esc_efficiency=float(model.esc_efficiency),
-        j_axes=f(rs.j_axes), omega_axes=f(rs.w_axes), ct_table=f(rs.ct), cp_table=f(rs.cp), nj=int(rs.nj), nw=int(rs.nw),
+        j_axes=f(rs.j_axes), omega_axes=f(rs.w_axes), ct_table=f(rs.ct), cp_table=f(rs.cp), nj=int(rs.nj),
+        nw=int(rs.nw),
         jac_thrust=f(np.concatenate([rs.axis / mass, r_cross_n @ inv_t], axis=1)),
         jac_torque=f(np.concatenate([np.zeros_like(rs.axis), -(rs.spin[:, None] * rs.axis) @ inv_t], axis=1)),
         h_axis=f((rs.rotor_inertia * rs.spin)[:, None] * rs.axis),
@@ -314,7 +315,8 @@ def _wing_loads(a: ModelArrays, uc, fr: _Frame) -> _Wings:
     r = a.r_wing_m                                      # (Nw, 3)
     v_b = fr.v_body
     # local flow: v + Ω × r
-    vw = v_b[:, None, :] + _cross(fr.rates[:, None, :], r[None, :, :]) if fr.rotating else np.broadcast_to(v_b[:, None, :], (v_b.shape[0], r.shape[0], 3))
+    vw = (v_b[:, None, :] + _cross(fr.rates[:, None, :], r[None, :, :]) if fr.rotating
+          else np.broadcast_to(v_b[:, None, :], (v_b.shape[0], r.shape[0], 3)))
     u_w, v_w, w_w = vw[..., 0], vw[..., 1], vw[..., 2]
     vn = w_w * a.wing_nz + v_w * a.wing_ny
     alpha = np.arctan2(vn, u_w)
@@ -400,7 +402,8 @@ def _flight_state(a: ModelArrays, ld: NumpyLoads) -> FlightState:
         alpha = wl = wd = np.zeros((b, 0))
     return FlightState(
         acc=ld.acc, v_body_m_s=ld.frame.v_body, rates_rad_s=ld.frame.rates, omega_rad_s=op.omega_rad_s,
-        motor_thrust_N=op.thrust_N, motor_current_A=op.current_A, motor_voltage_V=op.voltage_V, motor_power_W=op.power_W,
+        motor_thrust_N=op.thrust_N, motor_current_A=op.current_A, motor_voltage_V=op.voltage_V,
+        motor_power_W=op.power_W,
         shaft_power_W=op.shaft_power_W, battery_current_A=(op.current_A / a.esc_efficiency) @ a.rotor_batteries,
         total_power_W=op.power_W.sum(axis=1), thrust_vec_N=op.thrust_N @ a.axis, lift_vec_N=lift_vec,
         drag_vec_N=drag_vec, wing_alpha_rad=alpha, wing_lift_N=wl, wing_drag_N=wd,
@@ -411,7 +414,7 @@ def _flight_state(a: ModelArrays, ld: NumpyLoads) -> FlightState:
 
 
 def dynamics_of(model, cls=None) -> "Dynamics":
-    """The (cached) :class:`Dynamics` (or subclass ``cls``) of an :class:`~aircraftverse.physics.model.AircraftModel`."""
+    """The (cached) :class:`Dynamics` (or subclass ``cls``) of an :class:`~.model.AircraftModel`."""
     cls = cls or Dynamics
     key = "dynamics" if cls is Dynamics else f"dynamics:{cls.__qualname__}"
     dyn = model._cache.get(key)
@@ -462,7 +465,8 @@ class Dynamics:
                              "sweep on the numpy oracle with sweep(model, problem_type=aircraftverse.physics.oracle."
                              "NumpyTrimProblem)")
 
-    def accelerations(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None, newton_iterations: int = 8) -> Accelerations:
+    def accelerations(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None,
+                      newton_iterations: int = 8) -> Accelerations:
         """Accelerations, motor powers, speeds and currents of a batch of cases (compiled kernel).
 
         Parameters
@@ -477,9 +481,11 @@ class Dynamics:
         return Accelerations(*_kernels.accelerations(self.kernel_arrays, uc, theta, phi, speed, yaw_rate, omega_guess,
                                                      newton_iterations))
 
-    def linearisation(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None, newton_iterations: int = 8) -> Linearisation:
-        """:meth:`accelerations` and their analytic control derivatives (compiled kernel; see :class:`Linearisation`)."""
-        res = _kernels.linearisation(self.kernel_arrays, uc, theta, phi, speed, yaw_rate, omega_guess, newton_iterations)
+    def linearisation(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None,
+                      newton_iterations: int = 8) -> Linearisation:
+        """:meth:`accelerations` and their analytic control derivatives (compiled kernel; :class:`Linearisation`)."""
+        res = _kernels.linearisation(self.kernel_arrays, uc, theta, phi, speed, yaw_rate, omega_guess,
+                                     newton_iterations)
         return Linearisation(*res)
 
     def state(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None, newton_iterations: int = 8) -> FlightState:

@@ -142,8 +142,8 @@ def trim_ranges(model, speed_m_s: float = 0.0, *, quantities=("current", "power"
         if polish:
             lo_y = _polish(problem, lo_y, 1.0, evaluate, values, margins, valid)
             hi_y = _polish(problem, hi_y, -1.0, evaluate, values, margins, valid)
-        ranges[quantity] = TrimRange(speed, quantity, float(values(evaluate(lo_y))[0]), float(values(evaluate(hi_y))[0]),
-                                     lo_y, hi_y)
+        ranges[quantity] = TrimRange(speed, quantity, float(values(evaluate(lo_y))[0]),
+                                     float(values(evaluate(hi_y))[0]), lo_y, hi_y)
     return ranges
 
 

@@ -196,7 +196,8 @@ class Propeller:
         _positive(self.rotor_inertia_kg_m2, f"Propeller {self.name!r} rotor_inertia_kg_m2", allow_zero=True)
         for attr in ("j", "omega_rad_s", "ct", "cp"):
             if not hasattr(self.table, attr):
-                raise TypeError(f"Propeller {self.name!r} table must have .{attr} (a PropellerTable), got {type(self.table)!r}")
+                raise TypeError(f"Propeller {self.name!r} table must have .{attr} (a PropellerTable), "
+                                f"got {type(self.table)!r}")
         if int(self.channel) != self.channel or self.channel < 0:
             raise ValueError(f"Propeller {self.name!r} channel must be a 0-based index, got {self.channel!r}")
         if int(self.battery) != self.battery or self.battery < 0:
@@ -390,7 +391,8 @@ class AircraftModel:
         for p in self.propellers:
             if p.battery >= len(self.batteries):
                 raise ValueError(
-                    f"Propeller {p.name!r} uses battery index {p.battery} but the model has {len(self.batteries)} batteries"
+                    f"Propeller {p.name!r} uses battery index {p.battery} but the model has "
+                    f"{len(self.batteries)} batteries"
                 )
 
     # ------------------------------------------------------------------ derived

@@ -19,7 +19,8 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, DEG, FDMSettings
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor
 
-__all__ = ["parse_namelist", "model_from_namelist", "model_from_namelist_file", "default_table_loader", "find_per3_file"]
+__all__ = ["parse_namelist", "model_from_namelist", "model_from_namelist_file", "default_table_loader",
+           "find_per3_file"]
 
 _ASSIGN = re.compile(
     r"(?P<key>[A-Za-z]\w*(?:\s*\(\s*(?P<index>[+-]?\d+)\s*\))?(?:\s*%\s*(?P<member>\w+))?)\s*=\s*"
@@ -55,7 +56,8 @@ def _convert(raw: str, file, where: str):
         if re.fullmatch(r"[+-]?\d+", text):
             return int(text)
         return float(text)
-    raise PhysicsError(f"cannot read the value {raw!r}: expected a number, a quoted string or .true./.false.", file=file, path=where)
+    raise PhysicsError(f"cannot read the value {raw!r}: expected a number, a quoted string or .true./.false.",
+                       file=file, path=where)
 
 
 def parse_namelist(text: str, *, file: Optional[str] = None) -> dict:
@@ -91,14 +93,16 @@ def parse_namelist(text: str, *, file: Optional[str] = None) -> dict:
         if not in_group:
             m = re.match(r"^[&$](\w+)\s*(.*)$", line)
             if not m:
-                raise PhysicsError(f"expected the namelist header '&aircraft_data', found {line[:40]!r}", file=file, path=f"line {lineno}")
+                raise PhysicsError(f"expected the namelist header '&aircraft_data', found {line[:40]!r}", file=file,
+                                   path=f"line {lineno}")
             out["group"] = m.group(1).lower()
             in_group = True
             line = m.group(2).strip()
             if not line:
                 continue
         if ended:
-            raise PhysicsError(f"text after the end '/' of the namelist: {line[:40]!r}", file=file, path=f"line {lineno}")
+            raise PhysicsError(f"text after the end '/' of the namelist: {line[:40]!r}", file=file,
+                               path=f"line {lineno}")
         pos = 0
         while pos < len(line):
             while pos < len(line) and line[pos] in " \t,":
@@ -125,7 +129,8 @@ def parse_namelist(text: str, *, file: Optional[str] = None) -> dict:
             index = m.group("index")
             member = (m.group("member") or "").lower()
             if key_text in out["lines"]:
-                raise PhysicsError(f"duplicate assignment (first on line {out['lines'][key_text]})", file=file, path=where)
+                raise PhysicsError(f"duplicate assignment (first on line {out['lines'][key_text]})", file=file,
+                                   path=where)
             out["lines"][key_text] = lineno
             if index is not None:
                 table = out.setdefault(base, {})
@@ -246,10 +251,12 @@ def _indexed(nl: dict, name: str, count: int, file) -> list:
         table = {}
     missing = [i for i in range(1, count + 1) if i not in table]
     if missing:
-        raise PhysicsError(f"aircraft declares {count} {name}s but {name}({missing[0]}) has no fields", file=file, path=f"{name}({missing[0]})")
+        raise PhysicsError(f"aircraft declares {count} {name}s but {name}({missing[0]}) has no fields", file=file,
+                           path=f"{name}({missing[0]})")
     extra = sorted(i for i in table if i < 1 or i > count)
     if extra:
-        raise PhysicsError(f"{name}({extra[0]}) is outside 1..{count} (num_{name}s = {count})", file=file, path=f"{name}({extra[0]})")
+        raise PhysicsError(f"{name}({extra[0]}) is outside 1..{count} (num_{name}s = {count})", file=file,
+                           path=f"{name}({extra[0]})")
     return [table[i] for i in range(1, count + 1)]
 
 
@@ -287,7 +294,8 @@ def _propeller(p: dict, i: int, n_batt: int, ls: float, iscale: float, loader, f
     channel = g("icontrol", kind=int)
     battery = g("ibattery", kind=int, default=1)
     if channel < 1:
-        raise PhysicsError(f"icontrol must be a channel number >= 1, got {channel}", file=file, path=f"{where}%icontrol")
+        raise PhysicsError(f"icontrol must be a channel number >= 1, got {channel}", file=file,
+                           path=f"{where}%icontrol")
     if not 1 <= battery <= n_batt:
         raise PhysicsError(f"ibattery must be in 1..{n_batt}, got {battery}", file=file, path=f"{where}%ibattery")
     eta = g("efficiency_esc") if "efficiency_esc" in p else None
@@ -351,7 +359,8 @@ def _wing(w: dict, i: int, ls: float, settings: FDMSettings, file) -> Wing:
         raise PhysicsError(str(err), file=file, path=where) from None
 
 
-def model_from_namelist(nl: dict, *, file=None, table_loader=None, settings: FDMSettings = DEFAULT_SETTINGS) -> AircraftModel:
+def model_from_namelist(nl: dict, *, file=None, table_loader=None,
+                        settings: FDMSettings = DEFAULT_SETTINGS) -> AircraftModel:
     """Convert a parsed namelist (see :func:`parse_namelist`) into an :class:`AircraftModel`.
 
     Units of the namelist: lengths in mm (``aircraft%length_scale``, default 0.001 m/mm), masses
@@ -385,7 +394,8 @@ def model_from_namelist(nl: dict, *, file=None, table_loader=None, settings: FDM
     n_wing = _get(ac, "num_wings", file, "aircraft%num_wings", kind=int, default=0)
     n_batt = _get(ac, "num_batteries", file, "aircraft%num_batteries", kind=int, default=1)
     if n_prop < 1:
-        raise PhysicsError(f"num_propellers must be at least 1, got {n_prop}", file=file, path="aircraft%num_propellers")
+        raise PhysicsError(f"num_propellers must be at least 1, got {n_prop}", file=file,
+                           path="aircraft%num_propellers")
     loader = table_loader or default_table_loader(search_dirs=[Path(file).parent] if file else ())
 
     def f(key, default=None):
@@ -409,8 +419,10 @@ def model_from_namelist(nl: dict, *, file=None, table_loader=None, settings: FDM
         if eta is not None:
             eta_values.add(eta)
     if len(eta_values) > 1:
-        raise PhysicsError(f"propellers use different efficiency_ESC values {sorted(eta_values)!r}; one value is supported", file=file)
-    wings = [_wing(w, i, ls, settings, file) for i, w in enumerate(_indexed(nl, "wing", n_wing, file) if n_wing else [], start=1)]
+        raise PhysicsError(f"propellers use different efficiency_ESC values {sorted(eta_values)!r}; "
+                           "one value is supported", file=file)
+    wings = [_wing(w, i, ls, settings, file)
+             for i, w in enumerate(_indexed(nl, "wing", n_wing, file) if n_wing else [], start=1)]
     name = str(ac.get("cname", "")) or (Path(file).stem if file else "namelist")
     try:
         return AircraftModel(

@@ -30,7 +30,8 @@ from .dynamics import Accelerations, Dynamics, Linearisation, _cross, dynamics_o
 from .propulsion import RotorOperatingPoint, RotorSet
 from .trim import LMResult, ResidualJacobian, TrimProblem
 
-__all__ = ["NumpyDynamics", "NumpyTrimProblem", "RotorDerivatives", "throttle_derivatives", "residual_jacobian", "lm_batch"]
+__all__ = ["NumpyDynamics", "NumpyTrimProblem", "RotorDerivatives", "throttle_derivatives", "residual_jacobian",
+           "lm_batch"]
 
 
 class RotorDerivatives(NamedTuple):
@@ -44,7 +45,8 @@ class RotorDerivatives(NamedTuple):
     d_current: np.ndarray       #: [A]
 
 
-def throttle_derivatives(rs: RotorSet, op: RotorOperatingPoint, battery_voltage, esc_efficiency: float) -> RotorDerivatives:
+def throttle_derivatives(rs: RotorSet, op: RotorOperatingPoint, battery_voltage,
+                         esc_efficiency: float) -> RotorDerivatives:
     """The implicit derivative of the motor torque balance F(ω, V_m) = a(V_m) − bω − Cp·kp·ω² = 0."""
     omega, j = op.omega_rad_s, op.j
     w = np.maximum(omega, 1e-9)
@@ -73,13 +75,15 @@ class NumpyDynamics(Dynamics):
     """:class:`~aircraftverse.physics.dynamics.Dynamics` with the accelerations and the
     linearisation in numpy (the oracle of the compiled kernel); :meth:`state` is unchanged."""
 
-    def accelerations(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None, newton_iterations: int = 8) -> Accelerations:
+    def accelerations(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None,
+                      newton_iterations: int = 8) -> Accelerations:
         ld = numpy_loads(self.arrays, self.rotors, uc, theta, phi, speed, yaw_rate, omega_guess=omega_guess,
                          newton_iterations=newton_iterations)
         op = ld.rotors
         return Accelerations(ld.acc, op.power_W, op.omega_rad_s, op.current_A)
 
-    def linearisation(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None, newton_iterations: int = 8) -> Linearisation:
+    def linearisation(self, uc, theta, phi, speed, yaw_rate, *, omega_guess=None,
+                      newton_iterations: int = 8) -> Linearisation:
         a = self.arrays
         ld = numpy_loads(a, self.rotors, uc, theta, phi, speed, yaw_rate, omega_guess=omega_guess,
                          newton_iterations=newton_iterations)
@@ -87,12 +91,13 @@ class NumpyDynamics(Dynamics):
         der = throttle_derivatives(self.rotors, op, a.rotor_voltage_V, a.esc_efficiency)
         d_rot = der.d_thrust[:, :, None] * a.jac_thrust + der.d_torque[:, :, None] * a.jac_torque  # (B, Np, 6)
         if fr.rotating:
-            d_rot[:, :, 3:] -= (_cross(fr.rates[:, None, :], a.h_axis[None]) * der.d_omega[:, :, None]) @ a.inertia_inv.T
+            d_rot[:, :, 3:] -= ((_cross(fr.rates[:, None, :], a.h_axis[None]) * der.d_omega[:, :, None])
+                                @ a.inertia_inv.T)
         dacc = np.einsum("bpk,pc->bkc", d_rot, a.rotor_channels)
         if ld.wings is not None:
             wg, h = ld.wings, a.wing_slope_step_rad
-            cl2, cd2 = wing_coefficients(wg.alpha_e + h, a.wing_lift_slope_per_rad, a.wing_cl0, a.wing_cl_max, a.wing_cl_min,
-                                         a.wing_cd0, a.wing_k, a.wing_cd_flat_plate)
+            cl2, cd2 = wing_coefficients(wg.alpha_e + h, a.wing_lift_slope_per_rad, a.wing_cl0, a.wing_cl_max,
+                                         a.wing_cl_min, a.wing_cd0, a.wing_k, a.wing_cd_flat_plate)
             dl = wg.qs * (cl2 - wg.cl) / h
             dd = wg.qs * (cd2 - wg.cd) / h
             sa, ca = wg.sin_alpha, wg.cos_alpha
@@ -148,7 +153,8 @@ def residual_jacobian(problem: TrimProblem, y, speeds, omega_guess=None, *, surf
         z[:, m + n_ch:] = np.tile(lw, 1 + n_att)[:, None] * np.where(over, excess, 0.0)
     jt = np.zeros((b, n, m + n_ch + n_lim))
     jt[:, :n_ch, :6] = np.swapaxes(res.dacc_duc[:b], 1, 2) * (aw if aw.ndim == 1 else aw[:, None, :])
-    jt[:, :n_ch, 6:m] = np.swapaxes(res.dpower_duc[:b] * (problem.w3 * 0.5 * np.sign(power[:b]) / root[:b])[:, :, None], 1, 2)
+    jt[:, :n_ch, 6:m] = np.swapaxes(res.dpower_duc[:b] * (problem.w3 * 0.5 * np.sign(power[:b]) / root[:b])[:, :, None],
+                                    1, 2)
     jt[:, np.arange(n_ch), m + np.arange(n_ch)] = sw[:, None]
     if limits:
         dl = res.dcurrent_duc[:b] * (np.where(over[:b], lw[:, None], 0.0) / problem.current_limit_A)[:, :, None]
@@ -189,7 +195,8 @@ def _lm_step(st: _LMState, idx):
     a = st.jt[idx] @ np.swapaxes(st.jt[idx], 1, 2)
     g = np.einsum("bnm,bm->bn", st.jt[idx], st.z[idx])
     diag = np.einsum("bii->bi", a)
-    damped = a + (st.lam[idx, None] * (diag + s.damping_floor * (1.0 + diag.max(axis=1, keepdims=True))))[:, :, None] * eye
+    damping = st.lam[idx, None] * (diag + s.damping_floor * (1.0 + diag.max(axis=1, keepdims=True)))
+    damped = a + damping[:, :, None] * eye
     # projected step: a variable on a bound that the gradient pushes outwards stays there
     yi = st.y[idx]
     fixed = ((yi <= lo + s.bound_tol) & (g > 0.0)) | ((yi >= hi - s.bound_tol) & (g < 0.0))
@@ -274,7 +281,8 @@ def lm_batch(problem: TrimProblem, y0, speeds, *, max_iter: int, limit_weight: O
         ok = ct < st.cost[idx]
         gain = st.cost[idx] - ct
         ai = idx[ok]
-        st.y[ai], st.z[ai], st.jt[ai], st.acc[ai], st.om[ai] = trial.y[ok], trial.z[ok], trial.jt[ok], trial.acc[ok], trial.omega_rad_s[ok]
+        st.y[ai], st.z[ai], st.jt[ai], st.acc[ai] = trial.y[ok], trial.z[ok], trial.jt[ok], trial.acc[ok]
+        st.om[ai] = trial.omega_rad_s[ok]
         st.cost[ai] = ct[ok]
         st.lam[idx] = np.where(ok, np.maximum(st.lam[idx] * s.lambda_down, s.lambda_min), st.lam[idx] * s.lambda_up)
         amax = np.abs(st.acc[idx]).max(axis=1)

@@ -20,6 +20,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
+from .outputs import OUTPUT_KEYS, TRIMS_COLUMNS, TRIMS_DECIMALS, TRIMS_SPEC, TRIMS_UNITS
 from .trim import TrimProblem, solve_problem
 
 __all__ = [
@@ -27,28 +28,13 @@ __all__ = [
     "TrimPass",
     "FlightReport",
     "sweep",
-    "TRIMS_COLUMNS",
+    "TRIMS_COLUMNS",  # the next three are described in .outputs, kept importable from here
+    "TRIMS_UNITS",
     "OUTPUT_KEYS",
     "RECORD_SCHEMA_VERSION",
     "RECORD_POINT_KEYS",
 ]
 
-#: Column names of ``trims.npy`` (AircraftVerse ``DataDemo.ipynb``).
-TRIMS_COLUMNS = (
-    "distance", "flight_time", "pitch_angle", "max_uc", "thrust", "lift", "drag",
-    "current", "total_power", "frac_amp", "frac_pow", "frac_current",
-)
-#: Decimals of each ``trims.npy`` column (Fortran format (f11.2, 3f12.2, 6f11.2, 3f10.3)).
-TRIMS_DECIMALS = (2, 2, 2, 2, 2, 2, 2, 2, 2, 3, 3, 3)
-#: Units of the ``trims.npy`` columns, in their order.
-TRIMS_UNITS = ("m", "s", "deg", "-", "N", "N", "N", "A", "W", "-", "-", "-")
-#: The 16 keys of an AircraftVerse ``output.json``, in the dataset's order.
-OUTPUT_KEYS = (
-    "Interferences", "Mass", "Batt_amps_ratio_MFD", "Batt_amps_ratio_MxSpd", "Distance_MxSpd",
-    "Max_Distance", "Hover_Time", "Max_Speed", "Max_uc_at_MFD", "Mot_amps_ratio_MFD",
-    "Mot_amps_ratio_MxSpd", "Mot_power_ratio_MFD", "Mot_power_ratio_MxSpd", "Power_MFD",
-    "Power_MxSpd", "Speed_MFD",
-)
 RECORD_SCHEMA_VERSION = "aircraftverse.flight/1"
 
 
@@ -117,8 +103,7 @@ class TrimPoint:
 
     def summary_row(self) -> list:
         """The 12 ``trims.npy`` values, unrounded."""
-        return [self.distance_m, self.flight_time_s, self.pitch_deg, self.max_uc, self.thrust_N, self.lift_N,
-                self.drag_N, self.current_A, self.total_power_W, self.frac_amp, self.frac_pow, self.frac_current]
+        return [getattr(self, c.field) for c in TRIMS_SPEC]
 
     def to_dict(self) -> dict:
         """JSON-ready dict with the keys of schema ``aircraftverse.flight/1`` (:data:`RECORD_POINT_KEYS`)."""
@@ -218,7 +203,7 @@ class FlightReport:
         """(51, 12) float64 ``trims.npy``: straight-pass summary rows, rounded as printed."""
         speeds = [p.speed_m_s for p in self.straight.points]
         n_rows = int(max(speeds)) + 1 if speeds else 51
-        out = np.zeros((max(n_rows, 51), 12))
+        out = np.zeros((max(n_rows, 51), len(TRIMS_SPEC)))
         for p in self.straight.points:
             if p.is_valid and float(p.speed_m_s).is_integer():
                 out[int(p.speed_m_s)] = [round(v, d) for v, d in zip(p.summary_row(), TRIMS_DECIMALS)]
@@ -286,7 +271,8 @@ class FlightReport:
                     + (f"  caution: {', '.join(pt.cautions)}" if pt.cautions else "")
                 )
             else:
-                lines.append(f"{pt.speed_m_s:4.0f}  -- excluded: {', '.join(pt.warnings)} (max |acc| {np.abs(pt.acc).max():.3g})")
+                lines.append(f"{pt.speed_m_s:4.0f}  -- excluded: {', '.join(pt.warnings)} "
+                             f"(max |acc| {np.abs(pt.acc).max():.3g})")
         return "\n".join(lines)
 
 
@@ -323,9 +309,11 @@ def _point_quantities(problem: TrimProblem, sol, out) -> _PointQuantities:
     i_motor_all = out.motor_current_A
     i_batt_all = out.battery_current_A
     with np.errstate(divide="ignore"):
-        t_b_all = np.where(i_batt_all > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt_all, 1e-300), np.inf)
+        t_b_all = np.where(i_batt_all > 0, s.usable_capacity_fraction * cap * 3.6 / np.maximum(i_batt_all, 1e-300),
+                           np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
-        pw_all = np.where(rs.max_power_W > 0, i_motor_all * dyn.rotor_voltage_V / rs.max_power_W, np.inf * (i_motor_all > 0))
+        pw_all = np.where(rs.max_power_W > 0, i_motor_all * dyn.rotor_voltage_V / rs.max_power_W,
+                          np.inf * (i_motor_all > 0))
     wing_load_all = out.wing_load_N
     n = len(sol.speeds)
 
@@ -412,8 +400,8 @@ def run_pass(model, speeds, *, radius_m=None, solver="fast", max_iter=2000, seed
     return TrimPass(radius_m=radius_m, points=_points(problem, sol), solver=solver, evaluations=sol.evaluations)
 
 
-def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None, interferences: int = 0, max_iter: int = 2000,
-          problem_type=None) -> FlightReport:
+def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None, interferences: int = 0,
+          max_iter: int = 2000, problem_type=None) -> FlightReport:
     """Trim ``model`` over the speed sweep: straight flight and optionally two turning passes.
 
     Parameters
@@ -465,4 +453,5 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
             tp.points = hover + tp.points
             passes.append(tp)
             timings[f"turn_{k + 1}"] = time.perf_counter() - t0
-    return FlightReport(model_name=model.name, mass_kg=model.mass_kg, passes=passes, interferences=interferences, timings_s=timings)
+    return FlightReport(model_name=model.name, mass_kg=model.mass_kg, passes=passes, interferences=interferences,
+                        timings_s=timings)

@@ -96,7 +96,8 @@ def read_fdm_output(path) -> list:
             continue
         if s.startswith("Objective steady state speed"):
             v = _floats(s.split("=", 1)[1])[0]
-            trim = {"speed": v, "roll_deg": 0.0, "controls": [], "rpm": [], "thrust": [], "motor_amps": [], "wing_load": [], "warning": False}
+            trim = {"speed": v, "roll_deg": 0.0, "controls": [], "rpm": [], "thrust": [], "motor_amps": [],
+                    "wing_load": [], "warning": False}
             cur["trims"].append(trim)
             continue
         if s.startswith("Turning radius"):

@@ -63,8 +63,8 @@ from ._kernels import TrimArrays
 from .constants import FAST_SOLVER, FastSolverSettings
 from .dynamics import FlightState, dynamics_of
 
-__all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "Incumbent", "fast_pass",
-           "solve_pass", "solve_problem", "SolverName"]
+__all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "Incumbent",
+           "fast_pass", "solve_pass", "solve_problem", "SolverName"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -228,8 +228,10 @@ class TrimProblem:
         """The fast solver's uniform comparison of solutions y (B, n): Σz² of :meth:`residuals`
         with the pull towards uc = 0.5 and the power offset of the solver settings, the
         accelerations, and whether every motor current is within the warning limit."""
-        res = self.residuals(y, speeds, surface_weight=self.solver.surface_weight, power_offset_W=self.solver.power_offset_W)
-        return Score(np.einsum("bm,bm->b", res.z, res.z), res.acc, np.all(res.motor_current_A <= self.current_limit_A, axis=1))
+        res = self.residuals(y, speeds, surface_weight=self.solver.surface_weight,
+                             power_offset_W=self.solver.power_offset_W)
+        return Score(np.einsum("bm,bm->b", res.z, res.z), res.acc,
+                     np.all(res.motor_current_A <= self.current_limit_A, axis=1))
 
     def state(self, y, speeds) -> FlightState:
         """The :class:`~aircraftverse.physics.dynamics.FlightState` at solutions y."""
@@ -290,8 +292,8 @@ class Incumbent:
     @classmethod
     def empty(cls, problem: TrimProblem, count: int) -> "Incumbent":
         """No start yet at any of ``count`` speeds."""
-        return cls(problem.start(count), np.full((count, 6), np.inf), np.full(count, np.inf), np.zeros(count, dtype=bool),
-                   problem.tol)
+        return cls(problem.start(count), np.full((count, 6), np.inf), np.full(count, np.inf),
+                   np.zeros(count, dtype=bool), problem.tol)
 
     def converged(self) -> np.ndarray:
         """(S,) bool, max |acc| ≤ tolerance."""

@@ -9,19 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..physics.sweep import TRIMS_COLUMNS, TRIMS_UNITS
-from ..pipeline.index import OUTPUT_KEYS
+from ..physics.outputs import OUTPUT_KEYS, OUTPUT_UNITS, TRIMS_COLUMNS, TRIMS_UNITS
 from ..pipeline.record import DESIGN_FILES
 from .columns import DesignRow
 from .files import FileEntry, check_file, design_file
-
-#: units of the ``output.json`` keys (``-`` for ratios and counts)
-OUTPUT_UNITS = {
-    "Interferences": "-", "Mass": "kg", "Batt_amps_ratio_MFD": "-", "Batt_amps_ratio_MxSpd": "-",
-    "Distance_MxSpd": "m", "Max_Distance": "m", "Hover_Time": "s", "Max_Speed": "m/s", "Max_uc_at_MFD": "-",
-    "Mot_amps_ratio_MFD": "-", "Mot_amps_ratio_MxSpd": "-", "Mot_power_ratio_MFD": "-",
-    "Mot_power_ratio_MxSpd": "-", "Power_MFD": "W", "Power_MxSpd": "W", "Speed_MFD": "m/s",
-}
 
 
 @dataclass(frozen=True)
