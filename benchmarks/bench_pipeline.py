@@ -7,6 +7,9 @@ ratio to a design-stage-only build (generate + compile + the three JSON files) r
 process as a baseline. With ``--before REV`` the same build also runs on the package as it was at
 git revision REV (a temporary worktree), in the same run, and both columns are printed. With
 ``--memory`` it samples the resident memory of the build and all its worker processes (psutil).
+The projection is given twice: from the wall-clock rate (what this machine did, other jobs included)
+and from the CPU time of the build and its workers divided over the workers (what an otherwise idle
+machine needs; the CPU time hardly depends on what else runs).
 Targets (issue 15): median <= 0.2 s and p95 <= 0.6 s per design; <= 1 MiB per design; 27,714
 designs with 2 workers in <= 60 min.
 
@@ -44,6 +47,14 @@ def _peak_memory_sampler(stop: threading.Event, peak: list) -> None:
         stop.wait(0.2)
 
 
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (the build's worker processes)."""
+    import resource
+
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline: bool) -> dict:
     """Build ``n`` designs and return the figures (JSON-ready)."""
     import pandas as pd
@@ -62,9 +73,11 @@ def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline
         if sampler:
             sampler.start()
         root = Path(tmp) / "full"
+        cpu0 = _cpu_s()
         t0 = time.perf_counter()
         result = build(BuildSpec(n=n, seed=seed, turns=turns), root, workers=workers, quiet=True)
         wall = time.perf_counter() - t0
+        out["cpu_s_per_design"] = (_cpu_s() - cpu0) / n
         stop.set()
         if sampler:
             sampler.join()
@@ -73,6 +86,9 @@ def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline
         out["mib_per_design"] = sum(p.stat().st_size for p in root.rglob("*") if p.is_file()) / 2**20 / n
     out["designs_per_h"] = n / wall * 3600.0
     out["full_scale_min"] = FULL_SCALE / out["designs_per_h"] * 60.0
+    # what an otherwise idle machine needs: the CPU time of the build and its workers spread over the workers
+    # (wall-clock rates on a shared machine measure the other jobs too)
+    out["full_scale_cpu_min"] = FULL_SCALE * out["cpu_s_per_design"] / min(workers, os.cpu_count() or 1) / 60.0
     out["median_s"] = float(df["time_total_s"].median())
     out["p95_s"] = float(df["time_total_s"].quantile(0.95))
     cols = [c for c in df.columns if c.startswith("time_") and c != "time_total_s"]
@@ -105,8 +121,12 @@ def _report(now: dict, before: dict | None) -> None:
     print(f"\n{'':34}" + "".join(f"{name:>16}" for name, _ in cols) + ("  ratio now/before" if before else ""))
     rows = [("designs/h (2 workers)", "designs_per_h", "{:,.0f}"), ("median s per design", "median_s", "{:.3f}"),
             ("p95 s per design", "p95_s", "{:.3f}"), ("MiB per design", "mib_per_design", "{:.3f}"),
-            (f"{FULL_SCALE:,} designs [min]", "full_scale_min", "{:.1f}")]
+            ("CPU s per design (build + workers)", "cpu_s_per_design", "{:.3f}"),
+            (f"{FULL_SCALE:,} designs [min], wall rate", "full_scale_min", "{:.1f}"),
+            (f"{FULL_SCALE:,} designs [min], CPU time", "full_scale_cpu_min", "{:.1f}")]
     for label, key, fmt in rows:
+        if any(key not in c for _, c in cols):
+            continue
         line = f"{label:34}" + "".join(f"{fmt.format(c[key]):>16}" for _, c in cols)
         if before:
             line += f"  {now[key] / before[key]:.3f}"

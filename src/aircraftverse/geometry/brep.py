@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part
-from .shapes import HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, hub_directions, shape_key, wing_sections
+from .shapes import HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, PER_DESIGN_KINDS, hub_directions, shape_key, wing_sections
 
 
 def _b3d():
@@ -226,13 +226,10 @@ def _key(part: Part, blades: bool) -> tuple:
     return shape_key(part, blades, ndigits=9)
 
 
-SOLID_CACHE_SIZE = 1024
+SOLID_CACHE_SIZE = 512
 """Local solids kept per process (LRU), keyed by part kind + dimensions: hubs, fuselages, flanges, motors
 … repeat across designs (1,000 generated designs have 243 distinct hubs and 103 distinct fuselages), so a
 dataset build constructs each only once."""
-_PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
-"""Kinds cheap to build (< 1 ms) or nearly unique per design: shared within a design only, so that they
-never push the costly shapes out of the process cache."""
 _SOLID_CACHE: OrderedDict = OrderedDict()
 
 
@@ -245,7 +242,7 @@ def local_solid(part: Part, prop_blades: bool = False, key: tuple | None = None)
     """The part's baked B-rep solid in its own frame (None for parts without geometry), from the caches.
 
     Costly kinds stay in the process LRU (``SOLID_CACHE_SIZE``); the others are built per call
-    (``_PER_DESIGN_KINDS``), so that they never push hubs and fuselages out.
+    (``PER_DESIGN_KINDS``), so that they never push hubs and fuselages out.
     """
     key = _key(part, prop_blades) if key is None else key
     if key in _SOLID_CACHE:
@@ -259,7 +256,7 @@ def local_solid(part: Part, prop_blades: bool = False, key: tuple | None = None)
         raise
     except Exception as err:  # OCC failures come as many exception types
         raise GeometryBuildError(f"{part.name} ({part.kind}): B-rep construction failed: {err}") from err
-    if part.kind not in _PER_DESIGN_KINDS:
+    if part.kind not in PER_DESIGN_KINDS:
         _SOLID_CACHE[key] = solid
         while len(_SOLID_CACHE) > SOLID_CACHE_SIZE:
             _SOLID_CACHE.popitem(last=False)

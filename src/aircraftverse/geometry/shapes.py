@@ -341,30 +341,39 @@ def shape_key(part: Part, prop_blades: bool = False, ndigits: int | None = None)
     return (k, dims, extra)
 
 
-MESH_CACHE_SIZE = 2048
+MESH_CACHE_SIZE = 512
 """Local part manifolds kept per process (LRU) by :func:`shape_key`: hubs, motors, flanges, fuselages
 repeat within and across designs; a cached manifold is the one a fresh build gives (same inputs)."""
+PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
+"""Kinds cheap to build or nearly unique per design (tube lengths, wing sections): shared within one
+assembly only, so that they never push the costly shapes out of the process caches."""
 _MESH_CACHE: OrderedDict = OrderedDict()
 
 
-def cached_local_manifold(part: Part, prop_blades: bool = False):
-    """:func:`local_manifold`, evaluated, from the process cache (None for parts without geometry)."""
+def cached_local_manifold(part: Part, prop_blades: bool = False, local_cache: dict | None = None):
+    """:func:`local_manifold`, evaluated, from the caches (None for parts without geometry).
+
+    Parts of :data:`PER_DESIGN_KINDS` go to ``local_cache`` (one assembly's) when given, else are built.
+    """
     key = shape_key(part, prop_blades)
-    if key in _MESH_CACHE:
-        _MESH_CACHE.move_to_end(key)
-        return _MESH_CACHE[key]
+    cache = _MESH_CACHE if part.kind not in PER_DESIGN_KINDS else local_cache
+    if cache is not None and key in cache:
+        if cache is _MESH_CACHE:
+            _MESH_CACHE.move_to_end(key)
+        return cache[key]
     m = local_manifold(part, prop_blades)
     if m is not None and m.is_empty():  # is_empty() also evaluates the lazy booleans, in the local frame
         raise GeometryBuildError(f"{part.name} ({part.kind}): empty solid for dims {part.dims}")
-    _MESH_CACHE[key] = m
-    while len(_MESH_CACHE) > MESH_CACHE_SIZE:
-        _MESH_CACHE.popitem(last=False)
+    if cache is not None:
+        cache[key] = m
+        while len(_MESH_CACHE) > MESH_CACHE_SIZE:
+            _MESH_CACHE.popitem(last=False)
     return m
 
 
-def part_manifold(part: Part, prop_blades: bool = False):
+def part_manifold(part: Part, prop_blades: bool = False, local_cache: dict | None = None):
     """The part's solid in the CAD frame (mm), or None."""
-    m = cached_local_manifold(part, prop_blades)
+    m = cached_local_manifold(part, prop_blades, local_cache)
     if m is None:
         return None
     mat = np.hstack([part.frame.matrix, part.frame.origin[:, None]])
@@ -379,9 +388,9 @@ def manifold_arrays(m) -> tuple[np.ndarray, np.ndarray]:
 
 def assembly_manifolds(asm: Assembly, prop_blades: bool = False) -> dict[str, object]:
     """``{part name: Manifold in the CAD frame}`` for every part with geometry."""
-    out = {}
+    out, local_cache = {}, {}
     for p in asm.parts:
-        m = part_manifold(p, prop_blades)
+        m = part_manifold(p, prop_blades, local_cache)
         if m is not None:
             out[p.name] = m
     return out

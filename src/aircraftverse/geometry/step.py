@@ -31,7 +31,7 @@ ASSEMBLY_NAME = "UAV_ASM"
 STEP_PCURVES = False
 """Write the faces' parameter-space curves too. They are redundant (readers rebuild them from the 3D
 edges): leaving them out halves the file, and re-imported volumes and centroids still agree to 1e-7."""
-BLOCK_CACHE_SIZE = 4096
+BLOCK_CACHE_SIZE = 1024
 """STEP text blocks kept per process (LRU): a tube's is ~3 kB, a hub's ~40 kB."""
 _CREO_USAGE_NAME = "Next assembly relationship"  # Creo's usage name; its instance names are the products'
 _MARK = "@"  # stands for the shape number j in a cached block's entity ids
