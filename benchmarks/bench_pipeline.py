@@ -91,7 +91,10 @@ def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline
     out["full_scale_cpu_min"] = FULL_SCALE * out["cpu_s_per_design"] / min(workers, os.cpu_count() or 1) / 60.0
     out["median_s"] = float(df["time_total_s"].median())
     out["p95_s"] = float(df["time_total_s"].quantile(0.95))
-    cols = [c for c in df.columns if c.startswith("time_") and c != "time_total_s"]
+    if "time_cpu_s" in df:
+        out["cpu_median_s"] = float(df["time_cpu_s"].median())
+        out["cpu_p95_s"] = float(df["time_cpu_s"].quantile(0.95))
+    cols = [c for c in df.columns if c.startswith("time_") and c not in ("time_total_s", "time_cpu_s")]
     out["stages_median_s"] = {c[5:-2]: float(v) for c, v in df[cols].median().sort_values(ascending=False).items()}
     out["status"] = {str(k): int(v) for k, v in df["status"].value_counts().items()}
     if memory:
@@ -108,7 +111,8 @@ def measure_at(rev: str, args) -> dict:
         try:
             env = {**os.environ, "PYTHONPATH": str(tree / "src")}
             cmd = [sys.executable, __file__, "--json", "--n", str(args.n), "--workers", str(args.workers),
-                   "--seed", str(args.seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
+                   "--seed", str(args.seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else []) \
+                + (["--memory"] if args.memory else [])
             done = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
             return json.loads(done.stdout.strip().splitlines()[-1])
         finally:
@@ -120,7 +124,9 @@ def _report(now: dict, before: dict | None) -> None:
     print(now["summary"])
     print(f"\n{'':34}" + "".join(f"{name:>16}" for name, _ in cols) + ("  ratio now/before" if before else ""))
     rows = [("designs/h (2 workers)", "designs_per_h", "{:,.0f}"), ("median s per design", "median_s", "{:.3f}"),
-            ("p95 s per design", "p95_s", "{:.3f}"), ("MiB per design", "mib_per_design", "{:.3f}"),
+            ("p95 s per design", "p95_s", "{:.3f}"),
+            ("median CPU s per design", "cpu_median_s", "{:.3f}"), ("p95 CPU s per design", "cpu_p95_s", "{:.3f}"),
+            ("MiB per design", "mib_per_design", "{:.3f}"),
             ("CPU s per design (build + workers)", "cpu_s_per_design", "{:.3f}"),
             (f"{FULL_SCALE:,} designs [min], wall rate", "full_scale_min", "{:.1f}"),
             (f"{FULL_SCALE:,} designs [min], CPU time", "full_scale_cpu_min", "{:.1f}")]
@@ -135,7 +141,8 @@ def _report(now: dict, before: dict | None) -> None:
         print(f"ratio to the design-only baseline ({now['baseline_designs_per_h']:,.0f}/h): "
               f"{now['designs_per_h'] / now['baseline_designs_per_h']:.4f}")
     if "peak_gib" in now:
-        print(f"peak resident memory (build + workers): {now['peak_gib']:.2f} GiB")
+        print(f"peak resident memory (build + workers): {now['peak_gib']:.2f} GiB"
+              + (f" (before {before['peak_gib']:.2f} GiB)" if before and "peak_gib" in before else ""))
     print("median seconds per design and stage:")
     for stage, sec in now["stages_median_s"].items():
         old = before["stages_median_s"].get(stage) if before else None

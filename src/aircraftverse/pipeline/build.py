@@ -102,7 +102,7 @@ def _state(spec: BuildSpec):
 def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
     """Generate and evaluate design ``k`` of the build (no file I/O)."""
     catalog, gen = _state(spec)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     try:
         tree = gen.design(spec.seed, k)
     except Exception as err:
@@ -113,6 +113,7 @@ def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
     rec = evaluate(tree, catalog, spec.options(), k=k, seed=spec.seed)
     rec.timings_s = {"generate": t_gen, **rec.timings_s}
     rec.timings_s["total"] = rec.timings_s.get("total", 0.0) + t_gen
+    rec.timings_s["cpu"] = time.process_time() - cpu0  # this worker's CPU time: what the design costs on an idle core
     return rec
 
 
