@@ -77,7 +77,8 @@ def main() -> None:
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     shares = [result["random"]["share_hovering"], result["filtered"]["share_hovering"]]
-    bars = ax.bar(["generator only", f"with filter\n(recall target {args.recall:g})"], shares, color=["#9ecae1", "#3182bd"])
+    bars = ax.bar(["generator only", f"with filter\n(recall target {args.recall:g})"], shares,
+                  color=["#9ecae1", "#3182bd"])
     ax.bar_label(bars, labels=[f"{s:.1%}" for s in shares])
     ax.set_ylabel(f"share of hovering designs (budget {args.n} evaluated)")
     ax.set_title(f"learned generation filter: x{result['enrichment']:.2f}, measured recall "

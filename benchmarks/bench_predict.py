@@ -54,7 +54,8 @@ def main() -> None:
         chain = (time.perf_counter() - t0) / args.baseline
     print(f"predict (6 models, {len(frame)} designs, one thread): {per_design * 1e3:.2f} ms per design "
           f"(runs {', '.join(f'{r * 1e3:.2f}' for r in runs)}); target <= 10 ms")
-    print(f"evaluation chain (geometry without STEP + trim sweep with turns), same run: {chain * 1e3:.0f} ms per design")
+    print(f"evaluation chain (geometry without STEP + trim sweep with turns), same run: "
+          f"{chain * 1e3:.0f} ms per design")
     print(f"ratio chain / predict: {chain / per_design:.0f}x")
 
 

@@ -1,4 +1,4 @@
-"""Benchmark: the viewer over a 20,000-design index (issue 14 targets: first list page < 1 s, design page data < 300 ms).
+"""Benchmark: the viewer over a 20,000-design index (targets: first list page < 1 s, design page data < 300 ms).
 
 Builds a small dataset (12 designs, no STEP), then synthesises a 20,000-row ``index.parquet`` by
 replicating its rows (new ids, k = 1…20,000; design folders 13… are relative symlinks to the 12 real
@@ -99,7 +99,8 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "dataset"
-        build(BuildSpec(n=12, seed=6, points=1000, turns=False, artifacts=tuple(f for f in DESIGN_FILES if f != "Geom.stp")),
+        no_step = tuple(f for f in DESIGN_FILES if f != "Geom.stp")
+        build(BuildSpec(n=12, seed=6, points=1000, turns=False, artifacts=no_step),
               root, workers=2, quiet=True)
         t0 = time.perf_counter()
         synthesise(root, args.n)

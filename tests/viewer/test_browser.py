@@ -41,7 +41,7 @@ def data(driver, key):
 
 
 def figure(driver, element, name, tmp_path):
-    """Screenshot of an element as a PIL image (``viewer_*`` ones also copied where AIRCRAFTVERSE_VIEWER_FIGURES says)."""
+    """Screenshot of an element as a PIL image (``viewer_*`` also copied where AIRCRAFTVERSE_VIEWER_FIGURES says)."""
     from PIL import Image
 
     png = element.screenshot_as_png
@@ -71,7 +71,8 @@ def rows(driver):
 
 
 def list_ready(driver, url_part=""):
-    return lambda d: data(d, "loaded") and url_part in d.current_url and d.find_elements(By.CSS_SELECTOR, "#designs tbody tr")
+    return lambda d: (data(d, "loaded") and url_part in d.current_url
+                      and d.find_elements(By.CSS_SELECTOR, "#designs tbody tr"))
 
 
 def test_list_loads_filters_and_sorts(browser, browser_url, tmp_path):

@@ -29,7 +29,8 @@ def test_lists_the_seven_designs(ref_client, reference):
     hover = [r["Hover_Time"] for r in body["rows"]]
     assert hover == sorted(hover, reverse=True)
     d1 = next(r for r in body["rows"] if r["folder"] == "design_1")
-    assert d1["n_propellers"] == 4 and d1["hub_type"] == "ConnectedHub4_Sym" and d1["Mass"] == pytest.approx(3.433, abs=1e-3)
+    assert d1["n_propellers"] == 4 and d1["hub_type"] == "ConnectedHub4_Sym"
+    assert d1["Mass"] == pytest.approx(3.433, abs=1e-3)
 
 
 def test_design_page_data_of_the_original_files(ref_client, reference):

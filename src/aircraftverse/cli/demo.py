@@ -33,7 +33,8 @@ def _cmd_demo(args) -> int:
         rows.append((f"design_{k}", tree.hub.node_type, counts.propellers, counts.wings,
                      len(net.components), "ok" if not problems else f"{len(problems)} problems"))
     elapsed = time.perf_counter() - t0
-    widths = [max(len(str(r[i])) for r in rows + [("design", "hub", "props", "wings", "parts", "valid")]) for i in range(6)]
+    header = ("design", "hub", "props", "wings", "parts", "valid")
+    widths = [max(len(str(r[i])) for r in rows + [header]) for i in range(6)]
     header = ("design", "hub", "props", "wings", "parts", "valid")
     for r in (header, *rows):
         print("  ".join(str(v).ljust(w) for v, w in zip(r, widths)))

@@ -26,7 +26,8 @@ def register(subparsers) -> None:
                    help="a design folder, design_tree.json, design_seq.json, design_low_level.json, "
                         "or an SwRI FDM namelist (*.inp)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier fly output)")
-    p.add_argument("--turns", action="store_true", help="also run the two turning passes (output.json then follows the last one)")
+    p.add_argument("--turns", action="store_true",
+                   help="also run the two turning passes (output.json then follows the last one)")
     p.add_argument("--solver", choices=("fast", "reference"), default="fast", help="trim solver (default fast)")
     p.add_argument("--radii", nargs=2, type=finite_float(-1e6, 1e6, nonzero_below=1.0), metavar=("R1", "R2"),
                    help="turn radii in m, |R| >= 1 (default 500 -300)")

@@ -159,7 +159,8 @@ def register(subparsers) -> None:
     p.add_argument("-n", "--n", "--num-designs", dest="num_designs", type=positive_int(MAX_DESIGNS), required=True,
                    metavar="N", help=f"number of designs, 1..{MAX_DESIGNS:,}")
     p.add_argument("--seed", type=SEED, default=0, help="random seed (default 0)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (new, empty, or an earlier generate output)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (new, empty, or an earlier generate output)")
     p.add_argument("--start", type=positive_int(2**62, minimum=0), default=1, metavar="K",
                    help="index of the first design (default 1)")
     p.add_argument("--min-props", type=int, default=None, help="fewest propellers (default 1)")
