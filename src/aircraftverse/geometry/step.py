@@ -109,6 +109,41 @@ def _outside_strings(body: str, fn) -> str:
     return "'".join(fn(p) if i % 2 == 0 else p for i, p in enumerate(parts))
 
 
+_SHAREABLE = ("CARTESIAN_POINT(", "DIRECTION(", "VECTOR(", "AXIS2_PLACEMENT_3D(", "LINE(", "CIRCLE(", "PLANE(",
+              "CYLINDRICAL_SURFACE(", "CONICAL_SURFACE(", "SPHERICAL_SURFACE(", "TOROIDAL_SURFACE(")
+"""Pure geometry that OpenCascade writes once per use: equal ones are written once and shared (topology,
+vertices and edges included, is never merged)."""
+
+
+def _shared_geometry(ent: dict[int, str], ids: set[int]) -> dict[int, int]:
+    """``{duplicate id: kept id}`` for equal geometric entities among ``ids`` (refs compared after merging)."""
+    same: dict[int, int] = {}
+
+    def find(i: int) -> int:
+        while i in same:
+            i = same[i]
+        return i
+
+    def key(i: int) -> str:
+        return _REF.sub(lambda m: f"#{find(int(m.group(1)))}", _WRAP.sub("", ent[i]))
+
+    candidates = sorted(i for i in ids if ent[i].startswith(_SHAREABLE))
+    for _ in range(4):  # points and directions, then vectors and axes, then lines and surfaces
+        first: dict[str, int] = {}
+        merged = len(same)
+        for i in candidates:
+            if i in same:
+                continue
+            k = key(i)
+            if k in first:
+                same[i] = first[k]
+            else:
+                first[k] = i
+        if len(same) == merged:
+            break
+    return {i: find(i) for i in same}
+
+
 def _blocks_from_occ(solids: list) -> list[ShapeBlock]:
     """Translate solids with OpenCascade and cut its text into one :class:`ShapeBlock` per solid."""
     text = _occ_step_text(solids)
@@ -139,7 +174,10 @@ def _blocks_from_occ(solids: list) -> list[ShapeBlock]:
             if i not in seen:
                 seen.add(i)
                 stack.extend(refs(i))
-        local = {old: n for n, old in enumerate(sorted(seen), start=1)}
+        same = _shared_geometry(ent, seen)
+        kept = [old for old in sorted(seen) if old not in same]
+        local = {old: n for n, old in enumerate(kept, start=1)}
+        local.update({old: local[to] for old, to in same.items()})
         if len(local) >= 10**_LOCAL_DIGITS:
             raise GeometryBuildError(f"a part solid has {len(local)} STEP entities (limit {10**_LOCAL_DIGITS - 1})")
 
@@ -149,7 +187,7 @@ def _blocks_from_occ(solids: list) -> list[ShapeBlock]:
 
         lines = [f"#{_MARK}{local[old]:0{_LOCAL_DIGITS}d}="
                  f"{_outside_strings(ent[old], renumber) if _has_text(ent[old]) else renumber(ent[old])};\n"
-                 for old in sorted(seen)]
+                 for old in kept]
         out.append(ShapeBlock("".join(lines), tuple(local[i] for i in items)))
     return out
 
