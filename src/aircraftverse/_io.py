@@ -13,6 +13,11 @@ from pathlib import Path
 from .errors import AircraftVerseError
 
 
+def default_workers() -> int:
+    """Worker processes by default: one per CPU core."""
+    return max(1, os.cpu_count() or 1)
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -144,7 +144,7 @@ def register(sub) -> None:
     """Add the ``evaluate``, ``build`` and ``stats`` subcommands."""
     from ..design.generator import DEFAULT_CONFIG
     from ..design.generator import MAX_DESIGNS
-    from ..pipeline.build import default_workers
+    from .._io import default_workers
     from ..pipeline.evaluate import DEFAULT_POINTS
 
     p = sub.add_parser("evaluate", help="evaluate one design and write its eight AircraftVerse files",

@@ -7,9 +7,18 @@ Read in this order: ``record`` (the evaluated design), ``evaluate`` (the stages)
 """
 
 from .build import BuildResult, BuildSpec, build
-from .dataset import Dataset, DesignFiles
 from .evaluate import EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord
 
 __all__ = ["BuildResult", "BuildSpec", "DESIGN_FILES", "Dataset", "DesignFiles", "DesignRecord",
            "EvaluateOptions", "build", "evaluate"]
+
+
+def __getattr__(name: str):
+    # Dataset is loaded on first use: the index it reads takes physics' output description, and that
+    # loads the compiled kernels, which a command that only builds its parser should not pay for
+    if name in ("Dataset", "DesignFiles"):
+        from . import dataset
+
+        return getattr(dataset, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

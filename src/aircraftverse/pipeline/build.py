@@ -9,7 +9,6 @@ design files.
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -379,8 +378,3 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
 
         finalize_dataset(root, spec, result)
     return result
-
-
-def default_workers() -> int:
-    """One worker per CPU core."""
-    return max(1, os.cpu_count() or 1)
