@@ -18,7 +18,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..pipeline.index import OUTPUT_KEYS
+from ..physics.outputs import OUTPUT_KEYS, OUTPUT_UNITS
 
 Sense = Literal["max", "min"]
 MetricKind = Literal["number", "integer", "category"]
@@ -38,7 +38,7 @@ class DesignMetrics:
     status
         ``ok``, ``no_trim`` or ``failed:<stage>``.
     output
-        The 16 ``output.json`` values in :data:`~aircraftverse.pipeline.index.OUTPUT_KEYS` order
+        The 16 ``output.json`` values in :data:`~aircraftverse.physics.outputs.OUTPUT_KEYS` order
         (NaN when the physics stage did not run).
     n_propellers, n_wings
         Counts after symmetry expansion [-].
@@ -161,26 +161,26 @@ def _output_metric(key: str, unit: str, sense: Sense, description: str) -> Metri
                   lambda m, i=i: m.output[i])
 
 
-_OUTPUT_INFO = {
-    "Interferences": ("-", "min", "number of intersecting part pairs"),
-    "Mass": ("kg", "min", "total mass"),
-    "Batt_amps_ratio_MFD": ("-", "min", "battery current / rating at the max-distance speed"),
-    "Batt_amps_ratio_MxSpd": ("-", "min", "battery current / rating at max speed"),
-    "Distance_MxSpd": ("m", "max", "distance flown at max speed"),
-    "Max_Distance": ("m", "max", "longest distance over the trimmed speeds"),
-    "Hover_Time": ("s", "max", "hover endurance (0: cannot hover)"),
-    "Max_Speed": ("m/s", "max", "highest trimmed speed"),
-    "Max_uc_at_MFD": ("-", "min", "largest throttle at the max-distance speed"),
-    "Mot_amps_ratio_MFD": ("-", "min", "motor current / rating at the max-distance speed"),
-    "Mot_amps_ratio_MxSpd": ("-", "min", "motor current / rating at max speed"),
-    "Mot_power_ratio_MFD": ("-", "min", "motor power / rating at the max-distance speed"),
-    "Mot_power_ratio_MxSpd": ("-", "min", "motor power / rating at max speed"),
-    "Power_MFD": ("W", "min", "electric power at the max-distance speed"),
-    "Power_MxSpd": ("W", "min", "electric power at max speed"),
-    "Speed_MFD": ("m/s", "max", "the max-distance speed"),
+_OUTPUT_INFO = {  # sense and description; units from physics.outputs
+    "Interferences": ("min", "number of intersecting part pairs"),
+    "Mass": ("min", "total mass"),
+    "Batt_amps_ratio_MFD": ("min", "battery current / rating at the max-distance speed"),
+    "Batt_amps_ratio_MxSpd": ("min", "battery current / rating at max speed"),
+    "Distance_MxSpd": ("max", "distance flown at max speed"),
+    "Max_Distance": ("max", "longest distance over the trimmed speeds"),
+    "Hover_Time": ("max", "hover endurance (0: cannot hover)"),
+    "Max_Speed": ("max", "highest trimmed speed"),
+    "Max_uc_at_MFD": ("min", "largest throttle at the max-distance speed"),
+    "Mot_amps_ratio_MFD": ("min", "motor current / rating at the max-distance speed"),
+    "Mot_amps_ratio_MxSpd": ("min", "motor current / rating at max speed"),
+    "Mot_power_ratio_MFD": ("min", "motor power / rating at the max-distance speed"),
+    "Mot_power_ratio_MxSpd": ("min", "motor power / rating at max speed"),
+    "Power_MFD": ("min", "electric power at the max-distance speed"),
+    "Power_MxSpd": ("min", "electric power at max speed"),
+    "Speed_MFD": ("max", "the max-distance speed"),
 }
 
-_METRICS = [_output_metric(k, *_OUTPUT_INFO[k]) for k in OUTPUT_KEYS] + [
+_METRICS = [_output_metric(k, OUTPUT_UNITS[k], *_OUTPUT_INFO[k]) for k in OUTPUT_KEYS] + [
     Metric("n_propellers", "-", "max", "integer", "propellers after symmetry expansion",
            lambda m: float(m.n_propellers), structural=True),
     Metric("n_wings", "-", "max", "integer", "wings after symmetry expansion", lambda m: float(m.n_wings),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .._io import figure_bytes, write_atomic
+from ..physics.outputs import OUTPUT_UNITS
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
 PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401,
@@ -28,7 +29,8 @@ def summary_table(df) -> str:
         if col in ok and ok[col].notna().any():
             counts = ok[col].value_counts().sort_index()
             lines.append(f"{title}: " + ", ".join(f"{k}: {v}" for k, v in counts.items()))
-    metrics = [("Mass", "kg"), ("Hover_Time", "s"), ("Max_Speed", "m/s"), ("Max_Distance", "m"), ("Interferences", "")]
+    shown = ("Mass", "Hover_Time", "Max_Speed", "Max_Distance", "Interferences")
+    metrics = [(k, OUTPUT_UNITS[k].strip("-")) for k in shown]
     present = [(m, u) for m, u in metrics if m in ok and ok[m].notna().any()]
     if present:
         lines.append(f"{'metric':<14}{'unit':<6}{'min':>10}{'median':>10}{'max':>10}{'non-zero':>10}"
