@@ -251,6 +251,12 @@ class _Ids:
     def peek(self) -> int:
         return self._next
 
+    def claim(self, n: int) -> int:
+        """Hand out ``n``, an id computed ahead (referenced before it is written); it must be the next one."""
+        if n != self._next:
+            raise GeometryBuildError(f"STEP writer: entity #{n} expected, #{self._next} is next")
+        return next(self)
+
 
 def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
     """``Geom.stp`` of an assembly (see the module docstring): deterministic bytes."""
@@ -296,9 +302,9 @@ def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
 
     put(next(ids), "APPLICATION_PROTOCOL_DEFINITION('international standard','automotive_design',2000,#2)")
     put(next(ids), "APPLICATION_CONTEXT('core data for automotive mechanical design processes')")
-    top_rep = 3 + 7  # the shape representation right after the assembly's seven product entities
+    top_rep = ids.peek() + 7  # the shape representation right after the assembly's seven product entities
     top_pd, top_prod = product(ASSEMBLY_NAME, top_rep)
-    assert next(ids) == top_rep
+    ids.claim(top_rep)
     identity = top_rep + 1
     n_axes = 1 + len(usages)
     ctx = identity + 4 * n_axes
@@ -307,9 +313,8 @@ def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
     axis((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
     placements = [axis(p.frame.origin, p.frame.z, p.frame.x) for p, _ in usages]
     length, angle, solid_angle, uncertainty = ctx + 1, ctx + 2, ctx + 3, ctx + 4
-    assert next(ids) == ctx
-    for _ in range(4):
-        next(ids)
+    for n in (ctx, length, angle, solid_angle, uncertainty):
+        ids.claim(n)
     put(ctx, f"( GEOMETRIC_REPRESENTATION_CONTEXT(3) GLOBAL_UNCERTAINTY_ASSIGNED_CONTEXT((#{uncertainty})) "
              f"GLOBAL_UNIT_ASSIGNED_CONTEXT((#{length},#{angle},#{solid_angle})) "
              "REPRESENTATION_CONTEXT('Context #1','3D Context with UNIT and UNCERTAINTY') )")
@@ -329,7 +334,7 @@ def step_bytes(asm: Assembly, prop_blades: bool = False) -> bytes:
         block = blocks[i]
         rep = ids.peek() + 7  # the representation follows the product's seven entities
         pd, prod = product(names[j - 1], rep)
-        assert next(ids) == rep
+        ids.claim(rep)
         items = ",".join(f"#{j}{k:0{_LOCAL_DIGITS}d}" for k in block.items)
         put(rep, f"ADVANCED_BREP_SHAPE_REPRESENTATION('',(#{identity},{items}),#{ctx})")
         lines.append(block.text.replace(_MARK, str(j)))

@@ -17,6 +17,7 @@ import numpy as np
 
 from .._io import npy_bytes
 from ..geometry.step import STEP_TIMESTAMP as _step_timestamp
+from ..geometry.step import step_bytes  # Geom.stp of an assembly (re-exported: the stage's file writer)
 
 if TYPE_CHECKING:
     from .evaluate import StageContext
@@ -29,13 +30,6 @@ def point_seed(seed: int, k: int) -> int:
     """Seed of design ``k``'s point-cloud sampling, derived from the dataset seed."""
     digest = hashlib.sha256(f"points:{seed}:{k}".encode()).digest()
     return int.from_bytes(digest[:8], "big")
-
-
-def step_bytes(assembly) -> bytes:
-    """``Geom.stp`` of an assembly: each distinct part shape once, one named usage per part, deterministic bytes."""
-    from ..geometry.step import step_bytes as geometry_step_bytes
-
-    return geometry_step_bytes(assembly)
 
 
 def geometry(ctx: StageContext, rec, catalog, options) -> None:

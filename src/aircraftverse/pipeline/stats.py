@@ -41,7 +41,8 @@ def summary_table(df) -> str:
             median_pos = f"{pos.median():>10.3g}" if len(pos) else f"{'-':>10}"
             lines.append(f"{m:<14}{u:<6}{s.min():>10.3g}{s.median():>10.3g}{s.max():>10.3g}{(s > 0).mean():>10.1%}"
                          f"{median_pos}")
-    time_cols = [c for c in df.columns if c.startswith("time_") and c.endswith("_s") and c != "time_total_s"]
+    time_cols = [c for c in df.columns if c.startswith("time_") and c.endswith("_s")
+                 and c not in ("time_total_s", "time_cpu_s")]  # the stages only, not their sum or the CPU time
     if time_cols:
         lines.append("median seconds per stage: " + ", ".join(
             f"{c[5:-2]} {df[c].median():.3f}" for c in time_cols if df[c].notna().any()))
