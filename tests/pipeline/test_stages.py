@@ -11,6 +11,7 @@ from aircraftverse.geometry.brep import clear_solid_cache
 from aircraftverse.geometry.step import clear_block_cache
 from aircraftverse.pipeline import EvaluateOptions, evaluate
 from aircraftverse.pipeline.stages import STEP_TIMESTAMP, step_bytes
+from aircraftverse.pipeline.record import StatusKind
 
 CAT = Catalog.load()
 GEN = Generator(catalog=CAT)
@@ -33,6 +34,6 @@ def test_step_bytes_do_not_depend_on_what_was_built_before():
 
 def test_evaluate_gives_the_eight_files_and_a_status():
     rec = evaluate(GEN.design(11, 2), CAT, EvaluateOptions(points=500, turns=False), k=2, seed=11)
-    assert rec.is_ok and rec.status in ("ok", "no_trim")
+    assert rec.is_ok and rec.status.kind in (StatusKind.OK, StatusKind.NO_TRIM)
     assert len(rec.files) == 8
-    assert rec.summary["output"]["Mass"] > 0 and set(rec.timings_s) >= {"design", "geometry", "physics"}
+    assert rec.summary.output["Mass"] > 0 and set(rec.timings_s) >= {"design", "geometry", "physics"}

@@ -70,7 +70,7 @@ def plot_trims(report, fmt: str = "png") -> bytes:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..physics.sweep import TRIMS_COLUMNS, TRIMS_UNITS
+    from ..physics.outputs import TRIMS_COLUMNS, TRIMS_UNITS
 
     t = report.trims_array()
     v = np.arange(t.shape[0])

@@ -11,10 +11,10 @@ options into the same folder is refused.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from .._io import write_atomic
+from .._progress import ProgressBar
 from ..design.load import LOW_LEVEL as LOW
 from ..design.load import DESIGN_FOLDER as _DESIGN_FOLDER
 from ..design.load import SEQ, TREE
@@ -96,17 +96,6 @@ def _is_complete(folder: Path) -> bool:
     return all((folder / f).is_file() for f in (TREE, SEQ, LOW))
 
 
-def _progress(total: int, enabled: bool):
-    if enabled and total >= _PROGRESS_FROM and sys.stderr.isatty():
-        try:
-            from tqdm import tqdm
-
-            return tqdm(total=total, unit="design", file=sys.stderr, dynamic_ncols=True)
-        except ImportError:  # pragma: no cover - tqdm is in the pipeline extra
-            pass
-    return None
-
-
 def _cmd_generate(args) -> int:
     from .._io import write_folder
     from ..design.generator import GenerationError, Generator
@@ -119,7 +108,7 @@ def _cmd_generate(args) -> int:
     if (out / MANIFEST).is_file():
         _check_manifest(out, manifest)
     gen = Generator(cfg)
-    bar = _progress(args.num_designs, not args.no_progress)
+    bar = ProgressBar(args.num_designs, "design", quiet=args.no_progress, min_total=_PROGRESS_FROM)
     written = skipped = draws = 0
     try:
         for k in range(args.start, args.start + args.num_designs):
@@ -136,11 +125,9 @@ def _cmd_generate(args) -> int:
                                                    LOW: d.netlist.dumps()}, replace=True)
                 written += 1
                 draws += d.attempts
-            if bar is not None:
-                bar.update(1)
+            bar.update(1)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     mean = f"; {draws / written:.3f} draws per accepted design" if written else ""
     print(f"wrote {written} designs to {out} (skipped {skipped} already complete){mean}")
     return 0

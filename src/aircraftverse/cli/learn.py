@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from ._options import positive_int
 from ._output import check_file, check_folder
@@ -15,26 +16,21 @@ BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_ho
 
 
 def _epoch_printer(total: int):
-    """An ``on_epoch`` callback: a tqdm bar on a terminal, else a line every 10 epochs."""
-    state = {"bar": None}
-    if sys.stderr.isatty():
-        try:
-            from tqdm import tqdm
+    """An ``on_epoch`` callback on a :class:`~aircraftverse._progress.ProgressBar` (a line every 10 epochs off a
+    terminal); ``.close()`` closes it."""
+    last = {}
 
-            state["bar"] = tqdm(total=total, unit="epoch", file=sys.stderr, leave=False)
-        except ImportError:  # pragma: no cover
-            pass
+    def line(done, _total, _elapsed_s):
+        return (f"epoch {done - 1}: train loss {last['train']:.4g}, validation loss {last['val']:.4g}, "
+                f"{last['elapsed']:.0f} s")
+
+    bar = ProgressBar(total, "epoch", every=10, line=line, leave=False)
 
     def on_epoch(epoch, train_loss, val_loss, elapsed_s):
-        bar = state["bar"]
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(loss=f"{train_loss:.4g}", val=f"{val_loss:.4g}", refresh=False)
-        elif epoch % 10 == 0:
-            print(f"epoch {epoch}: train loss {train_loss:.4g}, validation loss {val_loss:.4g}, {elapsed_s:.0f} s",
-                  file=sys.stderr, flush=True)
+        last.update(train=train_loss, val=val_loss, elapsed=elapsed_s)
+        bar.update(1, postfix=f"loss={train_loss:.4g}, val={val_loss:.4g}")
 
-    on_epoch.close = lambda: state["bar"] is not None and state["bar"].close()
+    on_epoch.close = bar.close
     return on_epoch
 
 

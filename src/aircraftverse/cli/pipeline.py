@@ -33,7 +33,7 @@ def _cmd_evaluate(args) -> int:
     write_folder(out, {name: rec.files[name] for name in DESIGN_FILES if name in rec.files})
     timings = ", ".join(f"{k} {v:.2f} s" for k, v in rec.timings_s.items())
     print(f"{rec.name}: {rec.status}; wrote {len(rec.files)} files to {out} ({timings})")
-    output = rec.summary.get("output")
+    output = rec.summary.output
     if output:
         print("  " + ", ".join(f"{k}={output[k]:.4g}" for k in ("Mass", "Hover_Time", "Max_Speed", "Max_Distance",
                                                                  "Interferences") if k in output))

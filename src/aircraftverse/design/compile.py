@@ -13,6 +13,7 @@ import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
+from ..catalog import FUSELAGE_SENSOR_ORDER
 from ..errors import NetlistError
 from . import nodes as n
 from .jsonfmt import scala_value
@@ -32,10 +33,9 @@ from .symmetry import (
 
 TUBE = ("Tube", "0394OD_para_tube")
 SIDE_FLANGE = AXIAL_FLANGE = ("Flange", "0394_para_flange")
-SENSORS = ("RpmTemp", "Autopilot", "Current", "Voltage", "GPS", "Variometer")
+SENSORS = FUSELAGE_SENSOR_ORDER
 #: fuselage floor connector of each sensor, and the parameter-name word for it
-SENSOR_FIELDS = (("rpm", "RPM"), ("autoPilot", "AUTOPILOT"), ("current", "CURRENT"),
-                 ("voltage", "VOLTAGE"), ("gps", "GPS"), ("vario", "VARIO"))
+SENSOR_FIELDS = n.FUSELAGE_SENSOR_FIELDS
 #: hub arm connector c_k (k = 1..N) → Side_Connector_j
 SIDE_CONNECTOR_OF = {
     2: (1, 2),

@@ -140,6 +140,12 @@ class Battery(Node):
     batteryType: str
 
 
+#: the fuselage's sensor fields (``<field>X`` / ``<field>Y`` offsets) and the netlist parameter word of each, in
+#: mounting order (floor connectors 3..8; the sensors themselves: ``catalog.FUSELAGE_SENSOR_ORDER``)
+FUSELAGE_SENSOR_FIELDS = (("rpm", "RPM"), ("autoPilot", "AUTOPILOT"), ("current", "CURRENT"),
+                          ("voltage", "VOLTAGE"), ("gps", "GPS"), ("vario", "VARIO"))
+
+
 @dataclass(frozen=True)
 class SingleBatteryFuselage(Node):
     """Capsule fuselage with one battery; all values in mm."""

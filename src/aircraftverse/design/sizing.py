@@ -28,6 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from .nodes import (
+    FUSELAGE_SENSOR_FIELDS,
     DesignTree,
     DualBatteryFuselage,
     DualBatteryFuselageWithComponents,
@@ -38,7 +39,7 @@ from .nodes import (
 
 __all__ = ["SIZING_RULES", "FuselageSizingRules", "battery_dimensions_mm", "size_fuselage", "size_tree", "sized_name"]
 
-_SENSORS = ("rpm", "autoPilot", "current", "voltage", "gps", "vario")
+_SENSORS = tuple(name for name, _ in FUSELAGE_SENSOR_FIELDS)
 
 
 @dataclass(frozen=True)

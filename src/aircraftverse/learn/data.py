@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from ..design.load import LOW_LEVEL, SEQ, TREE
+from ..pipeline.record import failed_mask
 from .tasks import TASKS
 
 #: ``output.json`` keys kept as labels: the columns of the tasks
@@ -195,7 +197,7 @@ def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> Lea
     ds = Dataset(root)
     index = ds.index
     if "status" in index:
-        index = index[~index["status"].astype(str).str.startswith("failed")]
+        index = index[~failed_mask(index["status"])]
     if "Hover_Time" not in index or not len(index):
         raise AircraftVerseError("the dataset has no evaluated designs (no output.json labels)", file=str(root))
     index = index[index["Hover_Time"].notna()]
@@ -269,10 +271,8 @@ def _cached_inputs(root: Path, folders: list[Path], quiet: bool) -> DesignInputs
             return DesignInputs([str(n) for n in z["names"]], seqs, rows, z["offsets"], z["features"], folders)
         except (OSError, ValueError, KeyError):
             pass  # a damaged cache is recomputed
-    bar = _bar(len(folders), quiet)
-    inputs = read_design_inputs(folders, progress=None if bar is None else bar.update)
-    if bar is not None:
-        bar.close()
+    with ProgressBar(len(folders), "design", quiet=quiet, desc="reading designs", leave=False) as bar:
+        inputs = read_design_inputs(folders, progress=bar.update)
     try:
         import io
 
@@ -289,15 +289,3 @@ def _cached_inputs(root: Path, folders: list[Path], quiet: bool) -> DesignInputs
     except OSError:
         pass
     return inputs
-
-
-def _bar(total: int, quiet: bool):
-    import sys
-
-    if quiet or not sys.stderr.isatty():
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
-    return tqdm(total=total, unit="design", desc="reading designs", leave=False)

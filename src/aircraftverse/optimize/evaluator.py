@@ -22,7 +22,7 @@ from pathlib import Path
 from ..design.nodes import DesignTree
 from ..errors import AircraftVerseError
 from ..pipeline.evaluate import EvaluateOptions, evaluate
-from ..pipeline.record import DESIGN_FILES
+from ..pipeline.record import DESIGN_FILES, is_failed
 from ..pipeline.store import RECORDS_DIR, design_folder_name, store_record, write_design_folder
 from .metrics import HASH_KEY, DesignMetrics, measurements
 
@@ -112,8 +112,8 @@ def evaluate_candidates(batch: list[tuple[int, DesignTree, str]], root: str, see
     out = []
     for k, tree, digest in batch:
         rec = evaluate(tree, catalog, opts, k=k, seed=seed)
-        rec.summary.update(measurements(rec.files))
-        rec.summary[HASH_KEY] = digest
+        rec.summary.extra.update(measurements(rec.files))
+        rec.summary.extra[HASH_KEY] = digest
         rec.files = {name: data for name, data in rec.files.items() if name in options.artifacts}
         meta = store_record(rec, Path(root), seed)
         out.append(json.loads(json.dumps(meta)))  # exactly what a resumed run reads back
@@ -145,7 +145,7 @@ def stored_records(root) -> dict[int, dict]:
             continue
         if HASH_KEY not in meta:
             continue
-        failed = str(meta.get("status", "")).startswith("failed")
+        failed = is_failed(meta.get("status", ""))
         if failed or all((root / design_folder_name(k) / f).is_file() for f in SEARCH_FILES):
             out[k] = meta
     return out

@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from ..physics.outputs import OUTPUT_KEYS, OUTPUT_UNITS
+from ..pipeline.record import is_failed
 
 Sense = Literal["max", "min"]
 MetricKind = Literal["number", "integer", "category"]
@@ -68,7 +69,7 @@ class DesignMetrics:
     @property
     def is_ok(self) -> bool:
         """Whether every stage ran (``ok`` or ``no_trim``)."""
-        return not self.status.startswith("failed")
+        return not is_failed(self.status)
 
     def output_value(self, key: str) -> float:
         """One ``output.json`` value by its key (e.g. ``"Hover_Time"``)."""

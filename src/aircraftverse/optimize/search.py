@@ -21,12 +21,12 @@ the rest: the history is the uninterrupted run's.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._progress import ProgressBar
 from ..design.generator import Generator
 from ..design.nodes import DesignTree
 from .evaluator import Candidate, Evaluation, Evaluator
@@ -210,24 +210,15 @@ def _violations(pop: list[Member]) -> np.ndarray:
 
 
 class Progress:
-    """Search progress on stderr: a tqdm bar with the best value so far on a terminal, else a line every 5 %."""
+    """Search progress on stderr (:class:`~aircraftverse._progress.ProgressBar`) with the best value so far."""
 
     def __init__(self, total: int, problem: SearchProblem, quiet: bool):
-        import sys
+        self.problem = problem
+        self._best = ""
+        self.bar = ProgressBar(total, "design", quiet=quiet, line=self._line)
 
-        self.total, self.problem, self.quiet = total, problem, quiet
-        self.done = 0
-        self.t0 = time.perf_counter()
-        self.every = max(1, total // 20)
-        self.bar = None
-        self._stream = sys.stderr
-        if not quiet and sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=total, unit="design", dynamic_ncols=True, smoothing=0.1, file=sys.stderr)
-            except ImportError:  # pragma: no cover
-                pass
+    def _line(self, done: int, total: int, elapsed_s: float) -> str:
+        return f"{done}/{total} evaluations, {elapsed_s:.0f} s, best so far: {self._best}"
 
     def best_text(self, history: History) -> str:
         """The best-so-far values (and the front size of a Pareto search) as short text."""
@@ -238,16 +229,9 @@ class Progress:
 
     def update(self, row: HistoryRow, history: History) -> None:
         """Count one more evaluated design."""
-        before, self.done = self.done, self.done + 1
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix_str("best " + self.best_text(history), refresh=False)
-        elif not self.quiet and (self.done // self.every > before // self.every or self.done == self.total):
-            elapsed = time.perf_counter() - self.t0
-            print(f"{self.done}/{self.total} evaluations, {elapsed:.0f} s, best so far: {self.best_text(history)}",
-                  file=self._stream, flush=True)
+        self._best = self.best_text(history)
+        self.bar.update(1, postfix="best " + self._best)
 
     def close(self) -> None:
         """Close the bar (if any)."""
-        if self.bar is not None:
-            self.bar.close()
+        self.bar.close()

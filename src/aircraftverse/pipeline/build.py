@@ -17,9 +17,10 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
+from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
-from .record import DESIGN_FILES, DesignRecord
+from .record import DESIGN_FILES, DesignRecord, Status, is_failed
 from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, store_record
 
 _WORKER_STATE: dict = {}
@@ -105,7 +106,8 @@ def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
     try:
         tree = gen.design(spec.seed, k)
     except Exception as err:
-        rec = DesignRecord(name=f"design_{k}", k=k, status="failed:generate", error=f"{type(err).__name__}: {err}")
+        rec = DesignRecord(name=f"design_{k}", k=k, status=Status.failed("generate"),
+                           error=f"{type(err).__name__}: {err}")
         rec.timings_s["generate"] = time.perf_counter() - t0
         return rec
     t_gen = time.perf_counter() - t0
@@ -122,7 +124,7 @@ def run_batch(spec: BuildSpec, ks: list[int], root: str) -> list[tuple[int, str]
     for k in ks:
         rec = evaluate_design(spec, k)
         store_record(rec, Path(root), spec.seed)
-        out.append((k, rec.status if rec.error is None else f"{rec.status}: {rec.error}"))
+        out.append((k, str(rec.status) if rec.error is None else f"{rec.status}: {rec.error}"))
     return out
 
 
@@ -132,38 +134,27 @@ def _batches(ks: list[int], workers: int) -> list[list[int]]:
 
 
 class Progress:
-    """Build progress on stderr: a tqdm bar on a terminal, else one plain line every ``every`` designs."""
+    """Build progress on stderr (:class:`~aircraftverse._progress.ProgressBar`): designs, failures, rate, time left."""
 
     def __init__(self, total: int, quiet: bool, every: int | None = None):
-        self.total, self.quiet, self.done, self.failed = total, quiet, 0, 0
-        self.every = every or max(1, min(500, total // 20 or 1))
-        self.t0 = time.perf_counter()
-        self.bar = None
-        if not quiet and total and sys.stderr.isatty():
-            try:
-                from tqdm import tqdm
+        self.failed = 0
+        self.bar = ProgressBar(total, "design", quiet=quiet, every=every or max(1, min(500, total // 20 or 1)),
+                               line=self._line)
 
-                self.bar = tqdm(total=total, unit="design", dynamic_ncols=True, smoothing=0.1, file=sys.stderr)
-            except ImportError:  # pragma: no cover
-                pass
+    def _line(self, done: int, total: int, elapsed_s: float) -> str:
+        rate = done / elapsed_s if elapsed_s > 0 else 0.0
+        eta = (total - done) / rate if rate > 0 else float("nan")
+        return (f"{done}/{total} designs ({self.failed} failed), {elapsed_s:.0f} s, "
+                f"{rate * 3600:,.0f} designs/h, about {eta:.0f} s left")
 
     def update(self, n: int, failed: int) -> None:
         """Count ``n`` more finished designs (``failed`` failures in all so far)."""
-        before, self.done, self.failed = self.done, self.done + n, failed
-        if self.bar is not None:
-            self.bar.update(n)
-            self.bar.set_postfix(failed=failed, refresh=False)
-        elif not self.quiet and (self.done // self.every > before // self.every or self.done == self.total):
-            elapsed = time.perf_counter() - self.t0
-            rate = self.done / elapsed if elapsed > 0 else 0.0
-            eta = (self.total - self.done) / rate if rate > 0 else float("nan")
-            print(f"{self.done}/{self.total} designs ({failed} failed), {elapsed:.0f} s, "
-                  f"{rate * 3600:,.0f} designs/h, about {eta:.0f} s left", file=sys.stderr, flush=True)
+        self.failed = failed
+        self.bar.update(n, postfix=f"failed={failed}")
 
     def close(self) -> None:
         """Close the bar (if any)."""
-        if self.bar is not None:
-            self.bar.close()
+        self.bar.close()
 
 
 def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
@@ -347,7 +338,7 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
 
     def on_done(rows):
         for k, status in rows:
-            if status.startswith("failed"):
+            if is_failed(status):
                 result.failed += 1
                 result.failures[k] = status
             else:

@@ -12,6 +12,7 @@ from ..errors import AircraftVerseError
 from ..design.load import DESIGN_FOLDER as _FOLDER
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
+from .record import STATUS_MISSING_OUTPUT, STATUS_OK
 from .store import INDEX
 
 
@@ -143,6 +144,6 @@ def scan_folder(folder: Path) -> dict:
     out = json.loads(out_path.read_text()) if out_path.exists() else {}
     for key in OUTPUT_KEYS:
         row[key] = float(out[key]) if key in out else None
-    row["status"] = "ok" if out else "missing_output"
+    row["status"] = STATUS_OK if out else STATUS_MISSING_OUTPUT
     row["split"] = split_of(row["id"])
     return row

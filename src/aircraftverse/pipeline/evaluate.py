@@ -17,7 +17,7 @@ from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
 from ..design.nodes import DesignTree
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from ..errors import AircraftVerseError
-from .record import DESIGN_FILES, STATUS_NO_TRIM, DesignRecord
+from .record import DESIGN_FILES, DesignRecord, Status, StatusKind
 
 DEFAULT_POINTS = 10_000
 
@@ -76,15 +76,10 @@ def _stage_design(ctx: StageContext, rec: DesignRecord, catalog, options) -> Non
     rec.files[LOW_LEVEL] = netlist.dumps().encode()
     counts = count_parts(tree)
     fwc = tree.fuselageWithComponents
-    rec.summary.update(
-        hub_type=tree.hub.node_type,
-        n_propellers=counts.propellers,
-        n_wings=counts.wings,
-        n_batteries=fwc.N_BATTERIES,
-        battery=fwc.battery.batteryType,
-        n_components=len(netlist.components),
-        sequence_length=len(json.loads(rec.files[SEQ])),
-    )
+    s = rec.summary
+    s.hub_type, s.battery = tree.hub.node_type, fwc.battery.batteryType
+    s.n_propellers, s.n_wings, s.n_batteries = counts.propellers, counts.wings, fwc.N_BATTERIES
+    s.n_components, s.sequence_length = len(netlist.components), len(json.loads(rec.files[SEQ]))
 
 
 def _stage_geometry(ctx: StageContext, rec: DesignRecord, catalog, options: EvaluateOptions) -> None:
@@ -137,14 +132,14 @@ def evaluate(tree: DesignTree, catalog=None, options: EvaluateOptions = Evaluate
         try:
             fn(ctx, rec, catalog, options)
         except Exception as err:  # a design's failure is data, not a crash
-            rec.status = f"failed:{stage}"
+            rec.status = Status.failed(stage)
             rec.error = f"{type(err).__name__}: {err}"
-            rec.summary["traceback"] = traceback.format_exc(limit=6)
+            rec.summary.traceback = traceback.format_exc(limit=6)
             rec.timings_s[stage] = time.perf_counter() - t0
             break
         rec.timings_s[stage] = time.perf_counter() - t0
     if rec.is_ok and ctx.trimmed_speeds == 0:
-        rec.status = STATUS_NO_TRIM
+        rec.status = Status(StatusKind.NO_TRIM)
     rec.files = {name: data for name, data in rec.files.items() if name in options.artifacts}
     rec.timings_s["total"] = sum(rec.timings_s.values())
     return rec

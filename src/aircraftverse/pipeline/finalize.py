@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections import Counter
 from datetime import date
 from pathlib import Path
 
 from .. import __version__
 from .._io import write_atomic
 from .index import OUTPUT_KEYS, SPLIT_FRACTIONS, index_rows, write_index, write_splits
+from .record import failed_mask, status_kinds
 from .store import BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, INDEX
 from .stats import PAPER_PROPELLER_COUNTS, PAPER_WING_COUNTS, summary_figure, summary_table
 
@@ -44,7 +46,7 @@ def finalize_dataset(root, spec, result=None) -> dict:
 
 
 def _count_table(df, col, paper) -> str:
-    ok = df[~df["status"].astype(str).str.startswith("failed")]
+    ok = df[~failed_mask(df["status"])]
     ours = ok[col].dropna().astype(int).value_counts().to_dict() if col in ok else {}
     keys = sorted(set(ours) | set(paper))
     n_ours, n_paper = max(1, sum(ours.values())), sum(paper.values())
@@ -58,8 +60,8 @@ def _count_table(df, col, paper) -> str:
 def datacard(df, spec, info) -> str:
     """The data card, written from the actual run (counts, distributions, failures, provenance)."""
     n = len(df)
-    status = df["status"].astype(str).str.split(":").str[0].value_counts().to_dict() if n else {}
-    failures = df[df["status"].astype(str).str.startswith("failed")]["status"].value_counts().to_dict() if n else {}
+    status = dict(Counter(status_kinds(df["status"])).most_common()) if n else {}
+    failures = df[failed_mask(df["status"])]["status"].value_counts().to_dict() if n else {}
     s = spec
     shares = "/".join(str(int(SPLIT_FRACTIONS[part] * 100)) for part in ("train", "val", "test"))
     text = f"""# Data card: aircraftverse dataset

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .._io import write_atomic
 from ..physics.outputs import OUTPUT_KEYS  # the output.json keys, described in physics
+from .record import DesignSummary, is_failed
 from .store import INDEX, RECORDS_DIR, SPLITS, design_folder_name
 
 SPLIT_FRACTIONS = {"train": 0.7, "val": 0.1, "test": 0.2}
@@ -35,7 +36,7 @@ def index_rows(root) -> list[dict]:
     for path in sorted((root / RECORDS_DIR).glob("design_*.json"), key=lambda p: int(p.stem.split("_")[1])):
         meta = json.loads(path.read_text())
         k = int(meta["k"])
-        failed = str(meta.get("status")).startswith("failed")
+        failed = is_failed(meta.get("status"))
         row = {
             "id": meta.get("name"), "k": k, "folder": None if failed else design_folder_name(k),
             "status": meta.get("status"), "error": meta.get("error"),
@@ -46,10 +47,8 @@ def index_rows(root) -> list[dict]:
         for key in OUTPUT_KEYS:
             v = output.get(key)
             row[key] = None if v is None else float(v)
-        for key, value in sorted(meta.items()):
-            is_number = isinstance(value, (int, float))
-            if key.endswith(("_kg", "_m", "_m2", "_s", "_count")) and key not in row and is_number:
-                row[key] = value
+        for key, value in sorted(DesignSummary.from_row(meta).index_facts().items()):
+            row.setdefault(key, value)
         for stage, seconds in (meta.get("timings_s") or {}).items():
             row[f"time_{stage}_s"] = float(seconds)
         row["split"] = split_of(row["id"] or f"design_{k}")
@@ -74,7 +73,7 @@ def write_index(root, rows: list[dict]) -> Path:
 def write_splits(root, rows: list[dict], seed: int = SPLIT_SEED) -> Path:
     """Write ``splits.json``: the split seed, fractions and the design ids of each split."""
     root = Path(root)
-    usable = [r for r in rows if not str(r["status"]).startswith("failed")]
+    usable = [r for r in rows if not is_failed(r["status"])]
     splits = {name: [r["id"] for r in usable if r["split"] == name] for name in SPLIT_FRACTIONS}
     doc = {"seed": seed, "fractions": SPLIT_FRACTIONS, "method": "sha256(f'{seed}:{design id}') mapped to [0,1)",
            **splits}

@@ -45,13 +45,10 @@ def geometry(ctx: StageContext, rec, catalog, options) -> None:
         rec.files["cadfile.stl"] = stl_bytes(res.meshes, ascii=options.stl_ascii)
     rec.files["pointCloud.npy"] = npy_bytes(np.asarray(res.points, dtype=np.float32))
     d = res.drag
-    rec.summary.update(
-        mass_kg=float(res.mass.mass_kg),
-        interference_count=len(res.interferences),
-        drag_X_fuseuu_m2=float(d.X_fuseuu), drag_Y_fusevv_m2=float(d.Y_fusevv), drag_Z_fuseww_m2=float(d.Z_fuseww),
-    )
-    for step, seconds in res.timings_s.items():
-        rec.summary[f"time_geometry_{step}_s"] = float(seconds)
+    s = rec.summary
+    s.mass_kg, s.interference_count = float(res.mass.mass_kg), len(res.interferences)
+    s.drag_X_fuseuu_m2, s.drag_Y_fusevv_m2, s.drag_Z_fuseww_m2 = float(d.X_fuseuu), float(d.Y_fusevv), float(d.Z_fuseww)
+    s.geometry_times_s = {step: float(seconds) for step, seconds in res.timings_s.items()}
 
 
 def physics(ctx: StageContext, rec, catalog, options) -> None:
@@ -71,7 +68,7 @@ def physics(ctx: StageContext, rec, catalog, options) -> None:
     output = report.output_json()
     rec.files["output.json"] = json.dumps(output).encode()
     rec.files["trims.npy"] = npy_bytes(trims)
-    rec.summary["output"] = output
+    rec.summary.output = output
     trimmed = int(np.count_nonzero(np.any(trims != 0.0, axis=1)))
-    rec.summary["trimmed_speed_count"] = trimmed
+    rec.summary.trimmed_speed_count = trimmed
     ctx.trimmed_speeds = trimmed

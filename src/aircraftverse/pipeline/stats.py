@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 
 from .._io import figure_bytes, write_atomic
 from ..physics.outputs import OUTPUT_UNITS
+from .record import failed_mask, status_kinds
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
 PAPER_PROPELLER_COUNTS = dict(zip(range(1, 17), (322, 2365, 1040, 7574, 465, 9803, 424, 2036, 246, 986, 127, 1401,
@@ -14,14 +16,14 @@ PAPER_WING_COUNTS = dict(zip(range(0, 13, 2), (21371, 4253, 1271, 439, 238, 54, 
 
 
 def _ok(df):
-    return df[~df["status"].astype(str).str.startswith("failed")] if "status" in df else df
+    return df[~failed_mask(df["status"])] if "status" in df else df
 
 
 def summary_table(df) -> str:
     """A readable summary of an index DataFrame: counts, statuses, distributions, metric ranges."""
     lines = [f"designs: {len(df)}"]
     if "status" in df:
-        for status, count in df["status"].astype(str).str.split(":").str[0].value_counts().items():
+        for status, count in Counter(status_kinds(df["status"])).most_common():
             lines.append(f"  {status:<10} {count:>7} ({count / max(1, len(df)):.1%})")
     ok = _ok(df)
     for col, title in (("hub_type", "hub types"), ("n_propellers", "propellers per design"),

@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 
 from .._io import write_atomic, write_folder
-from .record import DESIGN_FILES, DesignRecord
+from .record import DESIGN_FILES, DesignRecord, is_failed
 
 # The layout of a dataset folder (besides the design_<k>/ folders): one description for the builder,
 # the readers and the command line.
@@ -37,11 +37,11 @@ def write_design_folder(record: DesignRecord, folder: Path) -> None:
 
 def record_meta(record: DesignRecord, seed: int) -> dict:
     """The per-design metadata kept beside the folders (status, error, timings, summary)."""
-    meta = {"k": record.k, "name": record.name, "seed": seed, "status": record.status, "error": record.error,
+    meta = {"k": record.k, "name": record.name, "seed": seed, "status": str(record.status), "error": record.error,
             "timings_s": {k: round(v, 6) for k, v in record.timings_s.items()}}
-    meta.update({k: v for k, v in record.summary.items() if k != "traceback"})
-    if "traceback" in record.summary:
-        meta["traceback"] = record.summary["traceback"]
+    meta.update(record.summary.to_row())
+    if record.summary.traceback is not None:
+        meta["traceback"] = record.summary.traceback
     return meta
 
 
@@ -76,7 +76,7 @@ def finished_designs(root: Path) -> dict[int, dict]:
             k = int(meta["k"])
         except (ValueError, KeyError, TypeError, OSError):
             continue
-        if not str(meta.get("status", "")).startswith("failed") and (root / design_folder_name(k)).is_dir():
+        if not is_failed(meta.get("status", "")) and (root / design_folder_name(k)).is_dir():
             done[k] = meta
     return done
 

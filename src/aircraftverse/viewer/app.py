@@ -145,6 +145,14 @@ def create_app(root, *, predictions: bool = True) -> FastAPI:
     assets = static_assets()
     app = FastAPI(title="AircraftVerse viewer", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.viewer = state
+    _add_handlers(app)
+    _add_pages(app, state, assets)
+    _add_api(app, state)
+    return app
+
+
+def _add_handlers(app: FastAPI) -> None:
+    """Security headers on every answer; bad queries → 400; anything else → 500 with a log entry."""
 
     @app.middleware("http")
     async def security_headers(request: Request, call_next):
@@ -161,6 +169,10 @@ def create_app(root, *, predictions: bool = True) -> FastAPI:
     async def internal_error(request: Request, err: Exception):
         log.exception("error answering %s", request.url.path)
         return JSONResponse({"detail": "internal error (see the server log)"}, status_code=500)
+
+
+def _add_pages(app: FastAPI, state: ViewerState, assets: dict) -> None:
+    """The three HTML pages and their static assets."""
 
     def page(name: str) -> FileResponse:
         return FileResponse(assets[name], media_type=_ASSET_TYPES[".html"], headers={"Cache-Control": "no-cache"})
@@ -185,6 +197,10 @@ def create_app(root, *, predictions: bool = True) -> FastAPI:
             raise HTTPException(404, "no such asset")
         cache = "max-age=86400" if asset == "plotly.min.js" else "no-cache"
         return FileResponse(path, media_type=_ASSET_TYPES[path.suffix], headers={"Cache-Control": cache})
+
+
+def _add_api(app: FastAPI, state: ViewerState) -> None:
+    """The JSON API, the design files and the thumbnails."""
 
     @app.get("/api/columns")
     def columns():
@@ -231,6 +247,4 @@ def create_app(root, *, predictions: bool = True) -> FastAPI:
         path = design_file(state.root, row.folder, "pointCloud.npy")
         svg = _thumbnail(str(path), path.stat().st_mtime_ns) if path else thumbnail_svg(None)
         return Response(svg, media_type="image/svg+xml", headers={"Cache-Control": "max-age=3600"})
-
-    return app
 

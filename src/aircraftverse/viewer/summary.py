@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..pipeline.record import failed_mask
 from .columns import COLUMN_BY_KEY
 from .table import DesignTable
 
@@ -55,7 +56,7 @@ def _values(arr: np.ndarray) -> list[float | None]:
 def dataset_summary(table: DesignTable, text: str) -> DatasetSummary:
     """Summarise the designs that did not fail (as ``aircraftverse stats`` does); ``text`` is its table."""
     status = table.values["status"]
-    keep = np.array([not str(s).startswith("failed") for s in status], dtype=bool)
+    keep = ~failed_mask(status)
     counts = []
     for key in COUNT_KEYS:
         v = table.values[key][keep]
