@@ -13,10 +13,10 @@ DEFAULT_SEED = 2023
 
 def _cmd_demo(args) -> int:
     from ..catalog import Catalog
-    from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree, validate
+    from ..design import compile_netlist, count_parts, validate
     from ..design.generator import Generator
     from .._io import write_folder
-    from ..design.load import LOW_LEVEL, SEQ, TREE
+    from ..design.load import design_files
 
     out = check_folder(args.out, lambda p: p.name.startswith("design_"))
     catalog = Catalog.load()
@@ -27,8 +27,7 @@ def _cmd_demo(args) -> int:
         tree = gen.design(args.seed, k)
         problems = validate(tree, catalog)
         net = compile_netlist(tree, catalog)
-        write_folder(out / f"design_{k}", {TREE: dumps_tree(tree), SEQ: dumps_sequence(tree), LOW_LEVEL: net.dumps()},
-                     replace=True)
+        write_folder(out / f"design_{k}", design_files(tree, net), replace=True)
         counts = count_parts(tree)
         rows.append((f"design_{k}", tree.hub.node_type, counts.propellers, counts.wings,
                      len(net.components), "ok" if not problems else f"{len(problems)} problems"))

@@ -99,8 +99,7 @@ def _is_complete(folder: Path) -> bool:
 def _cmd_generate(args) -> int:
     from .._io import write_folder
     from ..design.generator import GenerationError, Generator
-    from ..design.sequence import dumps_sequence
-    from ..design.tree_io import dumps_tree
+    from ..design.load import design_files
 
     out = check_folder(args.out, _is_own)
     cfg = _config(args)
@@ -121,8 +120,7 @@ def _cmd_generate(args) -> int:
                     raise AircraftVerseError(str(err)) from None
                 if not written:
                     _check_manifest(out, manifest)  # written with the first design: a failed run leaves none
-                write_folder(out / f"design_{k}", {TREE: dumps_tree(d.tree), SEQ: dumps_sequence(d.tree),
-                                                   LOW: d.netlist.dumps()}, replace=True)
+                write_folder(out / f"design_{k}", design_files(d.tree, d.netlist), replace=True)
                 written += 1
                 draws += d.attempts
             bar.update(1)

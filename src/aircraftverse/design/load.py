@@ -18,6 +18,14 @@ __all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "DESIGN_FOLDER",
            "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
+
+
+def design_files(tree, netlist) -> dict[str, bytes]:
+    """The three design files of a design folder, ``{TREE, SEQ, LOW_LEVEL: bytes}``: tree, sequence, netlist."""
+    from .sequence import dumps_sequence
+    from .tree_io import dumps_tree
+
+    return {TREE: dumps_tree(tree).encode(), SEQ: dumps_sequence(tree).encode(), LOW_LEVEL: netlist.dumps().encode()}
 #: the name of a dataset's design folder, ``design_<k>`` (group 1 is k)
 DESIGN_FOLDER = re.compile(r"design_(\d+)$")
 

@@ -222,7 +222,8 @@ def _report(data, profile, done, key, command, seed) -> dict:
             "learning_curves": [{"task": t, "model": m, "train_size": s, "metrics": r["metrics"]}
                                 for (t, m, s), r in done.items() if s is not None],
             "training": [{"task": t, "model": m, "note": r.get("note", ""), "best_step": r.get("best_step"),
-                          "train_seconds": r["train_seconds"]} for (t, m, s), r in done.items() if s is None]}
+                          "train_seconds": r["train_seconds"]} for (t, m, s), r in done.items() if s is None],
+            "total_train_seconds": round(sum(r.get("train_seconds", 0.0) for r in done.values()), 1)}
 
 
 def _build_command(root: Path) -> str:
@@ -277,6 +278,11 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
     paper = {(t, k): max(v for _, mk, v in PAPER.get(t, []) if mk == k) for t, k, _ in cols
              if any(mk == k for _, mk, _ in PAPER.get(t, []))}
     lines.append("| paper (best of Table 1) | " + " | ".join(_fmt(paper.get((t, k))) for t, k, _ in cols) + " | |")
+    if report.get("total_train_seconds") is not None:
+        n_cells = len(report.get("training", [])) + len(report.get("learning_curves", []))
+        lines += ["", f"Whole benchmark: {n_cells} trained cells (every model on every task it applies to, and the "
+                  f"learning curve), {report['total_train_seconds'] / 60:,.1f} min of training in all "
+                  "(target ≤ 2 h on this machine)."]
     from .models import PROFILES
 
     prof = PROFILES.get(report["profile"])

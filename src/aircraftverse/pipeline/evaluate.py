@@ -13,9 +13,9 @@ import time
 import traceback
 from dataclasses import dataclass
 
-from ..design import compile_netlist, count_parts, dumps_sequence, dumps_tree
+from ..design import compile_netlist, count_parts
 from ..design.nodes import DesignTree
-from ..design.load import LOW_LEVEL, SEQ, TREE
+from ..design.load import SEQ, design_files
 from ..errors import AircraftVerseError
 from .record import DESIGN_FILES, DesignRecord, Status, StatusKind
 
@@ -71,9 +71,7 @@ def _stage_design(ctx: StageContext, rec: DesignRecord, catalog, options) -> Non
     tree = ctx.tree
     netlist = compile_netlist(tree, catalog)
     ctx.netlist = netlist
-    rec.files[TREE] = dumps_tree(tree).encode()
-    rec.files[SEQ] = dumps_sequence(tree).encode()
-    rec.files[LOW_LEVEL] = netlist.dumps().encode()
+    rec.files.update(design_files(tree, netlist))
     counts = count_parts(tree)
     fwc = tree.fuselageWithComponents
     s = rec.summary
