@@ -69,7 +69,7 @@ def _options():
 
 
 def _file_hashes(rec) -> dict:
-    return {"status": rec.status, **{name: _sha(data) for name, data in sorted(rec.files.items())}}
+    return {"status": str(rec.status), **{name: _sha(data) for name, data in sorted(rec.files.items())}}
 
 
 def _report_hashes(report) -> dict:

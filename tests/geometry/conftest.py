@@ -1,4 +1,4 @@
-"""Shared fixtures of the geometry tests: reference designs and component specs from ../shared."""
+"""Shared fixtures of the geometry tests: the catalog and the reference designs from ../shared."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ from refdata import require_shared
 
 
 @pytest.fixture(scope="session")
-def specs():
-    """Component specs from the project catalog (committed data; no ../shared needed)."""
-    from aircraftverse.geometry.specs import default_specs
+def catalog():
+    """The project catalog (committed data; no ../shared needed)."""
+    from aircraftverse.catalog import Catalog
 
-    return default_specs()
+    return Catalog.load()
 
 
 @pytest.fixture(scope="session")
@@ -25,7 +25,7 @@ def ref_netlists():
 
 
 @pytest.fixture(scope="session")
-def ref_assemblies(ref_netlists, specs):
+def ref_assemblies(ref_netlists, catalog):
     from aircraftverse.geometry import place
 
-    return {d: place(nl, specs) for d, nl in ref_netlists.items()}
+    return {d: place(nl, catalog) for d, nl in ref_netlists.items()}

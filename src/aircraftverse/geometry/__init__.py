@@ -1,7 +1,8 @@
 """Everything spatial: placement, solids, meshes, files, mass properties, interferences, drag.
 
 Read in this order: :mod:`.frames` (rotations, part frames), :mod:`.placement` (``place`` → ``Assembly``),
-:mod:`.shapes` (closed triangle meshes per part), :mod:`.massprops`, :mod:`.interference`, :mod:`.drag`,
+:mod:`.partshape` (what each part kind looks like, described once), :mod:`.shapes` (its closed triangle
+meshes), :mod:`.massprops`, :mod:`.interference`, :mod:`.drag`,
 :mod:`.brep` (OpenCascade solids and STEP), :mod:`.files` (STL, point clouds), :mod:`.render`.
 All coordinates are in the AircraftVerse CAD frame (mm, z down); results are SI unless named ``_mm``.
 """
@@ -11,6 +12,5 @@ from __future__ import annotations
 from .assembly import Assembly, Part, Propulsor, WingInfo
 from .frames import Frame
 from .placement import place
-from .specs import ComponentSpecs
 
-__all__ = ["Assembly", "ComponentSpecs", "Frame", "Part", "Propulsor", "WingInfo", "place"]
+__all__ = ["Assembly", "Frame", "Part", "Propulsor", "WingInfo", "place"]

@@ -1,6 +1,7 @@
 """OpenCascade B-rep solids of the parts (build123d); :mod:`.step` writes them as ``Geom.stp``.
 
-Each solid is built in its part frame (same local shapes as :mod:`.shapes`) and placed with the part's
+Each solid is built in its part frame from the part's :mod:`.partshape` description (the one the meshes of
+:mod:`.shapes` come from; :func:`to_solid` is the B-rep interpreter) and placed with the part's
 Creo frame. ``Geom.stp`` holds each distinct part shape once (one product) and one named usage per netlist
 instance whose ``AXIS2_PLACEMENT_3D`` is the Creo placement; local solids are built once per process (LRU).
 """
@@ -13,9 +14,13 @@ from collections import OrderedDict
 import numpy as np
 
 from ..errors import GeometryBuildError
-from . import constants as K
+from . import partshape as ps
 from .assembly import Assembly, Part
-from .shapes import HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, PER_DESIGN_KINDS, hub_directions, shape_key, wing_sections
+from .partshape import shape_key
+from .shapes import PER_DESIGN_KINDS
+
+KEY_DIGITS = 9
+"""Decimals of the dimensions B-rep solids are built from and cached by (:func:`.partshape.shape_key`)."""
 
 
 def _b3d():
@@ -36,24 +41,8 @@ def _axis_loc(bd, axis, origin=(0.0, 0.0, 0.0)):
     return bd.Location(bd.Plane(origin=tuple(origin), x_dir=tuple(x), z_dir=tuple(axis)))
 
 
-def _cyl(bd, r, h, z0=0.0, axis=(0.0, 0.0, 1.0)):
-    c = bd.Solid.make_cylinder(r, h, bd.Plane(origin=(0, 0, z0)))
-    return c if tuple(axis) == (0.0, 0.0, 1.0) else c.moved(_axis_loc(bd, axis))
-
-
 def _box(bd, lx, ly, lz, cx=0.0, cy=0.0, cz=0.0):
     return bd.Solid.make_box(lx, ly, lz, bd.Plane(origin=(cx - lx / 2, cy - ly / 2, cz - lz / 2)))
-
-
-def _scaled_sphere(bd, sx, sy, sz, center):
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_GTransform
-    from OCP.gp import gp_GTrsf, gp_Mat, gp_XYZ
-
-    sph = bd.Solid.make_sphere(1.0)
-    g = gp_GTrsf()
-    g.SetVectorialPart(gp_Mat(sx, 0, 0, 0, sy, 0, 0, 0, sz))
-    g.SetTranslationPart(gp_XYZ(*center))
-    return bd.Solid(BRepBuilderAPI_GTransform(sph.wrapped, g, True).Shape())
 
 
 def _revolved_capsule(bd, length, r):
@@ -131,83 +120,74 @@ def _hollow(bd, outer, inner):
     return bd.Solid(mk.Solid())
 
 
+def _brep(bd, s: ps.Shape):
+    """The OpenCascade solid of a shape description, not cleaned (see :func:`to_solid`)."""
+    if isinstance(s, ps.Cylinder):
+        return bd.Solid.make_cylinder(s.r, s.h, bd.Plane(origin=(0, 0, s.z0)))
+    if isinstance(s, ps.Box):
+        return _box(bd, *s.size, *s.center)
+    if isinstance(s, ps.HollowCylinder):
+        return _tube(bd, s.ro, s.ri, s.h)
+    if isinstance(s, ps.Capsule):
+        return _elliptic_capsule(bd, s.length, s.radius, s.half_width / s.radius, s.z_cut)
+    if isinstance(s, ps.Loft):
+        return _loft(bd, s)
+    if isinstance(s, ps.Union):
+        first, *rest = (_brep(bd, p) for p in s.parts)
+        return first.fuse(*rest) if rest else first
+    if isinstance(s, ps.Cut):
+        base = _brep(bd, s.base)
+        return base if s.mesh_only else base.cut(_brep(bd, s.tool))
+    if isinstance(s, ps.Hollow):
+        return _hollow(bd, _brep(bd, s.outer), _brep(bd, s.inner))
+    if isinstance(s, ps.Turned):
+        if isinstance(s.shape, ps.Cylinder) and tuple(s.axis) == ps.Z_AXIS:
+            return _brep(bd, s.shape)  # turning a cylinder about its own axis would only move its seam
+        return to_solid(bd, s.shape).moved(_axis_loc(bd, s.axis))
+    if isinstance(s, ps.Moved):
+        return to_solid(bd, s.shape).moved(bd.Location(tuple(s.offset)))
+    raise TypeError(f"not a shape description: {s!r}")
+
+
+def _fuses(s: ps.Shape) -> bool:
+    """Whether the B-rep of ``s`` fuses solids (down to the next :class:`~.partshape.Turned`/``Moved``)."""
+    if isinstance(s, ps.Union):
+        return len(s.parts) > 1 or _fuses(s.parts[0])
+    if isinstance(s, ps.Cut):
+        return _fuses(s.base) or (not s.mesh_only and _fuses(s.tool))
+    if isinstance(s, ps.Hollow):
+        return _fuses(s.outer) or _fuses(s.inner)
+    return False
+
+
+def to_solid(bd, s: ps.Shape):
+    """The OpenCascade solid of a shape description (:mod:`.partshape`), in the part frame [mm].
+
+    A fused solid is cleaned once, after its last boolean (``clean``: same-domain faces merged); a
+    ``mesh_only`` cut is skipped; a :class:`~.partshape.HollowCylinder` is an annulus prism and a
+    :class:`~.partshape.Hollow` a void shell (no boolean).
+    """
+    solid = _brep(bd, s)
+    return solid.clean() if _fuses(s) else solid
+
+
+def _loft(bd, s: ps.Loft):
+    """Ruled loft through two splined sections (each split at its leading edge)."""
+    wires = []
+    for sec in (s.root, s.tip):
+        pts = [tuple(p) for p in sec]
+        le = int(np.argmin(sec[:, 0]))
+        upper = bd.Edge.make_spline(pts[: le + 1])
+        lower = bd.Edge.make_spline(pts[le:] + [pts[0]])
+        wires.append(bd.Wire([upper, lower]))
+    return bd.Solid.make_loft(wires, ruled=True)
+
+
 def _local_solid(bd, part: Part, blades: bool):
     # build from exactly the values of the cache key, so that a cached solid is bit-identical to a
     # fresh one whatever part created it (deterministic STEP files whatever the build order)
-    d, k = {name: round(float(v), 9) for name, v in part.dims.items()}, part.kind
-    if k == "tube":
-        return _tube(bd, d["od"] / 2, d["id"] / 2, max(d["length"], 1e-3))
-    if k == "hub":
-        r = K.HUB_CONNECTOR_RADIUS
-        body = _cyl(bd, r + 1.5, 2 * r, -r, (0.0, 1.0, 0.0))
-        dirs = hub_directions(part)
-        extra = [np.array([0.0, 1.0, 0.0])] if part.info.get("has_top") else []
-        sleeves = [_cyl(bd, HUB_SLEEVE_OD / 2, r + HUB_SLEEVE_LENGTH, 0.0, tuple(v)) for v in dirs + extra]
-        return body.fuse(*sleeves).clean()  # sockets not bored in the B-rep (speed); the meshes have them
-    if k == "side_flange":
-        top = K.SIDE_FLANGE_ORIGIN_DROP + K.SIDE_FLANGE_MOTOR_BASE
-        back = K.SIDE_FLANGE_BACK
-        body = _box(bd, 16.0, top, 2 * back, 0, top / 2, 0).fuse(_box(bd, d["box"], 4.0, d["box"], 0, top - 2.0, 0))
-        bore = _cyl(bd, K.TUBE_OD / 2, 2 * back + 2, -back - 1).moved(bd.Location((0, K.SIDE_FLANGE_ORIGIN_DROP, 0)))
-        return body.cut(bore).clean()
-    if k == "axial_flange":
-        back = K.AXIAL_FLANGE_BACK
-        top = back + K.AXIAL_FLANGE_MOTOR_BASE
-        body = _cyl(bd, 8.0, top - 3.0, 0.0, (0.0, 1.0, 0.0)).fuse(_box(bd, d["box"], 3.0, d["box"], 0, top - 1.5, 0))
-        return body.cut(_cyl(bd, K.TUBE_OD / 2, back + 1.0, -1.0, (0.0, 1.0, 0.0))).clean()
-    if k == "motor":
-        length = d["length"]
-        can_r = d.get("can_diameter", 30.0) / 2
-        can_len = min(max(d.get("can_length", 0.6 * length), 0.2 * length), length)
-        pieces = [_cyl(bd, can_r, can_len, -can_len)]
-        if length - can_len > 1e-6:
-            pieces.append(_cyl(bd, 0.7 * can_r, length - can_len, -length))
-        shaft = d.get("total_length", length) - length
-        if shaft > 0.5 and d.get("shaft_diameter", 0) > 0:
-            pieces.append(_cyl(bd, d["shaft_diameter"] / 2, shaft, -0.01))
-        solid = pieces[0].fuse(*pieces[1:]).clean() if len(pieces) > 1 else pieces[0]
-        local_thrust = np.round(part.frame.matrix.T @ part.info["thrust_axis"], 9) + 0.0  # as in shape_key; no -0.0
-        return solid.moved(_axis_loc(bd, local_thrust))
-    if k == "propeller":
-        r, t = d["diameter"] / 2, d["hub_thickness"]
-        if not blades:
-            return _cyl(bd, r, t)
-        hub_r = max(0.06 * r, 6.0)
-        chord = max(0.16 * r, 8.0)
-        pieces = [_cyl(bd, hub_r, t)] + [
-            _box(bd, r - 0.5 * hub_r, chord, 0.35 * t, s * (r + 0.5 * hub_r) / 2, 0, t / 2) for s in (1.0, -1.0)]
-        return pieces[0].fuse(*pieces[1:]).clean()
-    if k == "wing":
-        root, tip = wing_sections(part)
-        wires = []
-        for sec in (root, tip):
-            pts = [tuple(p) for p in sec]
-            le = int(np.argmin(sec[:, 0]))
-            upper = bd.Edge.make_spline(pts[: le + 1])
-            lower = bd.Edge.make_spline(pts[le:] + [pts[0]])
-            wires.append(bd.Wire([upper, lower]))
-        return bd.Solid.make_loft(wires, ruled=True)
-    if k == "fuselage":
-        length, vert, horz = max(d["length"], 1e-3), d["vert_diameter"], d["horz_diameter"]
-        w = d.get("wall", K.FUSELAGE_WALL)
-        outer = _elliptic_capsule(bd, length, vert / 2, horz / vert, vert / 2 - K.FUSELAGE_BOTTOM_Z)
-        ri = vert / 2 - w
-        inner = _elliptic_capsule(bd, length, ri, (horz / 2 - w) / ri, vert / 2 - d["floor_height"])
-        return _hollow(bd, outer, inner)
-    if k == "battery":
-        return _box(bd, d["thickness"], d["width"], d["length"], 0, d["width"] / 2, 0)
-    if k == "sensor":
-        return _box(bd, d["length"], d["width"], d["height"], 0, 0, d["height"] / 2)
-    if k == "servo":
-        return _box(bd, d["thickness"], d["length"], d["height"])
-    if k == "cargo_case":
-        h = d["height"] + 30.0
-        outer = _box(bd, d["length"], d["width"], h, 0, 0, h / 2)
-        return outer.cut(_box(bd, d["length"] - 6, d["width"] - 6, h - 36, 0, 0, 3 + (h - 36) / 2))
-    if k == "cargo":
-        s = 0.9
-        return _box(bd, s * d["length"], s * d["width"], s * d["height"], 0, 0, s * d["height"] / 2)
-    return None
+    shape = ps.describe(part, blades, ndigits=KEY_DIGITS)
+    return None if shape is None else to_solid(bd, shape)
 
 
 def _bake(bd, solid):
@@ -223,7 +203,7 @@ def _bake(bd, solid):
 
 
 def _key(part: Part, blades: bool) -> tuple:
-    return shape_key(part, blades, ndigits=9)
+    return shape_key(part, blades, ndigits=KEY_DIGITS)
 
 
 SOLID_CACHE_SIZE = 512
@@ -309,5 +289,4 @@ def solid_volume_mm3(solid) -> float:
     return float(props.Mass())
 
 
-__all__ = ["to_brep", "local_solid", "solid_volume_mm3"]
-_ = math
+__all__ = ["to_brep", "local_solid", "solid_volume_mm3", "to_solid"]

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import constants as K
 from .assembly import Assembly, Part
 
 RHO = 1.225
@@ -120,13 +119,13 @@ def _primitive(p: Part) -> _Prim | None:
         t = np.asarray(p.info["thrust_axis"], float)
         t = t / np.linalg.norm(t)
         length = 1.5 * d["length"]
-        dia = d.get("can_diameter", 30.0)
+        dia = d["can_diameter"]
         start = f.origin - 0.025 * d["length"] * t
         axis = -t
         return _Prim(p.name, "cyl", start + axis * length / 2, np.column_stack([f.x, f.y, axis]),
                      np.array([dia, length]), _cylinder_points(start, axis, dia, length))
     if p.kind in ("side_flange", "axial_flange"):
-        box = d.get("box", K.FLANGE_BOX)
+        box = d["box"]
         return _box_prim(p.name, f, (0.0, 0.55 * box, 0.0), (box / 2, 1.1 * box, box / 2))
     if p.kind == "cargo_case":
         size = (d["length"], d["width"], d["height"])

@@ -9,17 +9,35 @@ from __future__ import annotations
 
 import math
 import re
+from functools import lru_cache
 
 import numpy as np
 
+from ..catalog import Catalog
+from ..design.compile import compile_netlist
 from ..design.netlist import Netlist
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part, Propulsor, WingInfo
 from .frames import UP, Frame, rot
-from .specs import ComponentSpecs, default_specs
 
 _SIDE = re.compile(r"Side_Connector_(\d+)$")
+
+
+@lru_cache(maxsize=4096)
+def mm(x_m: float) -> float:
+    """A catalog length [m] in mm, the one conversion between the catalog (SI) and the geometry (mm).
+
+    The catalog holds the corpus figures [mm] divided by 1000; this is the exact inverse: the shortest
+    decimal whose thousandth is ``x_m`` (``mm(0.0311000…03) == 31.1``, ``mm(0.0078739…9) == 7.874``),
+    so the geometry gets the corpus figures bit for bit.
+    """
+    y = x_m * 1000.0
+    for digits in range(1, 18):
+        z = float(f"{y:.{digits}g}")
+        if z / 1000.0 == x_m:
+            return z
+    return y
 
 
 def _float(netlist: Netlist, inst: str, prop: str, default: float | None = None) -> float:
@@ -56,9 +74,9 @@ def _connector_angle(j: int, a: float) -> float:
 
 
 class _Walker:
-    def __init__(self, netlist: Netlist, specs: ComponentSpecs):
+    def __init__(self, netlist: Netlist, catalog: Catalog):
         self.nl = netlist
-        self.specs = specs
+        self.cat = catalog
         self.parts: list[Part] = []
         self.placed: dict[str, Part] = {}
         self.propulsors: list[Propulsor] = []
@@ -84,6 +102,13 @@ class _Walker:
     def port(self, inst: str, port: str):
         return self.ports.get(inst, {}).get(port)
 
+    def hub_dims(self, n: int) -> dict:
+        return {"n": n, "diameter": mm(self.cat.hub(n).diameter_m)}
+
+    def flange_dims(self) -> dict:
+        flange = self.cat.flange
+        return {"box": mm(flange.box_m), "od": mm(flange.od_m), "tube_od": mm(self.cat.tube.od_m)}
+
     # ---------------------------------------------------------------- structure
     def main_hub(self) -> None:
         hub = "MainHub_1"
@@ -103,7 +128,7 @@ class _Walker:
             return np.array([math.cos(az), math.sin(az), 0.0])
 
         zdir = direction(3) if n > 2 else direction(2)
-        self.emit(hub, "hub", Frame.make(centre, zdir, np.cross(UP, zdir)), {"n": n, "diameter": K.HUB_DIAMETER})
+        self.emit(hub, "hub", Frame.make(centre, zdir, np.cross(UP, zdir)), self.hub_dims(n))
         self.emit("Orient", "orient", Frame.identity()) if "Orient" in self.nl.by_instance else None
         for port, (other, oport) in sorted(self.ports.get(hub, {}).items()):
             m = _SIDE.match(port)
@@ -130,7 +155,8 @@ class _Walker:
     def tube(self, inst, p, d, x, parent) -> None:
         length = _float(self.nl, inst, "Length", 100.0)
         end_rot = _float(self.nl, inst, "END_ROT", 0.0)
-        self.emit(inst, "tube", Frame.make(p, d, x), {"length": length, "od": K.TUBE_OD, "id": K.TUBE_ID},
+        tube = self.cat.tube
+        self.emit(inst, "tube", Frame.make(p, d, x), {"length": length, "od": mm(tube.od_m), "id": mm(tube.id_m)},
                   mounted_on=parent, end_rot=end_rot)
         e = p + length * d
         x_end = rot(d, -end_rot) @ x
@@ -153,7 +179,7 @@ class _Walker:
 
         zdir = direction(2) if n == 2 else direction(3)
         self.emit(inst, "hub", Frame.make(centre, zdir, np.cross(axis, zdir)),
-                  {"n": n, "diameter": K.HUB_DIAMETER}, mounted_on=parent, anghorzconn=a_sp)
+                  self.hub_dims(n), mounted_on=parent, anghorzconn=a_sp)
         for p_name, (other, oport) in sorted(self.ports.get(inst, {}).items()):
             if p_name == port:
                 continue
@@ -171,14 +197,13 @@ class _Walker:
         if port == "SideConnector":
             q = e - K.SIDE_FLANGE_BACK * d
             frame = Frame.make(q - K.SIDE_FLANGE_ORIGIN_DROP * x, d, np.cross(x, d))
-            self.emit(inst, "side_flange", frame, {"box": K.FLANGE_BOX, "od": K.FLANGE_OD},
-                      mounted_on=parent, axis_point=q)
+            self.emit(inst, "side_flange", frame, self.flange_dims(), mounted_on=parent, axis_point=q)
             base = q + K.SIDE_FLANGE_MOTOR_BASE * x
             thrust = x
             side = True
         elif port == "BottomConnector":
             frame = Frame.make(e - K.AXIAL_FLANGE_BACK * d, np.cross(d, x), -x)
-            self.emit(inst, "axial_flange", frame, {"box": K.FLANGE_BOX, "od": K.FLANGE_OD}, mounted_on=parent)
+            self.emit(inst, "axial_flange", frame, self.flange_dims(), mounted_on=parent)
             base = e + K.AXIAL_FLANGE_MOTOR_BASE * d
             thrust = d
             side = False
@@ -190,30 +215,29 @@ class _Walker:
 
     def motor(self, inst, base, thrust, d, x, side, parent) -> None:
         c = self.comp(inst)
-        spec = self.specs.get("motors", c.choice)
-        length = spec["LENGTH"]
+        spec = self.cat.motors[c.choice]
+        length = mm(spec.length_m)
         m = base + length * thrust
         if side:
             frame = Frame.make(m, d, np.cross(d, x))
         else:
             frame = Frame.make(m, np.cross(d, x), x)
-        dims = {k.lower(): spec[k] for k in ("LENGTH", "CAN_DIAMETER", "CAN_LENGTH", "TOTAL_LENGTH", "SHAFT_DIAMETER")
-                if k in spec}
-        self.emit(inst, "motor", frame, dims, spec.get("WEIGHT"), mounted_on=parent, thrust_axis=thrust.copy(),
-                  base=base)
+        dims = {"length": length, "can_diameter": mm(spec.can_diameter_m), "can_length": mm(spec.can_length_m),
+                "total_length": mm(spec.total_length_m), "shaft_diameter": mm(spec.shaft_diameter_m)}
+        self.emit(inst, "motor", frame, dims, spec.mass_kg, mounted_on=parent, thrust_axis=thrust.copy(), base=base)
         nxt = self.port(inst, "Prop_Connector")
         if nxt is None:
             return
         prop = nxt[0]
         pc = self.comp(prop)
-        pspec = self.specs.get("propellers", pc.choice)
-        hub_t = pspec["HUB_THICKNESS"]
+        pspec = self.cat.propellers[pc.choice]
+        hub_t, diameter = mm(pspec.hub_thickness_m), mm(pspec.diameter_m)
         origin = m + hub_t * thrust
         pframe = Frame.make(origin, -thrust, d if side else np.cross(d, x))
-        self.emit(prop, "propeller", pframe, {"diameter": pspec["DIAMETER"], "hub_thickness": hub_t},
-                  pspec.get("WEIGHT"), mounted_on=inst, thrust_axis=thrust.copy())
+        self.emit(prop, "propeller", pframe, {"diameter": diameter, "hub_thickness": hub_t},
+                  pspec.mass_kg, mounted_on=inst, thrust_axis=thrust.copy())
         self.propulsors.append(Propulsor(
-            inst, prop, c.choice, pc.choice, origin.copy(), thrust.copy(), m.copy(), pspec["DIAMETER"],
+            inst, prop, c.choice, pc.choice, origin.copy(), thrust.copy(), m.copy(), diameter,
             int(_float(self.nl, prop, "Direction", 1.0)), int(_float(self.nl, prop, "Prop_type", 1.0))))
 
     # ---------------------------------------------------------------- wings
@@ -257,7 +281,7 @@ class _Walker:
     def servo(self, inst, wframe: Frame, wdims, parent) -> None:
         """Servo inside the wing (Creo keeps it internal to the wing model): at mid span, 40 % chord."""
         c = self.comp(inst)
-        spec = self.specs.servos.get(c.choice, {})
+        spec = self.cat.servos[c.choice]
         span = wdims["span"]
         chord = (wdims["chord1"] + wdims["chord2"]) / 2.0
         origin = wframe.to_global([[0.44 * chord, -5.4, span / 2.0]])[0]
@@ -266,7 +290,7 @@ class _Walker:
                 K.SERVO_SIZE[2])
         self.emit(inst, "servo", Frame.make(origin, wframe.z, -wframe.y),
                   {"length": size[0], "thickness": size[1], "height": size[2]},
-                  spec.get("WEIGHT", K.SERVO_MASS_DEFAULT), mounted_on=parent)
+                  spec.mass_kg, mounted_on=parent)
 
     # ---------------------------------------------------------------- body
     def body(self) -> None:
@@ -280,7 +304,7 @@ class _Walker:
             origin = np.array([0.0, 0.0, K.FUSELAGE_BOTTOM_Z - vert / 2.0])
             self.emit(fus, "fuselage", Frame.make(origin, [0, 0, 1], [1, 0, 0]),
                       {"length": length, "vert_diameter": vert, "horz_diameter": horz, "floor_height": floor_h,
-                       "wall": K.FUSELAGE_WALL}, mounted_on="MainHub_1")
+                       "wall": mm(self.cat.fuselage.wall_thickness_m)}, mounted_on="MainHub_1")
             floor_z = K.FUSELAGE_BOTTOM_Z - floor_h
             for port, (other, oport) in sorted(self.ports.get(fus, {}).items()):
                 m = re.match(r"FloorConnector(\d+)$", port)
@@ -292,28 +316,31 @@ class _Walker:
                 origin = np.array([dx, dy, floor_z])
                 oc = self.comp(other)
                 if oc.type == "Battery":
-                    spec = self.specs.get("batteries", oc.choice)
+                    bat = self.cat.batteries[oc.choice]
                     self.emit(other, "battery", Frame.make(origin, [-1, 0, 0], [0, 1, 0]),
-                              {"length": spec["LENGTH"], "width": spec["WIDTH"], "thickness": spec["THICKNESS"]},
-                              spec.get("WEIGHT"), mounted_on=fus)
+                              {"length": mm(bat.length_m), "width": mm(bat.width_m), "thickness": mm(bat.thickness_m)},
+                              bat.mass_kg, mounted_on=fus)
                 elif oc.type == "Sensor":
-                    size, mass = K.SENSORS.get(oc.choice, ((30.0, 20.0, 6.0), 0.01))
+                    sen = self.cat.sensors[oc.choice]
                     self.emit(other, "sensor", Frame.make(origin, [0, 0, -1], [-1, 0, 0]),
-                              {"length": size[0], "width": size[1], "height": size[2]}, mass, mounted_on=fus)
+                              {"length": mm(sen.length_m), "width": mm(sen.width_m), "height": mm(sen.height_m)},
+                              sen.mass_kg, mounted_on=fus)
         if "CargoCase" in nl.by_instance:
             # Creo's (symmetric) case and cargo frames are flipped about z on 6-arm hubs
             flip = -1.0 if self.comp("MainHub_1").type == "Para_Hub_6" else 1.0
+            case = self.cat.cargo_case
             self.emit("CargoCase", "cargo_case", Frame.make(K.CARGO_CASE_ORIGIN, [0, 0, -1], [-flip, 0, 0]),
-                      dict(zip(("length", "width", "height"), K.CARGO_CASE_SIZE), rod_od=K.CARGO_CASE_ROD_OD),
-                      K.CARGO_CASE_MASS, mounted_on="MainHub_1")
+                      {"length": mm(case.length_m), "width": mm(case.width_m), "height": mm(case.height_m),
+                       "rod_od": mm(case.od_m)}, case.mass_kg, mounted_on="MainHub_1")
         if "Cargo" in nl.by_instance:
             flip = -1.0 if self.comp("MainHub_1").type == "Para_Hub_6" else 1.0
+            cargo = self.cat.cargo
             self.emit("Cargo", "cargo", Frame.make(K.CARGO_ORIGIN, [0, 0, 1], [flip, 0, 0]),
-                      dict(zip(("length", "width", "height"), K.CARGO_SIZE)),
-                      _float(nl, "Cargo", "WEIGHT", K.CARGO_MASS_DEFAULT), mounted_on="CargoCase")
+                      {"length": mm(cargo.length_m), "width": mm(cargo.width_m), "height": mm(cargo.height_m)},
+                      _float(nl, "Cargo", "WEIGHT", cargo.mass_kg), mounted_on="CargoCase")
 
 
-def place(design, catalog=None) -> Assembly:
+def place(design, catalog: Catalog | None = None) -> Assembly:
     """Place every part of a design.
 
     Parameters
@@ -322,7 +349,7 @@ def place(design, catalog=None) -> Assembly:
         A :class:`~aircraftverse.design.netlist.Netlist` or a :class:`~aircraftverse.design.nodes.DesignTree`
         (compiled with ``compile_netlist`` first).
     catalog
-        A :class:`ComponentSpecs`, a project catalog, or None (``Catalog.load()``).
+        The component :class:`~aircraftverse.catalog.Catalog` (default ``Catalog.load()``).
 
     Returns
     -------
@@ -332,11 +359,13 @@ def place(design, catalog=None) -> Assembly:
     Raises
     ------
     GeometryBuildError
-        Unknown part, missing parameter or a netlist that cannot be walked.
+        Missing parameter or a netlist that cannot be walked.
+    CatalogError
+        A component choice the catalog does not know (:class:`~aircraftverse.catalog.UnknownComponentError`).
     """
-    specs = default_specs(catalog)
-    netlist = _as_netlist(design, catalog)
-    w = _Walker(netlist, specs)
+    catalog = Catalog.load() if catalog is None else catalog
+    netlist = design if isinstance(design, Netlist) else compile_netlist(design, catalog)
+    w = _Walker(netlist, catalog)
     w.main_hub()
     w.body()
     for comp in netlist.components:  # parts with no geometry of their own
@@ -354,17 +383,3 @@ def place(design, catalog=None) -> Assembly:
             contacts.add(frozenset((p.name, p.mounted_on)))
     return Assembly(netlist.name, w.parts, w.propulsors, w.wings, contacts)
 
-
-def _as_netlist(design, catalog) -> Netlist:
-    if isinstance(design, Netlist):
-        return design
-    try:
-        from ..design.compile import compile_netlist  # type: ignore[import-not-found]
-    except ImportError:
-        raise GeometryBuildError(
-            "placing a design tree needs aircraftverse.design.compile.compile_netlist; pass a Netlist instead"
-        ) from None
-    try:
-        return compile_netlist(design)
-    except TypeError:
-        return compile_netlist(design, catalog)
