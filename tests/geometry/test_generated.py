@@ -44,7 +44,7 @@ def _check(draw):
             assert part.name in names, part.name
     for m in res.meshes:
         assert len(m.faces) > 0 and np.isfinite(m.vertices).all(), m.name
-    assert res.mass.mass_kg > 0 and np.all(np.linalg.eigvalsh(res.mass.inertia_kgm2) > 0)
+    assert res.mass.mass_kg > 0 and np.all(np.linalg.eigvalsh(res.mass.inertia_kg_m2) > 0)
     assert len(res.assembly.propulsors) == draw.netlist.count("Propeller")
     return res
 

@@ -37,8 +37,8 @@ def test_mass_matches_reference(ref_assemblies):
         mp = mass_properties(ref_assemblies[d])
         errs[d] = (mp.mass_kg - ref) / ref
         # inertia tensor is symmetric positive definite
-        assert np.allclose(mp.inertia_kgm2, mp.inertia_kgm2.T)
-        assert np.all(np.linalg.eigvalsh(mp.inertia_kgm2) > 0)
+        assert np.allclose(mp.inertia_kg_m2, mp.inertia_kg_m2.T)
+        assert np.all(np.linalg.eigvalsh(mp.inertia_kg_m2) > 0)
     worst = max(errs, key=lambda k: abs(errs[k]))
     assert abs(errs[worst]) < MAX_REL_ERR, f"{worst}: mass off by {100 * errs[worst]:.2f} % ({errs})"
     assert np.median(np.abs(list(errs.values()))) < MEDIAN_REL_ERR

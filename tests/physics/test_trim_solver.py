@@ -248,7 +248,7 @@ def test_restarts_find_an_island_far_from_the_first_trims():
     geo = build_geometry(netlist, cat, n_points=10)
     d = geo.drag
     model = model_from_assembly(geo.assembly, netlist, cat, mass_kg=geo.mass.mass_kg, cg_m=geo.mass.cg_m,
-                                inertia_kg_m2=geo.mass.inertia_kgm2, drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww),
-                                drag_center_m=d.center_m)
+                                inertia_kg_m2=geo.mass.inertia_kg_m2,
+                                drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m)
     valid = {p.speed_m_s for p in sweep(model).straight.points if p.is_valid}
     assert set(np.arange(0.0, 35.0)) <= valid, sorted(valid)

@@ -54,7 +54,7 @@ class PartMass:
     kind: str
     mass_kg: float
     center_m: np.ndarray
-    inertia_kgm2: np.ndarray
+    inertia_kg_m2: np.ndarray
     volume_m3: float
 
 
@@ -62,14 +62,14 @@ class PartMass:
 class MassProperties:
     """Total mass [kg], centre of mass [m] and inertia tensor about the CG [kg·m²], CAD axes (z down).
 
-    ``Ixx … Izz`` follow the FDM convention: ``inertia_kgm2`` is the full tensor (products of inertia
-    with the minus sign, ``I_xy = −∫xy dm``); ``cg_mm`` and ``inertia_kgmm2`` are the mm / kg·mm² form of
+    ``Ixx … Izz`` follow the FDM convention: ``inertia_kg_m2`` is the full tensor (products of inertia
+    with the minus sign, ``I_xy = −∫xy dm``); ``cg_mm`` and ``inertia_kg_mm2`` are the mm / kg·mm² form of
     the original FDM input.
     """
 
     mass_kg: float
     cg_m: np.ndarray
-    inertia_kgm2: np.ndarray
+    inertia_kg_m2: np.ndarray
     parts: list[PartMass] = field(default_factory=list)
 
     @property
@@ -77,12 +77,12 @@ class MassProperties:
         return self.cg_m * 1e3
 
     @property
-    def inertia_kgmm2(self) -> np.ndarray:
-        return self.inertia_kgm2 * 1e6
+    def inertia_kg_mm2(self) -> np.ndarray:
+        return self.inertia_kg_m2 * 1e6
 
     def fdm_dict(self) -> dict[str, float]:
         """``mass, x_cm, y_cm, z_cm [mm], Ixx, Iyy, Izz, Ixy, Ixz, Iyz [kg·mm²]`` (SwRI FDM namelist names)."""
-        i = self.inertia_kgmm2
+        i = self.inertia_kg_mm2
         c = self.cg_mm
         return {"mass": self.mass_kg, "x_cm": c[0], "y_cm": c[1], "z_cm": c[2],
                 "Ixx": i[0, 0], "Iyy": i[1, 1], "Izz": i[2, 2], "Ixy": -i[0, 1], "Ixz": -i[0, 2], "Iyz": -i[1, 2]}
@@ -156,7 +156,7 @@ def combine(parts: list[PartMass]) -> MassProperties:
     inertia = np.zeros((3, 3))
     for p in parts:
         r = p.center_m - cg
-        inertia += p.inertia_kgm2 + p.mass_kg * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
+        inertia += p.inertia_kg_m2 + p.mass_kg * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
     return MassProperties(float(mass), cg, inertia, parts)
 
 

@@ -38,7 +38,7 @@ class GeometryResult:
             "name": self.assembly.name,
             "mass_kg": m.mass_kg,
             "cg_m": m.cg_m.tolist(),
-            "inertia_kgm2": m.inertia_kgm2.tolist(),
+            "inertia_kgm2": m.inertia_kg_m2.tolist(),
             "fdm": {**m.fdm_dict(), **d.fdm_dict()},
             "drag_areas_m2": {"X_fuseuu": d.X_fuseuu, "Y_fusevv": d.Y_fusevv, "Z_fuseww": d.Z_fuseww},
             "drag_center_m": d.center_m.tolist(),

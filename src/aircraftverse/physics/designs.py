@@ -135,7 +135,7 @@ def model_from_assembly(
             scale = 1.0 if mass_kg is None else float(mass_kg) / mp.mass_kg
             mass_kg = mp.mass_kg if mass_kg is None else float(mass_kg)
             cg_m = mp.cg_m if cg_m is None else cg_m
-            inertia_kg_m2 = mp.inertia_kgm2 * scale if inertia_kg_m2 is None else inertia_kg_m2
+            inertia_kg_m2 = mp.inertia_kg_m2 * scale if inertia_kg_m2 is None else inertia_kg_m2
         if drag_areas_m2 is None:
             from ..geometry.drag import drag_areas
 

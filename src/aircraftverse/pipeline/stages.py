@@ -60,7 +60,7 @@ def physics(ctx: StageContext, rec, catalog, options) -> None:
     d = res.drag
     model = model_from_assembly(
         res.assembly, ctx.netlist, catalog,
-        mass_kg=res.mass.mass_kg, cg_m=res.mass.cg_m, inertia_kg_m2=res.mass.inertia_kgm2,
+        mass_kg=res.mass.mass_kg, cg_m=res.mass.cg_m, inertia_kg_m2=res.mass.inertia_kg_m2,
         drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m, source=rec.name,
     )
     report = sweep(model, turns=options.turns, interferences=len(res.interferences))
