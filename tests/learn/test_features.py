@@ -34,14 +34,15 @@ def reference(catalog):
 
 
 def test_columns_are_documented():
-    assert len(FEATURE_NAMES) == len(FEATURES) == 113
+    assert len(FEATURE_NAMES) == len(FEATURES) == 132
     assert len(set(FEATURE_NAMES)) == len(FEATURE_NAMES)
     assert set(FEATURE_UNITS) == set(FEATURE_NAMES)
     assert all(desc for _n, _u, desc in FEATURES)
     for name, unit in FEATURE_UNITS.items():  # the unit is in the name unless dimensionless
         suffix = {"kg": "_kg", "m": "_m", "m^2": "_m2", "N": "_N", "W": "_W", "A": "_A", "V": "_V", "s": "_s",
                   "A*h": "_Ah", "W*h": "_Wh", "ohm": "_ohm", "rpm/V": "_rpm_per_V", "W/kg": "_W_per_kg",
-                  "N/m^2": "_N_per_m2", "W*h/kg": "_Wh_per_kg", "m/s": "_m_s", "deg": "_deg"}.get(unit)
+                  "N/m^2": "_N_per_m2", "W*h/kg": "_Wh_per_kg", "m/s": "_m_s", "deg": "_deg",
+                  "kg*m^2": "_kg_m2"}.get(unit)
         assert unit == "-" or (suffix and name.endswith(suffix)), name
 
 
@@ -128,3 +129,129 @@ def test_timing_per_design(generated, catalog):
     feature_matrix(pairs, catalog)
     dt = (time.perf_counter() - t0) / len(pairs)
     print(f"\nfeatures: {dt * 1e3:.2f} ms per design ({len(pairs)} generated designs, one core)")
+
+
+@pytest.fixture(scope="module")
+def stage_mass(generated, catalog):
+    """The geometry stage's mass properties of eight generated designs (meshes: the slow path the features avoid)."""
+    from aircraftverse.geometry.massprops import mass_properties
+    from aircraftverse.geometry.placement import place
+
+    return [(d, mass_properties(place(d.netlist, catalog))) for d in generated[:8]]
+
+
+def test_mass_and_cg_match_the_geometry_stage(stage_mass, catalog):
+    """Printed hubs and flanges, the floored fuselage and the fixed mass make the closed form the stage's mass;
+    the CG and point-mass inertia (the arms and tolerances of the balance LPs) follow the stage's."""
+    from aircraftverse.learn import features as F
+    from aircraftverse.geometry.placement import place
+
+    for d, mp in stage_mass:
+        x = features(d.tree, d.netlist, catalog)
+        assert x[col("mass_estimate_kg")] == pytest.approx(mp.mass_kg, rel=0.005)
+        assert x[col("printed_mass_kg")] > 0
+        est = x[[col("inertia_xx_kg_m2"), col("inertia_yy_kg_m2"), col("inertia_zz_kg_m2")]]
+        exact = np.diag(mp.inertia_kg_m2)
+        assert np.all(est <= exact * 1.02) and np.all(est >= 0.25 * exact)  # point masses: no own inertia
+        f = F._compute(d.tree, d.netlist, catalog, place(d.netlist, catalog))
+        centre = f["drag_centre_dx_m"]  # relative to the estimated CG: finite and within the design
+        assert abs(centre) < max(f["extent_x_m"], 0.1)
+    cg_err = [np.linalg.norm(_estimated_cg(d, catalog) - mp.cg_m) for d, mp in stage_mass]
+    assert max(cg_err) < 0.01
+
+
+def _estimated_cg(design, catalog):
+    """The features' CG estimate [m], recovered from the arm of the first propeller."""
+    from aircraftverse.geometry.placement import place
+    from aircraftverse.learn import features as F
+
+    asm = place(design.netlist, catalog)
+    captured = {}
+    original = F._body_drag
+
+    def spy(asm_, cg):
+        captured["cg"] = np.array(cg, dtype=float)
+        return original(asm_, cg)
+
+    F._body_drag = spy
+    try:
+        F._compute(design.tree, design.netlist, catalog, asm)
+    finally:
+        F._body_drag = original
+    return captured["cg"]
+
+
+def test_local_shapes_in_closed_form(generated, catalog):
+    """Motors, hubs, boxes and discs: closed-form centroids and volumes agree with the meshes."""
+    from aircraftverse.geometry.massprops import mesh_mass_properties
+    from aircraftverse.geometry.placement import place
+    from aircraftverse.geometry.shapes import local_manifold, manifold_arrays
+    from aircraftverse.learn import features as F
+
+    seen = set()
+    for d in generated[:10]:
+        for part in place(d.netlist, catalog).parts:
+            if part.kind not in ("motor", "hub", "battery", "servo", "sensor", "propeller") or part.kind in seen:
+                continue
+            seen.add(part.kind)
+            vol, com, _i = mesh_mass_properties(*manifold_arrays(local_manifold(part)))
+            mesh_centre = (part.frame.origin + part.frame.matrix @ com) * 1e-3
+            assert np.linalg.norm(F._centroid_m(part) - mesh_centre) < 2e-4, part.kind
+            if part.kind != "motor":
+                assert F._local_shape(part)[0] == pytest.approx(vol, rel=0.03 if part.kind == "hub" else 0.01)
+    assert {"motor", "hub", "battery", "propeller"} <= seen
+
+
+def test_features_do_not_depend_on_what_came_before(generated, catalog):
+    """The shape cache holds only shapes that fix their centroid: a design's row is the same in any order."""
+    from aircraftverse.learn import features as F
+
+    F._LOCAL_SHAPES.clear()
+    first = features(generated[7].tree, generated[7].netlist, catalog)
+    for d in generated[8:20]:
+        features(d.tree, d.netlist, catalog)
+    np.testing.assert_array_equal(features(generated[7].tree, generated[7].netlist, catalog), first)
+
+
+def test_thrust_cap_uses_the_fdm_power_limit(catalog):
+    """The cap keeps motor current x battery voltage within MAX_POWER (the FDM's warning), not V_motor x I."""
+    from aircraftverse.learn import features as F
+
+    motor_name = next(n for n, m in catalog.motors.items() if m.max_power_W > 0 and m.max_current_A > 0)
+    motor = catalog.motors[motor_name]
+    prop = next(iter(catalog.propellers))
+    volt = 22.2
+    s = F._static(catalog, motor_name, prop, volt)
+    t_cap, _q, w_cap = F._capped_thrust(s, motor, volt)
+    k = int(np.searchsorted(s.omega, w_cap))
+    current = s.power[k] / max(s.omega[k], 1e-9) / motor.kt_Nm_per_A + motor.idle_current_A
+    assert current <= motor.max_current_A + 1e-9 and current * volt <= motor.max_power_W + 1e-6
+    assert t_cap <= s.thrust_max_N
+
+
+def test_body_drag_tracks_the_primitive_drag_model(generated, catalog):
+    """The fitted primitive drag areas follow geometry.drag (shielded primitives) along x and z."""
+    from aircraftverse.geometry.drag import drag_areas
+    from aircraftverse.geometry.placement import place
+
+    est, exact = [], []
+    for d in generated:
+        asm = place(d.netlist, catalog)
+        x = features(d.tree, d.netlist, catalog, assembly=asm)
+        est.append(x[[col("body_drag_area_x_m2"), col("body_drag_area_y_m2"), col("body_drag_area_z_m2")]])
+        a = drag_areas(asm)
+        exact.append([a.X_fuseuu, a.Y_fusevv, a.Z_fuseww])
+    est, exact = np.array(est), np.array(exact)
+    assert np.all(est > 0)
+    for axis in (0, 2):
+        assert np.corrcoef(est[:, axis], exact[:, axis])[0, 1] > 0.7
+        assert np.median(np.abs(est[:, axis] / exact[:, axis] - 1.0)) < 0.3
+
+
+def test_fdm_tolerance_margins_are_ordered(generated_matrix):
+    """The FDM's own tolerance is the strictest: its margins never exceed those at 10 x that tolerance."""
+    X = generated_matrix
+    assert np.all(X[:, col("trim_fdm_margin_max")] <= X[:, col("trim_fdm_near_margin_max")] + 1e-9)
+    assert np.all(X[:, col("trim_fdm_n_speeds")] <= X[:, col("trim_fdm_near_n_speeds")])
+    assert np.all((X[:, col("trim_fdm_max_speed_m_s")] > 0) == (X[:, col("trim_fdm_n_speeds")] > 0))
+    assert np.all(X[:, col("trim_fdm_max_distance_m")] >= 0)

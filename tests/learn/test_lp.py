@@ -55,3 +55,23 @@ def test_matches_highs(kind):
 def test_no_rotor_no_margin():
     alpha, x = margin_lp(np.zeros((6, 3)), np.r_[0, 0, -10.0, 0, 0, 0], np.zeros(6), np.ones(3))
     assert alpha == 0.0 and not x.any()
+
+
+def test_batch_matches_single():
+    """margin_lps solves a batch in one call with margin_lp's α (per-LP or shared tolerances); empty batch."""
+    from aircraftverse.learn._lp import margin_lps
+
+    rng = np.random.default_rng(7)
+    m, n, b = 6, 8, 40
+    a = rng.normal(size=(b, m, n)) * 10.0
+    a[:, 2] = -np.abs(a[:, 2])
+    r = rng.normal(size=(b, m))
+    r[:, 2] = -np.abs(r[:, 2]) - 1.0
+    tol = np.abs(rng.normal(size=(b, m))) * 0.1
+    cap = rng.uniform(0.0, 5.0, size=(b, n))
+    single = np.array([margin_lp(a[k], r[k], tol[k], cap[k], 2.0)[0] for k in range(b)])
+    assert np.any(single > 0)
+    np.testing.assert_allclose(margin_lps(a, r, tol, cap, 2.0), single, rtol=1e-12, atol=1e-12)
+    shared = np.array([margin_lp(a[k], r[k], tol[0], cap[k], 2.0)[0] for k in range(b)])
+    np.testing.assert_allclose(margin_lps(a, r, tol[0], cap, 2.0), shared, rtol=1e-12, atol=1e-12)
+    assert margin_lps(np.zeros((0, m, 3)), np.zeros((0, m)), np.zeros(m), np.zeros((0, 3))).shape == (0,)

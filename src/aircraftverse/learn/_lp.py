@@ -21,7 +21,7 @@ import numpy as np
 
 from ..physics._kernels import AVAILABLE, bland_simplex
 
-__all__ = ["AVAILABLE", "margin_lp"]
+__all__ = ["AVAILABLE", "margin_lp", "margin_lps"]
 
 if AVAILABLE:  # pragma: no cover - depends on the environment
     import numba as _nb
@@ -78,6 +78,18 @@ if AVAILABLE:  # pragma: no cover - depends on the environment
     _margin_lp = _nb.njit(cache=True, nogil=True)(_margin_lp)  # noqa: F811
 
 
+def _margin_lps(a, r, tol, cap, alpha_max, out):
+    """:func:`_margin_lp` (no cost) for each LP of a batch: ``a`` (B, m, n), ``r``/``tol`` (B, m), ``cap`` (B, n)."""
+    x = np.zeros(a.shape[2])
+    cost = np.zeros(a.shape[2])
+    for b in range(a.shape[0]):
+        out[b] = _margin_lp(a[b], r[b], tol[b], cap[b], alpha_max, cost, x)
+
+
+if AVAILABLE:  # pragma: no cover - depends on the environment
+    _margin_lps = _nb.njit(cache=True, nogil=True)(_margin_lps)  # noqa: F811
+
+
 def margin_lp(a, r, tol, cap, alpha_max: float = 10.0, cost=None) -> tuple[float, np.ndarray]:
     """``(α, x)`` of ``max α − cost·x`` s.t. ``|a x − α r| ≤ tol``, ``0 ≤ x ≤ cap``, ``0 ≤ α ≤ alpha_max``.
 
@@ -92,3 +104,19 @@ def margin_lp(a, r, tol, cap, alpha_max: float = 10.0, cost=None) -> tuple[float
     alpha = _margin_lp(a, np.ascontiguousarray(r, dtype=np.float64), np.ascontiguousarray(tol, dtype=np.float64),
                        cap, float(alpha_max), cost, x)
     return float(alpha), x
+
+
+def margin_lps(a, r, tol, cap, alpha_max: float = 10.0) -> np.ndarray:
+    """α of a batch of :func:`margin_lp` problems without costs in one compiled call (no per-LP overhead).
+
+    ``a`` is (B, m, n), ``r`` (B, m), ``cap`` (B, n); ``tol`` (m,) for all or (B, m). Returns (B,) α
+    (NaN where the simplex did not terminate).
+    """
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    nb = a.shape[0]
+    r = np.ascontiguousarray(np.broadcast_to(r, (nb, a.shape[1])), dtype=np.float64)
+    tol = np.ascontiguousarray(np.broadcast_to(tol, (nb, a.shape[1])), dtype=np.float64)
+    cap = np.ascontiguousarray(np.maximum(np.broadcast_to(cap, (nb, a.shape[2])), 0.0), dtype=np.float64)
+    out = np.zeros(nb)
+    _margin_lps(a, r, tol, cap, float(alpha_max), out)
+    return out

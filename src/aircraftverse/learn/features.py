@@ -10,8 +10,16 @@ Approximations (documented so that nobody mistakes them for the pipeline's label
 
 * ``catalog_mass_kg`` sums the catalog masses of the bought parts as placed (motors, propellers,
   batteries, servos, sensors, cargo and cargo case). ``mass_estimate_kg`` adds closed-form tube,
-  fuselage-shell and wing masses and the lumped fixed mass, with the geometry stage's material
-  constants (:data:`MATERIALS`); hubs and flanges are left out (their count is a feature).
+  fuselage-shell (cut flat, with its floor) and wing masses, the printed hubs and flanges (density x
+  the volume of their shapes) and the lumped fixed mass, with the geometry stage's material constants
+  (:data:`MATERIALS`): within ≈ 0.2 % of the stage's mass. The CG puts every part at the centroid of
+  its shape (closed form for boxes, discs, motors, hubs and the fuselage; the few flange and cargo-case
+  shapes meshed once each), so a design's row never depends on the designs computed before it.
+* Body drag: per-axis drag areas from the part primitives of :mod:`aircraftverse.geometry.drag`
+  (tubes and motor cans as cylinders, flanges as plates) with coefficients fitted to that model
+  (the shielding is in them), acting at the drag-weighted centre of the primitives.
+* The motor limits are the FDM's warnings: current ≤ MAX_CURRENT and current × battery voltage ≤
+  MAX_POWER.
 * Static propulsion: each motor at full throttle (ESC output = battery voltage, the mean of the
   packs) on the propeller's J = 0 table row (APC PER3 tables with the FDM's Ct×0.9, Cp×1.1),
   steady speed from the torque balance ``Kt(I − I0) = Cp·ρ·D⁵·ω²/(2π)³`` with
@@ -40,9 +48,14 @@ from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
 from ..errors import GeometryBuildError
 from ..geometry.massprops import DEFAULT_MATERIALS as _GEOMETRY_MATERIALS
 from ..geometry.massprops import mesh_mass_properties
+from ..geometry.constants import HUB_CONNECTOR_RADIUS
+from ..geometry.partshape import (HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, Box, Cylinder, capsule_below, hub_directions,
+                                  shape_key)
+from ..geometry.partshape import describe as describe_shape
+from ..geometry.partshape import fuselage as fuselage_shape
 from ..geometry.shapes import fuselage_centroid_mm, local_manifold, manifold_arrays
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
-from ._lp import margin_lp
+from ._lp import margin_lp, margin_lps
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 
 __all__ = [
@@ -74,6 +87,8 @@ class Materials:
         Carbon-fibre tube [kg/m^3].
     fuselage_density_kg_m3
         Capsule fuselage shell [kg/m^3].
+    printed_density_kg_m3
+        3-D printed hubs and flanges [kg/m^3].
     wing_density_kg_m3
         Effective wing solid [kg/m^3].
     fixed_mass_kg
@@ -82,6 +97,7 @@ class Materials:
 
     tube_density_kg_m3: float = _GEOMETRY_MATERIALS.tube_density * 1e9
     fuselage_density_kg_m3: float = _GEOMETRY_MATERIALS.fuselage_density * 1e9
+    printed_density_kg_m3: float = _GEOMETRY_MATERIALS.printed_density * 1e9
     wing_density_kg_m3: float = _GEOMETRY_MATERIALS.wing_density * 1e9
     fixed_mass_kg: float = _GEOMETRY_MATERIALS.fixed_mass_kg
 
@@ -130,11 +146,15 @@ _NACA_AREA = 0.685  # cross-section area of a NACA 4-digit section / (t·c²) [-
 #: (name, unit, description) of every column, in column order.
 #: the trim LP's grid: forward speeds [m/s] and body pitch angles [deg] (negative = nose down)
 _TRIM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
-_TRIM_PITCHES_DEG = tuple(float(d) for d in range(-42, 19, 6))
+_TRIM_PITCHES_DEG = tuple(float(d) for d in range(-90, 91, 10))
 #: each LP may move the pitch by up to half the grid step (gravity linearised in the pitch) [deg]
-_TRIM_PITCH_HALF_STEP_DEG = 3.0
+_TRIM_PITCH_HALF_STEP_DEG = 5.0
 #: the speeds whose margins are features of their own
 _TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
+#: the speeds whose FDM-tolerance margins are features of their own
+_TRIM_FDM_SPEEDS = (2.0, 5.0, 10.0, 20.0)
+#: the looser tolerance of the near-FDM trim features [multiple of the FDM's] [-]
+_FDM_TOL_NEAR = 10.0
 #: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
 _TURN_RADIUS_M = abs(FDM_SETTINGS.turn_radii_m[-1])
 
@@ -165,9 +185,10 @@ FEATURES: tuple = (
     ("payload_mass_kg", "kg", "cargo + cargo case"),
     ("catalog_mass_kg", "kg", "sum of the catalog masses of all bought parts"),
     ("tube_mass_kg", "kg", "tubes: length x wall area x density"),
-    ("fuselage_mass_kg", "kg", "capsule shell, closed form"),
+    ("fuselage_mass_kg", "kg", "capsule shell cut flat with its solid floor, closed form"),
     ("wing_mass_kg", "kg", "wings, closed-form NACA loft volume x density"),
-    ("mass_estimate_kg", "kg", "catalog + tubes + fuselage + wings + fixed mass"),
+    ("printed_mass_kg", "kg", "3-D printed hubs and flanges: volume of their shapes x density"),
+    ("mass_estimate_kg", "kg", "catalog + tubes + fuselage + wings + printed parts + fixed mass"),
     ("battery_capacity_Ah", "A*h", "capacity of one pack"),
     ("battery_voltage_V", "V", "nominal voltage (mean of the packs)"),
     ("battery_energy_Wh", "W*h", "voltage x one pack's capacity (as the FDM counts it)"),
@@ -235,6 +256,15 @@ FEATURES: tuple = (
     ("hover_alloc_motor_ratio_max", "-", "largest motor current / MAX_CURRENT in that allocation"),
     ("hover_alloc_battery_ratio", "-", "battery current of that allocation / continuous limit"),
     ("ff_drag_area_m2", "m^2", "forward drag area estimate: fuselage frontal area, cargo case, propulsors"),
+    ("body_drag_area_x_m2", "m^2", "body drag area along x from the part primitives (tubes and motor cans: "
+                                   "cross-flow and end faces, flanges; coefficients fitted to geometry.drag)"),
+    ("body_drag_area_y_m2", "m^2", "the same along y"),
+    ("body_drag_area_z_m2", "m^2", "the same along z"),
+    ("drag_centre_dx_m", "m", "x of the body drag centre (drag-weighted primitives, forward case) minus the CG's"),
+    ("drag_centre_dz_m", "m", "z of that drag centre minus the CG's (CAD z down)"),
+    ("inertia_xx_kg_m2", "kg*m^2", "roll inertia about the estimated CG (parts as point masses)"),
+    ("inertia_yy_kg_m2", "kg*m^2", "pitch inertia (idem)"),
+    ("inertia_zz_kg_m2", "kg*m^2", "yaw inertia (idem)"),
     ("ff_max_speed_m_s", "m/s", "fastest speed of 1-50 m/s the rotors + wings can hold (momentum theory)"),
     ("ff_max_distance_m", "m", "largest speed x endurance over 1-50 m/s (momentum theory estimate)"),
     ("ff_speed_at_max_distance_m_s", "m/s", "speed of that estimate"),
@@ -251,6 +281,16 @@ FEATURES: tuple = (
     ("trim_pitch_at_max_distance_deg", "deg", "body pitch of that trim (grid value)"),
     ("trim_power_at_max_distance_W", "W", "electrical power of that trim (static propeller curves)"),
     ("trim_time_at_max_distance_s", "s", "flight time of that trim"),
+    *((f"trim_fdm_margin_v{int(v)}", "-", f"trim LP margin at {int(v)} m/s (best grid pitch of trim_margin) with the "
+       "FDM's own trim tolerance: every body acceleration within 0.01 m/s^2 or rad/s^2 (inertia estimate), "
+       "body drag at its drag centre") for v in _TRIM_FDM_SPEEDS),
+    ("trim_fdm_margin_max", "-", "largest of the FDM-tolerance margins over the speed grid 2-50 m/s"),
+    ("trim_fdm_n_speeds", "-", "grid speeds of 2-50 m/s whose FDM-tolerance margin is at least 1"),
+    ("trim_fdm_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
+    ("trim_fdm_max_distance_m", "m", "largest speed x flight time of the least-power FDM-tolerance trims"),
+    ("trim_fdm_near_margin_max", "-", "trim_fdm_margin_max with 10 x the FDM's tolerance (the CG and drag centre "
+                                      "are estimates)"),
+    ("trim_fdm_near_n_speeds", "-", "grid speeds of 2-50 m/s whose margin at 10 x the FDM's tolerance is at least 1"),
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 #: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
@@ -260,6 +300,12 @@ PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES
 BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
 _HUB_CODES = {name: i for i, name in enumerate(HUB_TYPES)}
+#: body drag area [m^2] per unit primitive term (fitted to geometry.drag on 3,000 designs; the shielding is in
+#: the coefficients), rows x, y, z: constant (fuselage, cargo case), tube cross-flow d·L·sin³, motor-can
+#: cross-flow, motor-can end face, fuselage side/front area, flange plate
+_DRAG_COEF = np.array([[0.0415, 0.7052, 0.3241, 0.8917, 0.0, 0.063],
+                       [0.0881, 0.5302, 0.2215, 0.5829, 0.0438, 0.3822],
+                       [0.0638, 0.999, 0.761, 0.9927, 0.0, 0.0]])
 
 
 @dataclass(frozen=True)
@@ -349,32 +395,91 @@ def _hover_point(s: _Static, thrust_N: float, motor) -> tuple[float, float]:
 
 #: part kinds whose mass sits at the centroid of their shape (geometry.shapes), not at the part origin
 _SHAPED_KINDS = frozenset({"motor", "propeller", "battery", "sensor", "servo", "cargo_case", "cargo", "side_flange",
-                           "axial_flange"})
+                           "axial_flange", "hub"})
+#: 3-D printed kinds: density x the volume of their shape, as the geometry stage weighs them
+_PRINTED_KINDS = frozenset({"hub", "side_flange", "axial_flange"})
 #: wing centroid behind the quarter-chord point of the mean section [share of the mean chord]
 _WING_CENTROID_AFT = 0.17
-_LOCAL_CENTROIDS: dict = {}
+_LOCAL_SHAPES: dict = {}
 
 
-def _centroid_m(part) -> np.ndarray:
-    """A part's centre of mass in the CAD frame [m]: the centroid of its shape, in its own frame once per
-    distinct shape (a property of the catalog part, like its mass), then placed by the part's frame."""
-    if part.kind == "fuselage":
-        return (part.frame.origin + part.frame.matrix @ fuselage_centroid_mm(part.dims)) * 1e-3
-    if part.kind not in _SHAPED_KINDS:
-        return part.frame.origin * 1e-3
-    key = (part.kind, tuple(sorted((k, v) for k, v in part.dims.items() if isinstance(v, (int, float, str)))))
-    local = _LOCAL_CENTROIDS.get(key)
-    if local is None:
+def _local_shape(part) -> tuple[float, np.ndarray]:
+    """(volume [mm^3], centroid in the part's own frame [mm]) of a part's shape, once per distinct shape
+    (:func:`aircraftverse.geometry.partshape.shape_key`); (0, origin) for a shape that does not build. Single
+    boxes and cylinders (batteries, sensors, servos, propeller discs, cargo) and hubs (:func:`_hub_shape`) in
+    closed form; not for motors, whose shape turns with the thrust axis (:func:`_motor_centroid_m`)."""
+    if part.kind == "hub":
+        return _hub_shape(part)
+    shape = describe_shape(part)
+    if isinstance(shape, Box):
+        return float(np.prod(shape.size)), np.asarray(shape.center, dtype=float)
+    if isinstance(shape, Cylinder):
+        return math.pi * shape.r**2 * shape.h, np.array([0.0, 0.0, shape.z0 + 0.5 * shape.h])
+    key = shape_key(part)
+    hit = _LOCAL_SHAPES.get(key)
+    if hit is None:
         try:
             m = local_manifold(part)
             vol, com, _inertia = mesh_mass_properties(*manifold_arrays(m)) if m is not None else (0.0, None, None)
-        except GeometryBuildError:  # a shape that does not build: the origin, as before
+        except GeometryBuildError:
             vol, com = 0.0, None
-        local = np.asarray(com, dtype=float) if vol and vol > 0 else np.zeros(3)
-        if len(_LOCAL_CENTROIDS) > 20000:
-            _LOCAL_CENTROIDS.clear()
-        _LOCAL_CENTROIDS[key] = local
-    return (part.frame.origin + part.frame.matrix @ local) * 1e-3
+        hit = (float(vol), np.asarray(com, dtype=float)) if vol and vol > 0 else (0.0, np.zeros(3))
+        if len(_LOCAL_SHAPES) > 20000:
+            _LOCAL_SHAPES.clear()
+        _LOCAL_SHAPES[key] = hit
+    return hit
+
+
+def _centroid_m(part) -> np.ndarray:
+    """A part's centre of mass in the CAD frame [m]: the centroid of its shape (:func:`_local_shape`; the
+    fuselage shell in closed form), placed by the part's frame."""
+    if part.kind == "fuselage":
+        return (part.frame.origin + part.frame.matrix @ fuselage_centroid_mm(part.dims)) * 1e-3
+    if part.kind == "motor":
+        return _motor_centroid_m(part)
+    if part.kind not in _SHAPED_KINDS:
+        return part.frame.origin * 1e-3
+    return (part.frame.origin + part.frame.matrix @ _local_shape(part)[1]) * 1e-3
+
+
+#: volume of the geometry stage's faceted fuselage mesh / that of the smooth shape (1.4-2.3 % less; fitted) [-]
+_FUSELAGE_MESH_FACTOR = 0.981
+
+
+def _hub_shape(part) -> tuple[float, np.ndarray]:
+    """(volume [mm^3], local centroid [mm]) of a hub (geometry.partshape.hub: core cylinder, a sleeve per arm
+    and the top, the arm sockets bored), closed form where the sleeves meet the core (1-2 % under the mesh)."""
+    r = HUB_CONNECTOR_RADIUS
+    sleeve = math.pi * (HUB_SLEEVE_OD / 2.0) ** 2
+    arm = sleeve * (HUB_SLEEVE_LENGTH - 1.5) - math.pi * (part.dims["diameter"] / 2.0) ** 2 * HUB_SLEEVE_LENGTH
+    dirs = hub_directions(part)
+    top = sleeve * HUB_SLEEVE_LENGTH if part.info.get("has_top") else 0.0
+    vol = math.pi * (r + 1.5) ** 2 * 2.0 * r + len(dirs) * arm + top
+    moment = (arm * np.sum(dirs, axis=0) if dirs else np.zeros(3)) + top * np.array([0.0, 1.0, 0.0])
+    return vol, moment * (r + 0.5 * HUB_SLEEVE_LENGTH) / vol
+
+
+def _motor_centroid_m(part) -> np.ndarray:
+    """Centroid of a motor's shape (geometry.partshape.motor: can, body, shaft on the thrust axis) [m], closed form."""
+    d = part.dims
+    length, can_r = d["length"], d["can_diameter"] / 2.0
+    can_len = min(max(d["can_length"], 0.2 * length), length)
+    shaft = d["total_length"] - length
+    pieces = [(can_r**2 * can_len, -0.5 * can_len),
+              ((0.7 * can_r) ** 2 * (length - can_len), -0.5 * (length + can_len))]
+    if shaft > 0.5 and d["shaft_diameter"] > 0:
+        pieces.append(((d["shaft_diameter"] / 2.0) ** 2 * shaft, 0.5 * shaft - 0.01))
+    vol = sum(v for v, _z in pieces)
+    z = sum(v * z for v, z in pieces) / vol if vol > 0 else 0.0
+    axis = np.asarray(part.info["thrust_axis"], dtype=float)
+    axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
+    return (part.frame.origin + z * axis) * 1e-3
+
+
+def _fuselage_volume_m3(dims) -> float:
+    """Volume of the fuselage as the geometry stage meshes it (hollow capsule cut flat, solid floor) [m^3]."""
+    shell = fuselage_shape(dims)
+    return max(capsule_below(shell.outer)[0] - capsule_below(shell.inner)[0], 0.0) * 1e-9 * _FUSELAGE_MESH_FACTOR
 
 
 def _disc_box(centre, axis, radius) -> tuple[np.ndarray, np.ndarray]:
@@ -424,6 +529,75 @@ def _tube_hits(centres, axes, radii, p0, p1) -> int:
     q = p0[:, None, :] + t[..., None] * (p1 - p0)[:, None, :]
     inside = np.linalg.norm(q - centres[None, :, :], axis=2) < radii[None, :]
     return int(np.count_nonzero(cross & inside))
+
+
+def _body_drag(asm, cg) -> tuple[np.ndarray, np.ndarray]:
+    """(drag areas along x, y, z [m^2], drag centre [m]) of the part primitives, after geometry.drag's model.
+
+    Tubes and motor cans (1.5 × length behind the motor, as geometry.drag) are cylinders with a sin³
+    cross-flow law and an end face; flanges plates; the fuselage and cargo case, nearly the same in every
+    design, sit mostly in the constant. Coefficients :data:`_DRAG_COEF`. The centre is the forward case's
+    drag-weighted mean of the primitives (the constant at the fuselage, else at the CG).
+    """
+    axes, dias, lengths, mids, groups = [], [], [], [], []
+    flange_area, flange_at = [], []
+    fus_term = np.zeros(3)
+    for p in asm.parts:
+        d, fr = p.dims, p.frame
+        if p.kind == "tube":
+            length = max(d["length"], 1e-3) * 1e-3
+            axes.append(fr.z)
+            dias.append(d["od"] * 1e-3)
+            lengths.append(length)
+            mids.append(fr.origin * 1e-3 + 0.5 * length * fr.z)
+            groups.append(0)
+        elif p.kind == "motor":
+            axis = np.asarray(p.info["thrust_axis"], dtype=float)
+            axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
+            length = 1.5 * d["length"] * 1e-3
+            axes.append(axis)
+            dias.append(d.get("can_diameter", 30.0) * 1e-3)
+            lengths.append(length)
+            mids.append(fr.origin * 1e-3 - (0.025 * d["length"] * 1e-3 + 0.5 * length) * axis)
+            groups.append(1)
+        elif p.kind == "fuselage":
+            length, dia = d["length"] * 1e-3, 0.5 * (d["horz_diameter"] + d["vert_diameter"]) * 1e-3
+            cos = np.abs(fr.x)
+            fus_term += cos * math.pi * dia * dia / 4.0 + (1.0 - cos) * (length + dia) * dia
+        elif p.kind in ("side_flange", "axial_flange"):
+            flange_area.append((d.get("box", 30.0) * 1e-3) ** 2)
+            flange_at.append(fr.origin * 1e-3)
+    terms = np.zeros((3, 6))
+    terms[:, 0], terms[:, 4], terms[:, 5] = 1.0, fus_term, sum(flange_area)
+    weight_x, centre_x = [np.zeros(0)], [np.zeros((0, 3))]
+    if axes:
+        cos = np.abs(np.array(axes))                                      # (k, 3) per wind axis
+        dia, length, motor = np.array(dias), np.array(lengths), np.array(groups) == 1
+        cross = np.sqrt(np.clip(1.0 - cos**2, 0.0, 1.0)) ** 3 * (dia * length)[:, None]
+        end = cos * (math.pi * dia * dia / 4.0)[:, None] * motor[:, None]
+        terms[:, 1] = cross[~motor].sum(axis=0)
+        terms[:, 2] = cross[motor].sum(axis=0)
+        terms[:, 3] = end.sum(axis=0)
+        weight_x.append(np.where(motor, _DRAG_COEF[0, 2], _DRAG_COEF[0, 1]) * cross[:, 0]
+                        + _DRAG_COEF[0, 3] * end[:, 0])
+        centre_x.append(np.array(mids))
+    if flange_area:
+        weight_x.append(_DRAG_COEF[0, 5] * np.array(flange_area))
+        centre_x.append(np.array(flange_at))
+    areas = np.einsum("ag,ag->a", _DRAG_COEF, terms)
+    w = np.concatenate(weight_x)
+    pts = np.vstack(centre_x)
+    fus = asm.of_kind("fuselage")
+    w = np.maximum(np.r_[w, areas[0] - w.sum()], 0.0)
+    pts = np.vstack([pts, fus[0].frame.origin * 1e-3 if fus else np.asarray(cg)])
+    centre = (w[:, None] * pts).sum(axis=0) / w.sum() if w.sum() > 0 else np.asarray(cg, dtype=float)
+    return areas, centre
+
+
+def _fdm_tolerances(mass, inertia) -> np.ndarray:
+    """The FDM's trim tolerance as LP residuals: every body acceleration within 0.01 → force [N], moment [N m]."""
+    acc = FDM_SETTINGS.acceleration_tolerance
+    return np.r_[acc * mass * np.ones(3), acc * np.maximum(np.asarray(inertia, dtype=float), 1e-4)]
 
 
 # --------------------------------------------------------------------------- main
@@ -523,32 +697,31 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     fus_mass = 0.0
     if fus:
         d = fus[0].dims
-        length, a, b, w = d["length"] * 1e-3, d["horz_diameter"] * 5e-4, d["vert_diameter"] * 5e-4, d["wall"] * 1e-3
-
-        def capsule(a_, b_):
-            return math.pi * a_ * b_ * length + 4.0 / 3.0 * math.pi * b_ * a_ * b_
-
-        fus_mass = max(capsule(a, b) - capsule(max(a - w, 0.0), max(b - w, 0.0)), 0.0) * mat.fuselage_density_kg_m3
+        length, a, b = d["length"] * 1e-3, d["horz_diameter"] * 5e-4, d["vert_diameter"] * 5e-4
+        fus_mass = _fuselage_volume_m3(d) * mat.fuselage_density_kg_m3
         f["fuselage_length_m"] = length + 2.0 * b
         f["fuselage_frontal_area_m2"] = math.pi * a * b
     else:
         f["fuselage_length_m"] = f["fuselage_frontal_area_m2"] = 0.0
     f["fuselage_mass_kg"] = fus_mass
-    wing_vol = 0.0
+    printed = [p for p in asm.parts if p.kind in _PRINTED_KINDS]
+    printed_masses = [_local_shape(p)[0] * 1e-9 * mat.printed_density_kg_m3 for p in printed]
+    f["printed_mass_kg"] = float(sum(printed_masses))
+    wing_masses = []
     spans, chords, areas, loads, ars = [], [], [], [], []
     for wi in asm.wings:
         span, c1, c2 = wi.span_mm * 1e-3, wi.chord1_mm * 1e-3, wi.chord2_mm * 1e-3
         t = int(wi.naca[-2:]) / 100.0 if wi.naca[-2:].isdigit() else 0.12
-        wing_vol += _NACA_AREA * t * span * (c1 * c1 + c1 * c2 + c2 * c2) / 3.0
+        wing_masses.append(_NACA_AREA * t * span * (c1 * c1 + c1 * c2 + c2 * c2) / 3.0 * mat.wing_density_kg_m3)
         area = 0.5 * (c1 + c2) * span
         spans.append(span)
         chords.append(0.5 * (c1 + c2))
         areas.append(area)
         loads.append(float(wi.load))
         ars.append(span * span / area if area > 0 else 0.0)
-    f["wing_mass_kg"] = wing_vol * mat.wing_density_kg_m3
+    f["wing_mass_kg"] = float(sum(wing_masses))
     f["mass_estimate_kg"] = (f["catalog_mass_kg"] + f["tube_mass_kg"] + fus_mass + f["wing_mass_kg"]
-                             + mat.fixed_mass_kg)
+                             + f["printed_mass_kg"] + mat.fixed_mass_kg)
     mass = f["mass_estimate_kg"]
     weight = mass * c.gravity
 
@@ -659,25 +832,38 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["extent_x_m"], f["extent_y_m"], f["extent_z_m"] = (float(v) for v in hi - lo)
     f["prop_radius_mean_m"] = float(np.mean(np.hypot(centres[:, 0], centres[:, 1]))) if n_pu else 0.0
 
-    # CG estimate: bought parts at the centroids of their shapes, tubes at mid-length, the shell at its
-    # centroid, wings at 42 % of the mean chord
+    # CG estimate: bought and printed parts at the centroids of their shapes, tubes at mid-length, the shell
+    # at its centroid, wings at 42 % of the mean chord, the fixed mass on the battery controller (as the
+    # geometry stage lumps it)
     masses, points = [], []
     for p in asm.parts:
         if p.mass_kg:
             masses.append(float(p.mass_kg))
             points.append(_centroid_m(p))
+    for p, m in zip(printed, printed_masses):
+        masses.append(m)
+        points.append(_centroid_m(p))
+    for p in asm.of_kind("battery_controller")[:1]:
+        masses.append(mat.fixed_mass_kg)
+        points.append(p.frame.origin * 1e-3)
     for p, length in zip(tubes, tube_len):
         masses.append(length * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3)
         points.append(p.frame.origin * 1e-3 + 0.5 * length * p.frame.z)
     if fus:
         masses.append(fus_mass)
         points.append(_centroid_m(fus[0]))
-    for wi in asm.wings:
-        masses.append(f["wing_mass_kg"] / max(len(asm.wings), 1))
+    for wi, m in zip(asm.wings, wing_masses):
+        masses.append(m)
         chord = 0.5 * (wi.chord1_mm + wi.chord2_mm)
         points.append((np.asarray(wi.position_mm) + _WING_CENTROID_AFT * chord * np.asarray(wi.chord_axis)) * 1e-3)
     msum = float(np.sum(masses))
     cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
+    rel = np.array(points) - cg
+    inertia = np.array(masses) @ (np.sum(rel**2, axis=1)[:, None] - rel**2)     # (Ixx, Iyy, Izz) of point masses
+    f["inertia_xx_kg_m2"], f["inertia_yy_kg_m2"], f["inertia_zz_kg_m2"] = (float(v) for v in inertia)
+    drag_areas, drag_centre = _body_drag(asm, cg)
+    f["body_drag_area_x_m2"], f["body_drag_area_y_m2"], f["body_drag_area_z_m2"] = (float(v) for v in drag_areas)
+    f["drag_centre_dx_m"], f["drag_centre_dz_m"] = float(drag_centre[0] - cg[0]), float(drag_centre[2] - cg[2])
     wt = t_max * np.clip(up, 0.0, None)
     if wt.sum() > 0:
         tc = np.sum(wt[:, None] * centres, axis=0) / wt.sum()
@@ -724,7 +910,7 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     else:
         f["n_prop_tube_hits"] = 0
 
-    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice]) if s is not None else (0.0, 0.0, 0.0)
+    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0, 0.0)
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
@@ -733,7 +919,7 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f.update(_hover_allocation(centres - cg, eff, spin, t_cap, q_per_t, weight, statics, pus, catalog, f))
     f.update(_forward_flight(f, weight, t_cap, asm, catalog))
     f.update(_trim_margins(f, weight, centres - cg, eff, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog,
-                           cg))
+                           cg, drag_areas, drag_centre - cg, _fdm_tolerances(mass, inertia)))
     return f
 
 
@@ -746,20 +932,22 @@ _FORCE_TOL, _MOMENT_TOL = 0.01, 0.01
 _FIGURE_OF_MERIT, _PROPULSIVE_EFF, _WING_CL_SHARE = 0.6, 0.7, 0.7
 #: fixed drag areas of the estimate: the cargo case (every design carries one) and each propulsor [m^2]
 _CARGO_CASE_DRAG_M2, _PROPULSOR_DRAG_M2 = 0.036, 0.003
-#: vertical drag area of the cargo case in the trim LPs [m^2]
-_CARGO_CASE_TOP_M2 = 0.01
 
 
-def _capped_thrust(s: "_Static", motor) -> tuple[float, float, float]:
+def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float, float]:
     """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m],
-    shaft speed of that thrust [rad/s])."""
+    shaft speed of that thrust [rad/s]).
+
+    The limits are the FDM's warnings: motor current ≤ MAX_CURRENT and current × battery voltage ≤ MAX_POWER
+    (the battery's voltage, not the motor's: fdm-spec §1.8).
+    """
     if s.thrust_max_N <= 0.0:
         return 0.0, 0.0, 0.0
     w = np.maximum(s.omega, 1e-9)
     torque = s.power / w
     current = torque / motor.kt_Nm_per_A + motor.idle_current_A
-    power = (w / motor.kv_rad_s_per_V + current * motor.resistance_ohm) * current
-    ok = (current <= motor.max_current_A) & (power <= motor.max_power_W if motor.max_power_W > 0 else True)
+    ok = (current <= motor.max_current_A) & (current * voltage_V <= motor.max_power_W
+                                              if motor.max_power_W > 0 else True)
     last = int(np.flatnonzero(ok)[-1]) if ok.any() else 0
     t_cap = float(s.thrust[last])
     half = int(np.searchsorted(s.thrust, 0.5 * max(t_cap, 1e-9)))
@@ -869,9 +1057,15 @@ def _electric(thrusts, statics, pus, catalog) -> tuple[float, float, float]:
     return cur, pw, ratio
 
 
-def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog, cg) -> dict:
+def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog, cg,
+                  drag_areas, drag_arm, fdm_tol) -> dict:
     """Forward-flight trim LPs: over a (speed, pitch) grid, can the rotors and the wings' controls balance
-    weight (with the turn's centripetal load), body drag and wing forces, moments included?"""
+    weight (with the turn's centripetal load), body drag and wing forces, moments included?
+
+    Body drag: the primitives' drag areas acting at their drag centre (``drag_arm`` from the CG). The grid's
+    LPs use the loose tolerances of the hover LPs; at each speed's best pitch the LP is solved again as the
+    FDM judges a trim (``fdm_tol``: every acceleration within 0.01).
+    """
     from ..physics.aero import wing_coefficients
     from ..physics.designs import wing_models
 
@@ -880,7 +1074,9 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     keys = [f"trim_margin_v{int(v)}" for v in _TRIM_MARGIN_SPEEDS] + [
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
         "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
-        "trim_time_at_max_distance_s"]
+        "trim_time_at_max_distance_s", *(f"trim_fdm_margin_v{int(v)}" for v in _TRIM_FDM_SPEEDS),
+        "trim_fdm_margin_max", "trim_fdm_n_speeds", "trim_fdm_max_speed_m_s", "trim_fdm_max_distance_m",
+        "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds"]
     out = dict.fromkeys(keys, 0.0)
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
@@ -893,11 +1089,6 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     tables = [catalog.propellers[pu.propeller_choice].table for pu in pus]
     n_cap = np.maximum(omega_cap, 1e-9) / (2.0 * math.pi)
     ct0 = np.array([max(float(tb.ct_at(0.0, w)), 1e-9) for tb, w in zip(tables, omega_cap)])
-    # body drag areas (x from the estimate above, z from the plan areas of the fuselage, cargo case and tubes)
-    area_x = f["ff_drag_area_m2"]
-    tubes = asm.of_kind("tube")
-    area_z = (0.8 * f["fuselage_length_m"] * 2.0 * math.sqrt(max(f["fuselage_frontal_area_m2"], 0.0) / math.pi)
-              + _CARGO_CASE_TOP_M2 + sum(p.dims["length"] * 1e-3 for p in tubes) * catalog.tube.od_m)
     wings = wing_models(asm, catalog, first_channel=0)
     if wings:
         normals = np.array([w.normal for w in wings], dtype=float)
@@ -918,9 +1109,9 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     u = np.stack([v * np.cos(th), np.zeros(n_g), v * np.sin(th)], axis=1)       # body velocity (fdm-spec §1.8)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
     fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
-    fixed -= 0.5 * rho * np.stack([area_x * u[:, 0] * np.abs(u[:, 0]), np.zeros(n_g),
-                                   area_z * u[:, 2] * np.abs(u[:, 2])], axis=1)
-    mom = np.zeros((n_g, 3))
+    body_drag = -0.5 * rho * np.asarray(drag_areas)[None, :] * u * np.abs(u)   # at the drag centre
+    fixed += body_drag
+    mom = np.cross(drag_arm[None, :], body_drag)
     pitch_col = np.zeros((n_g, 6, 1))
     pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
     cols = [np.broadcast_to(rot, (n_g, *rot.shape)), pitch_col]
@@ -949,13 +1140,33 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
                       for i, tb in enumerate(tables)], axis=1)
     caps = np.concatenate([t_cap[None, :] * np.minimum(ratio, 1.0), np.full((n_g, 1), 2.0 * h),
                            np.ones((n_g, len(wings)))], axis=1)
-    margins = np.array([margin_lp(a_all[g], r_all[g], tol, caps[g], 2.0)[0] for g in range(n_g)])
+    margins = margin_lps(a_all, r_all, tol, caps, 2.0)
     margins = np.nan_to_num(margins).reshape(len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
     best = {"distance": 0.0}
     speeds_ok = []
+    fdm_ok, fdm_distance = [], 0.0
+    # the FDM's judgement at each speed's best pitch, and with 10 x its tolerance (the CG and drag centre
+    # are estimates)
+    at_best = np.arange(len(_TRIM_SPEEDS)) * len(_TRIM_PITCHES_DEG) + np.argmax(margins, axis=1)
+    strict = np.nan_to_num(margin_lps(a_all[at_best], r_all[at_best], fdm_tol, caps[at_best], 2.0))
+    near = np.nan_to_num(margin_lps(a_all[at_best], r_all[at_best], _FDM_TOL_NEAR * fdm_tol, caps[at_best], 2.0))
     for k, speed in enumerate(_TRIM_SPEEDS):
         j = int(np.argmax(margins[k]))
         top = float(margins[k, j])
+        if speed > 0:
+            g = int(at_best[k])
+            m_fdm = float(strict[k])
+            out["trim_fdm_near_margin_max"] = max(out["trim_fdm_near_margin_max"], float(near[k]))
+            out["trim_fdm_near_n_speeds"] += float(near[k] >= 1.0)
+            if speed in _TRIM_FDM_SPEEDS:
+                out[f"trim_fdm_margin_v{int(speed)}"] = m_fdm
+            out["trim_fdm_margin_max"] = max(out["trim_fdm_margin_max"], m_fdm)
+            if m_fdm >= 1.0 and energy > 0:
+                fdm_ok.append(speed)
+                thrusts = _least_power(a_all[g], r_all[g], fdm_tol, caps[g], statics)
+                if thrusts is not None:
+                    i_batt = _electric(thrusts, statics, pus, catalog)[0] / c.esc_efficiency
+                    fdm_distance = max(fdm_distance, speed * energy / i_batt if i_batt > 0 else 0.0)
         if speed in _TRIM_MARGIN_SPEEDS:
             out[f"trim_margin_v{int(speed)}"] = top
         out["trim_margin_max"] = max(out["trim_margin_max"], top)
@@ -972,6 +1183,9 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
         if speed * t_flight > best["distance"]:
             best = {"distance": speed * t_flight, "speed": speed, "pitch": _TRIM_PITCHES_DEG[j],
                     "power": pw / c.esc_efficiency, "time": t_flight}
+    if fdm_ok:
+        out["trim_fdm_n_speeds"], out["trim_fdm_max_speed_m_s"] = float(len(fdm_ok)), max(fdm_ok)
+        out["trim_fdm_max_distance_m"] = fdm_distance
     if speeds_ok:
         out["trim_n_speeds"] = float(len(speeds_ok))
         out["trim_min_speed_m_s"], out["trim_max_speed_m_s"] = min(speeds_ok), max(speeds_ok)
