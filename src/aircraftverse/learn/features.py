@@ -656,16 +656,36 @@ def features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> 
     return np.array([f[name] for name in FEATURE_NAMES], dtype=np.float64)
 
 
+class _Design:
+    """What the feature sections share: the design, its placed parts and the figures one section hands on."""
+
+    def __init__(self, tree, netlist, catalog, asm):
+        self.tree, self.netlist, self.catalog, self.asm = tree, netlist, catalog, asm
+
+
 def _compute(tree, netlist, catalog, asm) -> dict:
     """The feature dict (name → float) of one design."""
-    mat, c = MATERIALS, PROPULSION
+    d = _Design(tree, netlist, catalog, asm)
     f: dict = {}
+    _topology(f, d)
+    _masses(f, d)
+    _battery(f, d)
+    _motors_and_propellers(f, d)
+    _static_propulsion(f, d)
+    _layout(f, d)
+    _cg_inertia_drag(f, d)
+    _interference_proxies(f, d)
+    _physics(f, d)
+    return f
+
+
+def _topology(f: dict, d: _Design) -> None:
+    """Hub, tree shape and part counts."""
+    tree, netlist = d.tree, d.netlist
     counts: dict = {}
     for comp in netlist.components:
         key = "Hub" if comp.type.startswith("Para_Hub_") else comp.type
         counts[key] = counts.get(key, 0) + 1
-
-    # topology
     f["hub_type_code"] = _HUB_CODES.get(tree.hub.node_type, -1)
     f["hub_arms"] = type(tree.hub).N
     f["n_segments"], f["tree_depth"] = _tree_shape(tree)
@@ -677,7 +697,10 @@ def _compute(tree, netlist, catalog, asm) -> dict:
                       ("n_hubs", "Hub"), ("n_flanges", "Flange")):
         f[name] = counts.get(typ, 0)
 
-    # masses of the placed bought parts
+
+def _masses(f: dict, d: _Design) -> None:
+    """Masses of the bought, tube, shell, printed and wing parts; the mass estimate; arm and wing sizes."""
+    asm, catalog, mat = d.asm, d.catalog, MATERIALS
     by_kind: dict = {}
     for p in asm.parts:
         if p.mass_kg:
@@ -690,24 +713,24 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["payload_mass_kg"] = by_kind.get("cargo", 0.0) + by_kind.get("cargo_case", 0.0)
     f["catalog_mass_kg"] = sum(by_kind.values())
 
-    tubes = asm.of_kind("tube")
-    tube_len = np.array([p.dims["length"] for p in tubes]) * 1e-3
+    d.tubes = tubes = asm.of_kind("tube")
+    d.tube_len = tube_len = np.array([p.dims["length"] for p in tubes]) * 1e-3
     f["tube_mass_kg"] = float(tube_len.sum()) * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3
-    fus = asm.of_kind("fuselage")
+    d.fus = fus = asm.of_kind("fuselage")
     fus_mass = 0.0
     if fus:
-        d = fus[0].dims
-        length, a, b = d["length"] * 1e-3, d["horz_diameter"] * 5e-4, d["vert_diameter"] * 5e-4
-        fus_mass = _fuselage_volume_m3(d) * mat.fuselage_density_kg_m3
+        dims = fus[0].dims
+        length, a, b = dims["length"] * 1e-3, dims["horz_diameter"] * 5e-4, dims["vert_diameter"] * 5e-4
+        fus_mass = _fuselage_volume_m3(dims) * mat.fuselage_density_kg_m3
         f["fuselage_length_m"] = length + 2.0 * b
         f["fuselage_frontal_area_m2"] = math.pi * a * b
     else:
         f["fuselage_length_m"] = f["fuselage_frontal_area_m2"] = 0.0
-    f["fuselage_mass_kg"] = fus_mass
-    printed = [p for p in asm.parts if p.kind in _PRINTED_KINDS]
-    printed_masses = [_local_shape(p)[0] * 1e-9 * mat.printed_density_kg_m3 for p in printed]
-    f["printed_mass_kg"] = float(sum(printed_masses))
-    wing_masses = []
+    d.fus_mass = f["fuselage_mass_kg"] = fus_mass
+    d.printed = [p for p in asm.parts if p.kind in _PRINTED_KINDS]
+    d.printed_masses = [_local_shape(p)[0] * 1e-9 * mat.printed_density_kg_m3 for p in d.printed]
+    f["printed_mass_kg"] = float(sum(d.printed_masses))
+    d.wing_masses = wing_masses = []
     spans, chords, areas, loads, ars = [], [], [], [], []
     for wi in asm.wings:
         span, c1, c2 = wi.span_mm * 1e-3, wi.chord1_mm * 1e-3, wi.chord2_mm * 1e-3
@@ -722,11 +745,22 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["wing_mass_kg"] = float(sum(wing_masses))
     f["mass_estimate_kg"] = (f["catalog_mass_kg"] + f["tube_mass_kg"] + fus_mass + f["wing_mass_kg"]
                              + f["printed_mass_kg"] + mat.fixed_mass_kg)
-    mass = f["mass_estimate_kg"]
-    weight = mass * c.gravity
+    d.mass = f["mass_estimate_kg"]
+    d.weight = d.mass * PROPULSION.gravity
 
-    # battery
-    packs = [catalog.batteries[comp.choice] for comp in netlist.components if comp.type == "Battery"]
+    f["arm_length_sum_m"] = float(tube_len.sum())
+    f["arm_length_max_m"] = float(tube_len.max()) if len(tube_len) else 0.0
+    f["arm_length_mean_m"] = float(tube_len.mean()) if len(tube_len) else 0.0
+    f["wing_span_sum_m"] = float(sum(spans))
+    f["wing_chord_sum_m"] = float(sum(chords))
+    f["wing_area_m2"] = float(sum(areas))
+    f["wing_load_sum_N"] = float(sum(loads))
+    f["wing_aspect_ratio_mean"] = float(np.mean(ars)) if ars else 0.0
+
+
+def _battery(f: dict, d: _Design) -> None:
+    """Battery capacity, voltage, energy and current limits."""
+    packs = [d.catalog.batteries[comp.choice] for comp in d.netlist.components if comp.type == "Battery"]
     if packs:
         b0 = packs[0]
         volt = float(np.mean([b.voltage_V for b in packs]))
@@ -742,11 +776,14 @@ def _compute(tree, netlist, catalog, asm) -> dict:
         for k in ("battery_capacity_Ah", "battery_voltage_V", "battery_energy_Wh", "battery_energy_total_Wh",
                   "battery_cont_current_A", "battery_peak_current_A", "battery_cells_series"):
             f[k] = 0.0
-    cont = f["battery_cont_current_A"]
+    d.volt = volt
 
-    # motors and propellers
-    motors = [catalog.motors[comp.choice] for comp in netlist.components if comp.type == "Motor"]
-    props = [catalog.propellers[comp.choice] for comp in netlist.components if comp.type == "Propeller"]
+
+def _motors_and_propellers(f: dict, d: _Design) -> None:
+    """Motor ratings and propeller sizes, summed or averaged over the design."""
+    catalog, comps = d.catalog, d.netlist.components
+    motors = [catalog.motors[comp.choice] for comp in comps if comp.type == "Motor"]
+    props = [catalog.propellers[comp.choice] for comp in comps if comp.type == "Propeller"]
     f["motor_max_power_W"] = sum(m.max_power_W for m in motors)
     f["motor_max_current_A"] = sum(m.max_current_A for m in motors)
     f["motor_kv_mean_rpm_per_V"] = float(np.mean([m.kv_rpm_per_V for m in motors])) if motors else 0.0
@@ -759,31 +796,27 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["prop_pitch_mean_m"] = float(np.mean([p.pitch_m for p in props])) if props else 0.0
     f["prop_disc_area_m2"] = float(np.sum(math.pi / 4.0 * diam**2))
 
-    # arms and wings
-    f["arm_length_sum_m"] = float(tube_len.sum())
-    f["arm_length_max_m"] = float(tube_len.max()) if len(tube_len) else 0.0
-    f["arm_length_mean_m"] = float(tube_len.mean()) if len(tube_len) else 0.0
-    f["wing_span_sum_m"] = float(sum(spans))
-    f["wing_chord_sum_m"] = float(sum(chords))
-    f["wing_area_m2"] = float(sum(areas))
-    f["wing_load_sum_N"] = float(sum(loads))
-    f["wing_aspect_ratio_mean"] = float(np.mean(ars)) if ars else 0.0
 
-    # static propulsion and hover
-    pus = asm.propulsors
+def _static_propulsion(f: dict, d: _Design) -> None:
+    """Rotor axes, static thrust and current from the propeller tables, and the level-hover estimate."""
+    catalog, c, volt, weight, mass = d.catalog, PROPULSION, d.volt, d.weight, d.mass
+    cont = f["battery_cont_current_A"]
+    d.pus = pus = d.asm.propulsors
     n_pu = len(pus)
-    centres = np.array([pu.position_mm for pu in pus], dtype=float).reshape(n_pu, 3) * 1e-3
+    d.centres = np.array([pu.position_mm for pu in pus], dtype=float).reshape(n_pu, 3) * 1e-3
     raw_axes = np.array([pu.thrust_axis for pu in pus], dtype=float).reshape(n_pu, 3)
     sign = np.array([pu.direction * pu.prop_type for pu in pus], dtype=float)
     eff = raw_axes * sign[:, None]
     eff /= np.maximum(np.linalg.norm(eff, axis=1, keepdims=True), 1e-12)
-    up = -eff[:, 2]
+    d.eff = eff
+    d.up = up = -eff[:, 2]
     up[np.abs(up) < 1e-9] = 0.0  # rounding noise of horizontal axes
     horiz = np.sqrt(np.clip(1.0 - up**2, 0.0, 1.0))
     f["n_props_up"] = int(np.count_nonzero(up >= _UP_COS))
     f["n_props_horizontal"] = int(np.count_nonzero(np.abs(up) <= math.sin(math.radians(30.0))))
-    statics = [_static(catalog, pu.motor_choice, pu.propeller_choice, volt) if volt > 0 else None for pu in pus]
-    t_max = np.array([s.thrust_max_N if s else 0.0 for s in statics])
+    d.statics = statics = [_static(catalog, pu.motor_choice, pu.propeller_choice, volt) if volt > 0 else None
+                           for pu in pus]
+    d.t_max = t_max = np.array([s.thrust_max_N if s else 0.0 for s in statics])
     i_max = np.array([s.current_max_A if s else 0.0 for s in statics])
     f["static_thrust_N"] = float(t_max.sum())
     thrust_up = float(np.sum(t_max * np.clip(up, 0.0, None)))
@@ -822,57 +855,68 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     f["hover_current_ratio"] = f["hover_battery_current_A"] / cont if cont > 0 else 0.0
     f["energy_per_mass_Wh_per_kg"] = f["battery_energy_Wh"] / mass if mass > 0 else 0.0
 
-    # layout
-    radii = np.array([pu.diameter_mm for pu in pus], dtype=float) * 5e-4
-    origins = np.array([p.frame.origin for p in asm.parts], dtype=float) * 1e-3
+
+def _layout(f: dict, d: _Design) -> None:
+    """Extent of the parts and propeller discs, and the mean rotor distance from the axis."""
+    d.radii = np.array([pu.diameter_mm for pu in d.pus], dtype=float) * 5e-4
+    origins = np.array([p.frame.origin for p in d.asm.parts], dtype=float) * 1e-3
     lo, hi = origins.min(axis=0), origins.max(axis=0)
-    for cen, ax, r in zip(centres, eff, radii):
+    for cen, ax, r in zip(d.centres, d.eff, d.radii):
         dlo, dhi = _disc_box(cen, ax, r)
         lo, hi = np.minimum(lo, dlo), np.maximum(hi, dhi)
     f["extent_x_m"], f["extent_y_m"], f["extent_z_m"] = (float(v) for v in hi - lo)
-    f["prop_radius_mean_m"] = float(np.mean(np.hypot(centres[:, 0], centres[:, 1]))) if n_pu else 0.0
+    f["prop_radius_mean_m"] = float(np.mean(np.hypot(d.centres[:, 0], d.centres[:, 1]))) if len(d.pus) else 0.0
 
-    # CG estimate: bought and printed parts at the centroids of their shapes, tubes at mid-length, the shell
-    # at its centroid, wings at 42 % of the mean chord, the fixed mass on the battery controller (as the
-    # geometry stage lumps it)
+
+def _cg_inertia_drag(f: dict, d: _Design) -> None:
+    """CG estimate, point-mass inertia, body drag areas and centre, and the CG's offset from the thrust centre.
+
+    Bought and printed parts sit at the centroids of their shapes, tubes at mid-length, the shell at its
+    centroid, wings at 42 % of the mean chord, the fixed mass on the battery controller (as the geometry stage
+    lumps it).
+    """
+    asm, catalog, mat = d.asm, d.catalog, MATERIALS
     masses, points = [], []
     for p in asm.parts:
         if p.mass_kg:
             masses.append(float(p.mass_kg))
             points.append(_centroid_m(p))
-    for p, m in zip(printed, printed_masses):
+    for p, m in zip(d.printed, d.printed_masses):
         masses.append(m)
         points.append(_centroid_m(p))
     for p in asm.of_kind("battery_controller")[:1]:
         masses.append(mat.fixed_mass_kg)
         points.append(p.frame.origin * 1e-3)
-    for p, length in zip(tubes, tube_len):
+    for p, length in zip(d.tubes, d.tube_len):
         masses.append(length * catalog.tube.wall_area_m2 * mat.tube_density_kg_m3)
         points.append(p.frame.origin * 1e-3 + 0.5 * length * p.frame.z)
-    if fus:
-        masses.append(fus_mass)
-        points.append(_centroid_m(fus[0]))
-    for wi, m in zip(asm.wings, wing_masses):
+    if d.fus:
+        masses.append(d.fus_mass)
+        points.append(_centroid_m(d.fus[0]))
+    for wi, m in zip(asm.wings, d.wing_masses):
         masses.append(m)
         chord = 0.5 * (wi.chord1_mm + wi.chord2_mm)
         points.append((np.asarray(wi.position_mm) + _WING_CENTROID_AFT * chord * np.asarray(wi.chord_axis)) * 1e-3)
     msum = float(np.sum(masses))
-    cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
+    d.cg = cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
     rel = np.array(points) - cg
-    inertia = np.array(masses) @ (np.sum(rel**2, axis=1)[:, None] - rel**2)     # (Ixx, Iyy, Izz) of point masses
-    f["inertia_xx_kg_m2"], f["inertia_yy_kg_m2"], f["inertia_zz_kg_m2"] = (float(v) for v in inertia)
-    drag_areas, drag_centre = _body_drag(asm, cg)
-    f["body_drag_area_x_m2"], f["body_drag_area_y_m2"], f["body_drag_area_z_m2"] = (float(v) for v in drag_areas)
-    f["drag_centre_dx_m"], f["drag_centre_dz_m"] = float(drag_centre[0] - cg[0]), float(drag_centre[2] - cg[2])
-    wt = t_max * np.clip(up, 0.0, None)
+    d.inertia = np.array(masses) @ (np.sum(rel**2, axis=1)[:, None] - rel**2)  # (Ixx, Iyy, Izz) of point masses
+    f["inertia_xx_kg_m2"], f["inertia_yy_kg_m2"], f["inertia_zz_kg_m2"] = (float(v) for v in d.inertia)
+    d.drag_areas, d.drag_centre = _body_drag(asm, cg)
+    f["body_drag_area_x_m2"], f["body_drag_area_y_m2"], f["body_drag_area_z_m2"] = (float(v) for v in d.drag_areas)
+    f["drag_centre_dx_m"], f["drag_centre_dz_m"] = float(d.drag_centre[0] - cg[0]), float(d.drag_centre[2] - cg[2])
+    wt = d.t_max * np.clip(d.up, 0.0, None)
     if wt.sum() > 0:
-        tc = np.sum(wt[:, None] * centres, axis=0) / wt.sum()
+        tc = np.sum(wt[:, None] * d.centres, axis=0) / wt.sum()
         f["cg_thrust_offset_m"] = float(np.hypot(*(cg - tc)[:2]))
     else:
         f["cg_thrust_offset_m"] = 0.0
 
-    # interference proxies
-    hubs = np.array([catalog.propellers[pu.propeller_choice].hub_thickness_m for pu in pus], dtype=float)
+
+def _interference_proxies(f: dict, d: _Design) -> None:
+    """Propeller discs meeting each other, the fuselage, the wings and the arm tubes (box and disc tests)."""
+    centres, eff, radii, n_pu, fus = d.centres, d.eff, d.radii, len(d.pus), d.fus
+    hubs = np.array([d.catalog.propellers[pu.propeller_choice].hub_thickness_m for pu in d.pus], dtype=float)
     overlaps, clearance = 0, NO_NEIGHBOUR_M
     for i in range(n_pu):
         for j in range(i + 1, n_pu):
@@ -886,14 +930,14 @@ def _compute(tree, netlist, catalog, asm) -> dict:
     boxes = [_disc_box(cen, ax, r) for cen, ax, r in zip(centres, eff, radii)]
     n_fus = 0
     if fus:
-        d = fus[0].dims
+        dims = fus[0].dims
         o = fus[0].frame.origin * 1e-3
-        half = np.array([d["length"] / 2 + d["vert_diameter"] / 2, d["horz_diameter"] / 2,
-                         d["vert_diameter"] / 2]) * 1e-3
+        half = np.array([dims["length"] / 2 + dims["vert_diameter"] / 2, dims["horz_diameter"] / 2,
+                         dims["vert_diameter"] / 2]) * 1e-3
         n_fus = sum(_boxes_meet(blo, bhi, o - half, o + half) for blo, bhi in boxes)
     f["n_prop_fuselage_overlaps"] = n_fus
     n_wing = 0
-    for wi in asm.wings:
+    for wi in d.asm.wings:
         cmax = max(wi.chord1_mm, wi.chord2_mm) * 1e-3
         t = (int(wi.naca[-2:]) / 100.0 if wi.naca[-2:].isdigit() else 0.12) * cmax
         pos = np.asarray(wi.position_mm) * 1e-3
@@ -903,24 +947,28 @@ def _compute(tree, netlist, catalog, asm) -> dict:
         wlo, whi = corners.min(axis=0), corners.max(axis=0)
         n_wing += sum(_boxes_meet(blo, bhi, wlo, whi) for blo, bhi in boxes)
     f["n_prop_wing_overlaps"] = n_wing
-    if tubes and n_pu:
-        p0 = np.array([p.frame.origin for p in tubes], dtype=float) * 1e-3
-        p1 = p0 + tube_len[:, None] * np.array([p.frame.z for p in tubes], dtype=float)
+    if d.tubes and n_pu:
+        p0 = np.array([p.frame.origin for p in d.tubes], dtype=float) * 1e-3
+        p1 = p0 + d.tube_len[:, None] * np.array([p.frame.z for p in d.tubes], dtype=float)
         f["n_prop_tube_hits"] = _tube_hits(centres, eff, radii, p0, p1)
     else:
         f["n_prop_tube_hits"] = 0
 
+
+def _physics(f: dict, d: _Design) -> None:
+    """The LP features: hover allocation, forward-flight estimate and trim margins (about the CG estimate)."""
+    catalog, pus, statics, volt = d.catalog, d.pus, d.statics, d.volt
     caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0, 0.0)
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
     omega_cap = np.array([c_[2] for c_ in caps])
     spin = np.array([pu.direction for pu in pus], dtype=float)
-    f.update(_hover_allocation(centres - cg, eff, spin, t_cap, q_per_t, weight, statics, pus, catalog, f))
-    f.update(_forward_flight(f, weight, t_cap, asm, catalog))
-    f.update(_trim_margins(f, weight, centres - cg, eff, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog,
-                           cg, drag_areas, drag_centre - cg, _fdm_tolerances(mass, inertia)))
-    return f
+    arms = d.centres - d.cg
+    f.update(_hover_allocation(arms, d.eff, spin, t_cap, q_per_t, d.weight, statics, pus, catalog, f))
+    f.update(_forward_flight(f, d.weight, t_cap, d.asm, catalog))
+    f.update(_trim_margins(f, d.weight, arms, d.eff, spin, t_cap, omega_cap, q_per_t, statics, pus, d.asm, catalog,
+                           d.cg, d.drag_areas, d.drag_centre - d.cg, _fdm_tolerances(d.mass, d.inertia)))
 
 
 #: body pitch of the tilted hover margins [deg] (the FDM's trims pitch the body; tilted rotors need it)
@@ -1066,11 +1114,6 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     LPs use the loose tolerances of the hover LPs; at each speed's best pitch the LP is solved again as the
     FDM judges a trim (``fdm_tol``: every acceleration within 0.01).
     """
-    from ..physics.aero import wing_coefficients
-    from ..physics.designs import wing_models
-
-    s_fdm = FDM_SETTINGS
-
     keys = [f"trim_margin_v{int(v)}" for v in _TRIM_MARGIN_SPEEDS] + [
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
         "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
@@ -1081,6 +1124,23 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         return out
+    a_all, r_all, tol, caps = _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, catalog, cg,
+                                         drag_areas, drag_arm)
+    energy = PROPULSION.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
+    _trim_readout(out, a_all, r_all, tol, caps, fdm_tol, energy, statics, pus, catalog)
+    return out
+
+
+def _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, catalog, cg, drag_areas, drag_arm):
+    """The trim LPs of the whole (speed, pitch) grid at once: ``(A, r, tolerances, caps)``, row g = speed-major.
+
+    Variables: the rotor thrusts (capped at the advance ratio of their inflow), the pitch offset within its
+    grid step, one control-surface share per wing.
+    """
+    from ..physics.aero import wing_coefficients
+    from ..physics.designs import wing_models
+
+    s_fdm = FDM_SETTINGS
     c = PROPULSION
     rho = c.air_density
     rot = _rotor_columns(arms, axes, spin, q_per_t)
@@ -1099,7 +1159,6 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
         w_r = np.array([w.position_m for w in wings], dtype=float) - cg
         d_lo = math.radians(s_fdm.wing_delta_min_deg) * s_fdm.wing_tau_a
         d_hi = math.radians(s_fdm.wing_delta_max_deg) * s_fdm.wing_tau_a
-    energy = c.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
     h = math.radians(_TRIM_PITCH_HALF_STEP_DEG)
     # the whole (speed, pitch) grid at once: g = speed-major index
     v = np.repeat(np.array(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
@@ -1140,6 +1199,13 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
                       for i, tb in enumerate(tables)], axis=1)
     caps = np.concatenate([t_cap[None, :] * np.minimum(ratio, 1.0), np.full((n_g, 1), 2.0 * h),
                            np.ones((n_g, len(wings)))], axis=1)
+    return a_all, r_all, tol, caps
+
+
+def _trim_readout(out, a_all, r_all, tol, caps, fdm_tol, energy, statics, pus, catalog) -> None:
+    """Solve the grid's LPs and fill ``out``: margins per speed, trimmable speeds, the least-power trims' best
+    distance, and the FDM-tolerance margins at each speed's best pitch."""
+    c = PROPULSION
     margins = margin_lps(a_all, r_all, tol, caps, 2.0)
     margins = np.nan_to_num(margins).reshape(len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
     best = {"distance": 0.0}
@@ -1195,7 +1261,6 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, static
         out["trim_pitch_at_max_distance_deg"] = best["pitch"]
         out["trim_power_at_max_distance_W"] = best["power"]
         out["trim_time_at_max_distance_s"] = best["time"]
-    return out
 
 
 def _forward_flight(f, weight, t_cap, asm, catalog) -> dict:
