@@ -86,7 +86,7 @@ def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAME
     ``save_models`` (a folder) keeps the checkpoint of every trained cell as ``<folder>/<model>/<task>/``.
     """
     out = Path(out)
-    key = {"dataset": str(data.root), "profile": profile.name, "seed": seed, "n_designs": len(data)}
+    key = {"dataset": str(Path(data.root).resolve()), "profile": profile.name, "seed": seed, "n_designs": len(data)}
     results_path = out / RESULTS
     done = _load_results(results_path, key) if resume else {}
     if not resume and results_path.exists():
@@ -147,7 +147,7 @@ def _write_report(data, profile, done, key, command, seed, out, curves, learning
 def rewrite_report(out, dataset_root, profile: Profile, *, seed: int = 0, command: str = "",
                    learning_curve_model: str = "ours") -> dict:
     """Write the report files from ``results.jsonl`` alone (no training, no data loading)."""
-    out = Path(out)
+    out, dataset_root = Path(out), Path(dataset_root).resolve()
     rows = [json.loads(line) for line in (out / RESULTS).read_text(encoding="utf-8").splitlines() if line.strip()]
     rows = [r for r in rows if r.get("dataset") == str(dataset_root) and r.get("profile") == profile.name]
     if not rows:
@@ -213,8 +213,8 @@ def _report(data, profile, done, key, command, seed) -> dict:
                             "train_seconds": row["train_seconds"]})
     counts = next((r["counts"] for r in done.values() if r.get("counts")), {})
     build = _build_command(Path(data.root))
-    return {"dataset": str(data.root), "split": {"rule": "aircraftverse.pipeline.index.split_of (sha256 of seed 0 and "
-                                                         "the design id; 70/10/20)", **counts},
+    rule = "aircraftverse.pipeline.index.split_of (sha256 of seed 0 and the design id; 70/10/20)"
+    return {"dataset": str(Path(data.root).resolve()), "split": {"rule": rule, **counts},
             "profile": profile.name, "seed": seed, "n_designs": len(data), "command": command,
             "build_command": build,
             "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, CPU only",
@@ -251,6 +251,8 @@ def _value(report, task, model, metric):
 def _fmt(v, digits=4):
     if v is None:
         return "–"
+    if v == 1.0:
+        return "> 0.999999"  # metrics are stored to 6 decimals: an R² of 1.0 is one that rounds to it
     return f"{v:.{digits + 1}f}" if 0.999 <= v < 1.0 else f"{v:.{digits}f}"
 
 
@@ -308,7 +310,7 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
                 continue
             best, bm = max(vals)
             ok = "yes" if best >= target else f"no ({best - target:+.4f})"
-            lines.append(f"| {t} | {k} | {target} | {best:.4f} | {bm} | {ok} |")
+            lines.append(f"| {t} | {k} | {target} | {_fmt(best)} | {bm} | {ok} |")
     if any(curves.values()):
         sizes = [s for s in LEARNING_CURVE_SIZES if any(s == p for c in curves.values() for p, _ in c)]
         lines += ["", f"## Learning curve ({curve_model})", "",
