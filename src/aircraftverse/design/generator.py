@@ -203,7 +203,7 @@ class ComponentChoices:
         props, motors = catalog.propellers, catalog.motors
         pairs = []
         for row in catalog.prop_motor_pairs:
-            p, m = (row.propeller, row.motor) if hasattr(row, "propeller") else (row[0], row[1])
+            p, m = row.propeller, row.motor
             if p in props and m in motors:
                 pairs.append((p, m))
         batteries = tuple(catalog.batteries)

@@ -207,18 +207,11 @@ def default_table_loader(search_dirs=()) -> Callable[[str], object]:
 
 
 def _table_from_catalog(base: str):
-    """The catalog's table for PER3 file ``base`` if the catalog is available and has it."""
-    try:
-        from ..catalog import Catalog  # type: ignore[attr-defined]
-    except ImportError:
-        return None
-    try:
-        cat = Catalog.load()
-    except Exception:  # the catalog is optional here; fall back to the PER3 folder
-        return None
-    for prop in getattr(cat, "propellers", {}).values():
-        fname = getattr(prop, "per3_file", None) or getattr(prop, "performance_file", None) or ""
-        if os.path.basename(str(fname)) == base and getattr(prop, "table", None) is not None:
+    """The catalog's table for PER3 file ``base``, or None when no catalog propeller has that file."""
+    from ..catalog import Catalog
+
+    for prop in Catalog.load().propellers.values():
+        if os.path.basename(prop.performance_file) == base and prop.table_source is not None:
             return prop.table
     return None
 
