@@ -28,7 +28,8 @@ SHARED = ROOT / ".." / "shared"
 
 
 def models(names):
-    from aircraftverse.physics import design_model, model_from_namelist_file
+    from aircraftverse.physics import model_from_namelist_file
+    from aircraftverse.pipeline.reference import design_model
 
     inp = SHARED / "reference" / "swri_fdm_example" / "fdm_input_8prop.inp"
     if inp.is_file():

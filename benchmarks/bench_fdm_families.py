@@ -33,7 +33,8 @@ def main() -> int:
     ap.add_argument("--designs", default="design_1,design_2,design_3,design_10,design_11,design_12,design_14")
     args = ap.parse_args()
 
-    from aircraftverse.physics import design_model, sweep, trim_range
+    from aircraftverse.physics import sweep, trim_range
+    from aircraftverse.pipeline.reference import design_model
 
     warnings.simplefilter("ignore")   # SLSQP's finite-difference warnings near bounds
     total = inside_total = pick_total = 0

@@ -14,7 +14,7 @@ This is the proof that a refactoring changed no output (issue #12, "Typed seams"
 * ``reference``: the seven AircraftVerse reference designs of ``../shared`` (their
   ``design_tree.json``) evaluated the same way (skipped when ``../shared`` is absent);
 * ``fly``: the ``aircraftverse fly`` path on those reference folders
-  (:func:`aircraftverse.physics.design_model`, the reference ``Mass`` and interferences;
+  (:func:`aircraftverse.pipeline.reference.design_model`, the reference ``Mass`` and interferences;
   once with the geometry stage's drag model and once with the drag areas fitted to the reference
   ``trims.npy``, as ``benchmarks/bench_fdm.py`` does) and on the SwRI example namelist: the
   hashes of ``trims.npy``, ``output.json`` and the flight record (``flight.json`` without its
@@ -135,7 +135,8 @@ def test_reference_designs_give_the_recorded_files(catalog):
 
 
 def test_fly_path_gives_the_recorded_flight_files(catalog):
-    from aircraftverse.physics import design_model, model_from_namelist_file, sweep
+    from aircraftverse.physics import model_from_namelist_file, sweep
+    from aircraftverse.pipeline.reference import design_model
 
     require_shared(REFERENCE)
     current = {}

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.physics import design_model, trim_range
+from aircraftverse.physics import trim_range
+from aircraftverse.pipeline.reference import design_model
 from aircraftverse.physics.trim import TrimProblem
 
 from physref import DESIGNS, need

@@ -90,11 +90,12 @@ def test_per3_search_knows_no_shared_folder(monkeypatch, tmp_path):
 
 
 def test_design_model_takes_read_reference_values():
-    """design_model = read the files + model_from_netlist on the values read; the deprecated
-    model_from_design gives the old (model, extras) pair."""
+    """design_model (the file-reading edge, pipeline.reference) = read the files + model_from_netlist on the
+    values read."""
     from aircraftverse.catalog import Catalog
     from aircraftverse.design.load import read_netlist
-    from aircraftverse.physics import design_model, model_from_design, model_from_netlist, read_reference
+    from aircraftverse.physics import model_from_netlist
+    from aircraftverse.pipeline.reference import design_model, read_reference
 
     folder = need(DESIGNS / "design_1")
     cat = Catalog.load()
@@ -106,10 +107,6 @@ def test_design_model_takes_read_reference_values():
     assert np.array_equal(a.model.drag_areas_m2, b.model.drag_areas_m2) and a.model.mass_kg == ref.mass_kg
     plain = model_from_netlist(read_netlist(folder), cat)
     assert plain.interferences is None and plain.model.mass_kg != ref.mass_kg
-    with pytest.warns(DeprecationWarning, match="design_model"):
-        model, extras = model_from_design(folder, catalog=cat, fit_reference_drag=True)
-    assert np.array_equal(model.drag_areas_m2, a.model.drag_areas_m2)
-    assert extras["interferences"] == 2 and set(extras["reference"]) == {"output", "trims"}
 
 
 def test_deprecated_from_namelist_still_works():

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.physics import design_model, sweep
+from aircraftverse.physics import sweep
+from aircraftverse.pipeline.reference import design_model
 
 from physref import DESIGNS, need
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.physics import design_model, sweep
+from aircraftverse.physics import sweep
+from aircraftverse.pipeline.reference import design_model
 from aircraftverse.physics.constants import FAST_SOLVER
 from aircraftverse.physics.dynamics import dynamics_of
 from aircraftverse.physics.oracle import NumpyDynamics, NumpyTrimProblem

@@ -44,7 +44,8 @@ def register(subparsers) -> None:
 def _load(path: Path):
     from ..catalog import Catalog
     from ..design.load import read_checked_netlist
-    from ..physics import model_from_namelist_file, model_from_netlist, read_reference
+    from ..physics import model_from_namelist_file, model_from_netlist
+    from ..pipeline.reference import read_reference
 
     if not path.exists():
         raise PhysicsError("no such file or folder", file=str(path))

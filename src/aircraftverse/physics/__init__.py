@@ -29,8 +29,7 @@ Example
 import warnings
 
 from .constants import DEFAULT_SETTINGS, FAST_SOLVER, FastSolverSettings, FDMSettings
-from .designs import (DesignModel, ReferenceValues, design_model, fit_drag_areas, model_from_assembly,
-                      model_from_design, model_from_netlist, read_reference)
+from .designs import DesignModel, ReferenceValues, fit_drag_areas, model_from_assembly, model_from_netlist
 from .dynamics import Accelerations, Dynamics, FlightState, Linearisation, dynamics_of
 from .family import TrimRange, trim_range, trim_ranges
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
@@ -45,9 +44,9 @@ __all__ = [
     "FDMSettings", "FastSolverSettings", "FlightReport", "FlightState", "Linearisation", "Motor", "OUTPUT_KEYS",
     "OUTPUT_UNITS", "Propeller", "ReferenceValues", "TRIMS_COLUMNS", "TRIMS_UNITS", "TrimPass", "TrimPoint",
     "TrimProblem", "TrimRange", "TrimSolution", "Wing",
-    "design_model", "dynamics_of", "fast_pass", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
-    "model_from_design", "model_from_namelist", "model_from_namelist_file", "model_from_netlist", "parse_namelist",
-    "read_fdm_output", "read_reference", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
+    "dynamics_of", "fast_pass", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
+    "model_from_namelist", "model_from_namelist_file", "model_from_netlist", "parse_namelist",
+    "read_fdm_output", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
 ]
 
 

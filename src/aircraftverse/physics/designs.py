@@ -22,17 +22,15 @@ given, else from the geometry stage's SwRI primitive drag model
 
 Entry points: :func:`model_from_assembly` (a placed design: what the pipeline has),
 :func:`model_from_netlist` (a netlist plus the already-read :class:`ReferenceValues` of an
-AircraftVerse folder), and the thin file-reading wrapper :func:`design_model` (a folder or a
-design file: reads the design, ``output.json`` and ``trims.npy``, then calls
-:func:`model_from_netlist`).
+AircraftVerse folder). Reading a design folder is the edge's job:
+:func:`aircraftverse.pipeline.reference.design_model` reads the design, ``output.json`` and
+``trims.npy``, then calls :func:`model_from_netlist`.
 """
 
 from __future__ import annotations
 
 import logging
-import warnings
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -41,8 +39,7 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_netlist", "design_model", "read_reference", "ReferenceValues",
-           "DesignModel", "model_from_design", "fit_drag_areas"]
+__all__ = ["model_from_assembly", "model_from_netlist", "ReferenceValues", "DesignModel", "fit_drag_areas"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -330,55 +327,3 @@ def model_from_netlist(netlist, catalog, *, reference: ReferenceValues = Referen
     model = model_from_assembly(asm, netlist, catalog, mass_kg=mass, drag_areas_m2=drag, settings=settings,
                                 source=source)
     return DesignModel(model, count, reference)
-
-
-def read_reference(folder) -> ReferenceValues:
-    """Read the reference ``output.json`` and ``trims.npy`` of an AircraftVerse design folder (either may be absent)."""
-    from .._io import read_json
-
-    folder = Path(folder)
-    out, trims = folder / "output.json", folder / "trims.npy"
-    return ReferenceValues(output=read_json(out) if out.is_file() else None,
-                           trims=np.load(trims) if trims.is_file() else None)
-
-
-def design_model(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
-                 count_interferences: bool = False, settings=DEFAULT_SETTINGS) -> DesignModel:
-    """Model of a design given as a folder (``design_low_level.json`` or ``design_tree.json``) or a file.
-
-    The file-reading wrapper of :func:`model_from_netlist`: reads the netlist
-    (:func:`aircraftverse.design.load.read_netlist`) and the folder's reference values
-    (:func:`read_reference`; the folder of a file is its parent); the parameters are those of
-    :func:`model_from_netlist`.
-
-    Raises
-    ------
-    PhysicsError
-        The path holds no design.
-    """
-    from ..catalog import Catalog
-    from ..design.load import read_netlist
-
-    path = Path(path)
-    if not path.exists():
-        raise PhysicsError("no such file or folder", file=str(path))
-    cat = catalog or Catalog.load()
-    netlist = read_netlist(path)
-    return model_from_netlist(netlist, cat, reference=read_reference(path if path.is_dir() else path.parent),
-                              use_reference_mass=use_reference_mass, fit_reference_drag=fit_reference_drag,
-                              count_interferences=count_interferences, settings=settings, source=str(path))
-
-
-def model_from_design(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
-                      settings=DEFAULT_SETTINGS, interferences: bool = False):
-    """Deprecated: :func:`design_model` (which returns a :class:`DesignModel`).
-
-    Returns ``(model, {"interferences": int or None, "reference": {"output": ..., "trims": ...}})``
-    as before (``reference`` has only the files the folder has).
-    """
-    warnings.warn("model_from_design is deprecated; use design_model (returns a DesignModel)", DeprecationWarning,
-                  stacklevel=2)
-    dm = design_model(path, catalog=catalog, use_reference_mass=use_reference_mass,
-                      fit_reference_drag=fit_reference_drag, count_interferences=interferences, settings=settings)
-    ref = {k: v for k, v in (("output", dm.reference.output), ("trims", dm.reference.trims)) if v is not None}
-    return dm.model, {"interferences": dm.interferences, "reference": ref}
