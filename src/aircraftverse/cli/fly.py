@@ -42,10 +42,8 @@ def register(subparsers) -> None:
 
 
 def _load(path: Path):
-    from ..catalog import Catalog
-    from ..design.load import read_checked_netlist
-    from ..physics import model_from_namelist_file, model_from_netlist
-    from ..pipeline.reference import read_reference
+    from ..physics import model_from_namelist_file
+    from ..pipeline.reference import design_model
 
     if not path.exists():
         raise PhysicsError("no such file or folder", file=str(path))
@@ -56,10 +54,7 @@ def _load(path: Path):
         if text.startswith("&"):
             return model_from_namelist_file(path), {"interferences": 0}
         raise PhysicsError("expected a design JSON, a design folder or an SwRI namelist (*.inp)", file=str(path))
-    catalog = Catalog.load()
-    netlist = read_checked_netlist(path, catalog)
-    dm = model_from_netlist(netlist, catalog, reference=read_reference(path if path.is_dir() else path.parent),
-                            count_interferences=True, source=str(path))
+    dm = design_model(path, count_interferences=True, checked=True)
     return dm.model, {"interferences": dm.interferences}
 
 

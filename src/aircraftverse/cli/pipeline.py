@@ -10,8 +10,6 @@ from ..errors import AircraftVerseError
 from ._options import MAX_POINTS, SEED, finite_float, positive_int
 from ._output import check_folder, check_image
 
-#: what a dataset folder written by ``build`` holds
-
 
 
 def _cmd_evaluate(args) -> int:

@@ -16,8 +16,7 @@ import numpy as np
 from ..errors import GeometryBuildError
 from . import partshape as ps
 from .assembly import Assembly, Part
-from .partshape import shape_key
-from .shapes import PER_DESIGN_KINDS
+from .partshape import PER_DESIGN_KINDS, shape_key
 
 KEY_DIGITS = 9
 """Decimals of the dimensions B-rep solids are built from and cached by (:func:`.partshape.shape_key`)."""

@@ -40,6 +40,9 @@ HUB_SLEEVE_LENGTH = 25.0
 """Hub sleeve length past each mating face [mm]."""
 HUB_SLEEVE_OD = 14.6
 """Hub sleeve outer diameter [mm]."""
+PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
+"""Kinds cheap to build or nearly unique per design (tube lengths, wing sections): shared within one
+assembly only, so that they never push the costly shapes out of the process caches."""
 Y_AXIS = (0.0, 1.0, 0.0)
 Z_AXIS = (0.0, 0.0, 1.0)
 

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import GeometryBuildError
 from . import partshape as ps
 from .assembly import Assembly, Part
-from .partshape import fuselage_centroid_mm, shape_key
+from .partshape import PER_DESIGN_KINDS, fuselage_centroid_mm, shape_key
 
 __all__ = [
     "PartMesh", "assembly_manifolds", "cached_local_manifold", "fuselage_centroid_mm", "local_manifold",
@@ -138,9 +138,6 @@ def local_manifold(part: Part, prop_blades: bool = False):
 MESH_CACHE_SIZE = 512
 """Local part manifolds kept per process (LRU) by :func:`shape_key`: hubs, motors, flanges, fuselages
 repeat within and across designs; a cached manifold is the one a fresh build gives (same inputs)."""
-PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
-"""Kinds cheap to build or nearly unique per design (tube lengths, wing sections): shared within one
-assembly only, so that they never push the costly shapes out of the process caches."""
 _MESH_CACHE: OrderedDict = OrderedDict()
 
 

@@ -1,7 +1,7 @@
 """``Geom.stp``: a design's STEP AP214 assembly, each distinct part shape written once.
 
 Layout (what :func:`read_step` and any AP214 reader see): an assembly product ``UAV_ASM``; one product
-per distinct local solid (:func:`.shapes.shape_key`, named ``kind:choice``) holding its
+per distinct local solid (:func:`.partshape.shape_key`, named ``kind:choice``) holding its
 ``ADVANCED_BREP_SHAPE_REPRESENTATION``; one ``NEXT_ASSEMBLY_USAGE_OCCURRENCE`` per netlist instance,
 named as the instance (``Motor_3``), whose ``ITEM_DEFINED_TRANSFORMATION`` places the shape at the
 part's Creo frame (mm). Creo writes one product per instance instead; :func:`read_step` reads both.

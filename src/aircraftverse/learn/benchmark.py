@@ -18,6 +18,7 @@ import numpy as np
 
 from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
+from ..pipeline.store import BUILD_INFO
 from .data import LearningSet
 from .models import MODEL_NAMES, Profile, applies_to, is_torch_model
 from .tasks import TASKS, Task
@@ -229,7 +230,7 @@ def _report(data, profile, done, key, command, seed) -> dict:
 def _build_command(root: Path) -> str:
     """The ``aircraftverse build`` command of a dataset written by build (from its ``build.json``), or ''."""
     try:
-        spec = json.loads((root / "build.json").read_text(encoding="utf-8"))["spec"]
+        spec = json.loads((root / BUILD_INFO).read_text(encoding="utf-8"))["spec"]
     except (OSError, ValueError, KeyError, TypeError):
         return ""
     words = ["aircraftverse build", f"--n {spec['n']}", f"--seed {spec['seed']}", f"--out {root.name}"]

@@ -16,6 +16,7 @@ from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from ..pipeline.record import failed_mask
+from ..pipeline.store import LEARN_CACHE
 from .tasks import TASKS
 
 #: ``output.json`` keys kept as labels: the columns of the tasks
@@ -219,7 +220,7 @@ def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> Lea
 
 
 #: the inputs cache of a dataset folder (one file per set of designs and code version)
-CACHE_DIR = "learn_cache"
+CACHE_DIR = LEARN_CACHE
 _INPUT_FILES = (TREE, SEQ, LOW_LEVEL)
 
 

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -53,7 +53,8 @@ from ..geometry.partshape import (HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, Box, Cylinde
                                   shape_key)
 from ..geometry.partshape import describe as describe_shape
 from ..geometry.partshape import fuselage as fuselage_shape
-from ..geometry.shapes import fuselage_centroid_mm, local_manifold, manifold_arrays
+from ..geometry.partshape import fuselage_centroid_mm
+from ..geometry.shapes import local_manifold, manifold_arrays
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 from ._lp import margin_lp, margin_lps
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
@@ -556,7 +557,7 @@ def _body_drag(asm, cg) -> tuple[np.ndarray, np.ndarray]:
             axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
             length = 1.5 * d["length"] * 1e-3
             axes.append(axis)
-            dias.append(d.get("can_diameter", 30.0) * 1e-3)
+            dias.append(d["can_diameter"] * 1e-3)
             lengths.append(length)
             mids.append(fr.origin * 1e-3 - (0.025 * d["length"] * 1e-3 + 0.5 * length) * axis)
             groups.append(1)
@@ -565,7 +566,7 @@ def _body_drag(asm, cg) -> tuple[np.ndarray, np.ndarray]:
             cos = np.abs(fr.x)
             fus_term += cos * math.pi * dia * dia / 4.0 + (1.0 - cos) * (length + dia) * dia
         elif p.kind in ("side_flange", "axial_flange"):
-            flange_area.append((d.get("box", 30.0) * 1e-3) ** 2)
+            flange_area.append((d["box"] * 1e-3) ** 2)
             flange_at.append(fr.origin * 1e-3)
     terms = np.zeros((3, 6))
     terms[:, 0], terms[:, 4], terms[:, 5] = 1.0, fus_term, sum(flange_area)
@@ -656,11 +657,41 @@ def features(tree: DesignTree, netlist=None, catalog=None, *, assembly=None) -> 
     return np.array([f[name] for name in FEATURE_NAMES], dtype=np.float64)
 
 
+@dataclass
 class _Design:
-    """What the feature sections share: the design, its placed parts and the figures one section hands on."""
+    """What the feature sections share: the design and its placed parts, then the figures each section hands on
+    (in section order: masses, battery, static propulsion, layout, CG)."""
 
-    def __init__(self, tree, netlist, catalog, asm):
-        self.tree, self.netlist, self.catalog, self.asm = tree, netlist, catalog, asm
+    tree: DesignTree
+    netlist: object
+    catalog: object
+    asm: object
+    # _masses
+    tubes: list = field(default_factory=list)
+    tube_len: np.ndarray = None          # [m]
+    fus: list = field(default_factory=list)
+    fus_mass: float = 0.0                # [kg]
+    printed: list = field(default_factory=list)
+    printed_masses: list = field(default_factory=list)  # [kg]
+    wing_masses: list = field(default_factory=list)     # [kg]
+    mass: float = 0.0                    # the mass estimate [kg]
+    weight: float = 0.0                  # [N]
+    # _battery
+    volt: float = 0.0                    # [V]
+    # _static_propulsion
+    pus: list = field(default_factory=list)
+    centres: np.ndarray = None           # rotor centres (n, 3) [m]
+    eff: np.ndarray = None               # unit thrust directions (n, 3)
+    up: np.ndarray = None                # their upward components (n,)
+    statics: list = field(default_factory=list)
+    t_max: np.ndarray = None             # static thrust (n,) [N]
+    # _layout
+    radii: np.ndarray = None             # propeller radii (n,) [m]
+    # _cg_inertia_drag
+    cg: np.ndarray = None                # [m]
+    inertia: np.ndarray = None           # (Ixx, Iyy, Izz) of point masses [kg m^2]
+    drag_areas: np.ndarray = None        # [m^2]
+    drag_centre: np.ndarray = None       # [m]
 
 
 def _compute(tree, netlist, catalog, asm) -> dict:

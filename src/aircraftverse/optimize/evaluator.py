@@ -191,10 +191,6 @@ class Evaluator:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def is_known(self, digest: str) -> bool:
-        """Whether a design with this hash was evaluated in this run."""
-        return digest in self.by_hash
-
     def run(self, candidates: list[Candidate],
             on_result: Callable[[Evaluation], None] | None = None) -> list[Evaluation]:
         """Evaluate the candidates (each at most once per design); results in candidate order."""

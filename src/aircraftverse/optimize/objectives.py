@@ -21,6 +21,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..design.generator import DEFAULT_CONFIG
 from ..errors import AircraftVerseError
 from .metrics import ALIASES, METRICS, DesignMetrics, Metric, Sense, find_metric
 
@@ -29,8 +30,8 @@ Op = Literal["<=", ">=", "==", "!=", "<", ">", "in", "not in"]
 #: the violation of a design whose evaluation failed (worse than any real violation)
 FAILED_VIOLATION = 1e9
 #: grammar limits on the counts after symmetry expansion (the generator's rejection limits)
-GRAMMAR_PROPS = (1, 16)
-GRAMMAR_WINGS = (0, 12)
+GRAMMAR_PROPS = (DEFAULT_CONFIG.min_props, DEFAULT_CONFIG.max_props)
+GRAMMAR_WINGS = (DEFAULT_CONFIG.min_wings, DEFAULT_CONFIG.max_wings)
 #: most objectives at once
 MAX_OBJECTIVES = 3
 
@@ -225,7 +226,6 @@ class Constraint:
         return self.violation(m) == 0.0
 
 
-_OPS = ("<=", ">=", "==", "!=", "<", ">")
 _CMP = re.compile(rf"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(<=|>=|==|!=|=|<|>)\s*({_NUMBER})\s*$")
 _RANGE = re.compile(rf"^\s*({_NUMBER})\s*(<=|<)\s*([A-Za-z_][A-Za-z0-9_]*)\s*(<=|<)\s*({_NUMBER})\s*$")
 _SET = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(not\s+in|in|==|!=|=)\s*([A-Za-z0-9_.,\s|]+?)\s*$")

@@ -198,6 +198,7 @@ def write_dataset_files(root) -> None:
     """``index.parquet``, ``splits.json`` and ``figures/summary.png`` from the run's records (as ``build``)."""
     import pandas as pd
 
+    from ..pipeline.finalize import FIGURE
     from ..pipeline.index import index_rows, write_index, write_splits
     from ..pipeline.stats import summary_figure
 
@@ -205,4 +206,4 @@ def write_dataset_files(root) -> None:
     write_index(root, rows)
     write_splits(root, rows)
     if rows:
-        summary_figure(pd.DataFrame(rows), Path(root) / "figures" / "summary.png")
+        summary_figure(pd.DataFrame(rows), Path(root) / FIGURE)

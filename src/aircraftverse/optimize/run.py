@@ -20,6 +20,7 @@ from .. import __version__
 from .._io import write_atomic
 from ..design.generator import MAX_DESIGNS
 from ..errors import AircraftVerseError
+from ..pipeline.store import FIGURES_DIR, INDEX, RECORDS_DIR, SPLITS
 from .history import HISTORY, History
 from .objectives import SearchProblem
 from .report import BEST, CONVERGENCE, PARETO, BestDesign
@@ -28,7 +29,7 @@ Method = Literal["evolve", "random"]
 METHODS = ("evolve", "random")
 RUN_FILE = "optimize.json"
 #: what an optimize run writes in its folder (anything else there is refused)
-RUN_ENTRIES = ("records", "index.parquet", "splits.json", "figures", RUN_FILE, HISTORY, BEST)
+RUN_ENTRIES = (RECORDS_DIR, INDEX, SPLITS, FIGURES_DIR, RUN_FILE, HISTORY, BEST)
 #: smallest population of the evolutionary search
 MIN_POPULATION = 4
 #: largest automatic population

@@ -139,7 +139,3 @@ def _segment_paths(tree: n.DesignTree) -> list[FieldPath]:
         walk(("hub", f), getattr(tree.hub, f))
     return out
 
-
-def count_segments(tree: n.DesignTree) -> int:
-    """Number of distinct segment nodes of the tree."""
-    return len(_segment_paths(tree))

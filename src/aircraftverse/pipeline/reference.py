@@ -26,13 +26,14 @@ def read_reference(folder) -> ReferenceValues:
 
 
 def design_model(path, *, catalog=None, use_reference_mass: bool = True, fit_reference_drag: bool = False,
-                 count_interferences: bool = False, settings=DEFAULT_SETTINGS) -> DesignModel:
+                 count_interferences: bool = False, settings=DEFAULT_SETTINGS, checked: bool = False) -> DesignModel:
     """Model of a design given as a folder (``design_low_level.json`` or ``design_tree.json``) or a file.
 
     The file-reading wrapper of :func:`model_from_netlist`: reads the netlist
     (:func:`aircraftverse.design.load.read_netlist`) and the folder's reference values
     (:func:`read_reference`; the folder of a file is its parent); the parameters are those of
-    :func:`model_from_netlist`.
+    :func:`model_from_netlist`. ``checked`` validates the design first
+    (:func:`aircraftverse.design.load.read_checked_netlist`), as the command line does.
 
     Raises
     ------
@@ -40,13 +41,13 @@ def design_model(path, *, catalog=None, use_reference_mass: bool = True, fit_ref
         The path holds no design.
     """
     from ..catalog import Catalog
-    from ..design.load import read_netlist
+    from ..design.load import read_checked_netlist, read_netlist
 
     path = Path(path)
     if not path.exists():
         raise PhysicsError("no such file or folder", file=str(path))
     cat = catalog or Catalog.load()
-    netlist = read_netlist(path)
+    netlist = read_checked_netlist(path, cat) if checked else read_netlist(path)
     return model_from_netlist(netlist, cat, reference=read_reference(path if path.is_dir() else path.parent),
                               use_reference_mass=use_reference_mass, fit_reference_drag=fit_reference_drag,
                               count_interferences=count_interferences, settings=settings, source=str(path))
