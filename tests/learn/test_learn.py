@@ -195,6 +195,16 @@ def test_build_with_the_generation_filter(small_dataset, tmp_path, capsys):
     assert all((r["hover_probability"] >= threshold) == r["accepted"] for r in rows)
     info = json.loads((out / "build.json").read_text())
     assert info["screening"]["accepted"] == 8 and info["spec"]["recall"] == 0.9
+    assert info["spec"]["filter_sha256"] == load_filter(ck, 0.9).fingerprint
+    same = tmp_path / "hover_again"   # the fingerprint follows the model, not the training time
+    assert main(["train", "--data", str(small_dataset), "--task", "hover", "--model", "ours", "--out", str(same),
+                 "-q"]) == 0
+    assert load_filter(same, 0.9).fingerprint == info["spec"]["filter_sha256"]
+    # a checkpoint retrained at the same path is another filter: resuming with it would mix two screenings
+    assert main(["train", "--data", str(small_dataset), "--task", "hover", "--model", "ours", "--out", str(ck),
+                 "--seed", "1", "--force", "-q"]) == 0
+    capsys.readouterr()
+    _one_line_error(capsys, [*argv, "--resume"], "filter_sha256")
     # the filter needs a hover classifier
     mass = tmp_path / "mass"
     assert main(["train", "--data", str(small_dataset), "--task", "mass", "--model", "gbm", "--out", str(mass),

@@ -103,7 +103,8 @@ def _cmd_build(args) -> int:
     spec = BuildSpec(n=args.n, seed=args.seed, points=args.points, turns=not args.no_turns,
                      min_props=args.min_props, max_props=args.max_props, max_wings=args.max_wings,
                      hubs=tuple(hub_name(h) for h in args.hubs or ()), artifacts=parse_artifacts(args.artifacts),
-                     filter=str(Path(args.filter).resolve()) if args.filter else "", recall=args.recall)
+                     filter=str(Path(args.filter).resolve()) if args.filter else "", recall=args.recall,
+                     filter_sha256=screen.fingerprint if screen else "")
     result = build(spec, root, workers=args.workers, scheduler=args.scheduler, resume=args.resume, quiet=args.quiet,
                    screen=screen)
     print(result.summary_line())

@@ -89,6 +89,10 @@ class _Prim:
     points: np.ndarray  # (k, 3) CAD points whose projections span the silhouette
     counts: bool = True  # False: shields only (wings)
     sphere_r: float = 0.0  # capsule: the points are sphere centres of this radius
+    part_kind: str = ""  # the assembly part's kind (tube, motor, ...)
+
+
+_NO_POINTS = np.zeros((0, 3))
 
 
 def _cylinder_points(c0, axis, d, length):
@@ -109,12 +113,13 @@ def _box_prim(name, frame, center_local, size, counts=True):
     return _Prim(name, "box", c, rot, np.asarray(size, float), pts, counts)
 
 
-def _primitive(p: Part) -> _Prim | None:
+def _primitive(p: Part, silhouettes: bool = True) -> _Prim | None:
     f, d = p.frame, p.dims
     if p.kind == "tube":
         length = max(d["length"], 1e-3)
         return _Prim(p.name, "cyl", f.origin + f.z * length / 2, np.column_stack([f.x, f.y, f.z]),
-                     np.array([d["od"], length]), _cylinder_points(f.origin, f.z, d["od"], length))
+                     np.array([d["od"], length]),
+                     _cylinder_points(f.origin, f.z, d["od"], length) if silhouettes else _NO_POINTS)
     if p.kind == "motor":
         t = np.asarray(p.info["thrust_axis"], float)
         t = t / np.linalg.norm(t)
@@ -123,7 +128,7 @@ def _primitive(p: Part) -> _Prim | None:
         start = f.origin - 0.025 * d["length"] * t
         axis = -t
         return _Prim(p.name, "cyl", start + axis * length / 2, np.column_stack([f.x, f.y, axis]),
-                     np.array([dia, length]), _cylinder_points(start, axis, dia, length))
+                     np.array([dia, length]), _cylinder_points(start, axis, dia, length) if silhouettes else _NO_POINTS)
     if p.kind in ("side_flange", "axial_flange"):
         box = d["box"]
         return _box_prim(p.name, f, (0.0, 0.55 * box, 0.0), (box / 2, 1.1 * box, box / 2))
@@ -372,9 +377,44 @@ def _shield_factors(prims: list[_Prim], w: np.ndarray) -> np.ndarray:
     return factor
 
 
-def primitives(asm: Assembly) -> list[_Prim]:
-    """The drag primitives of an assembly (parts without drag or shielding are left out)."""
-    return [pr for pr in (_primitive(p) for p in asm.parts) if pr is not None]
+def primitives(asm: Assembly, silhouettes: bool = True) -> list[_Prim]:
+    """The drag primitives of an assembly (parts without drag or shielding are left out); without
+    ``silhouettes`` the cylinders carry no outline points (enough for their free-stream Cd·A)."""
+    out = []
+    for p in asm.parts:
+        pr = _primitive(p, silhouettes)
+        if pr is not None:
+            pr.part_kind = p.kind
+            out.append(pr)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class FreeDrag:
+    """The primitives' drag without the shielding: what :func:`drag_areas` computes before its costly part.
+
+    ``cda_by_kind_m2`` maps a part kind to the free-stream Cd·A of its counted primitives in the three wind
+    cases (x, y, z) [m²]; ``center_m`` is the forward case's centre weighted by the free Cd·A, wings included,
+    as :func:`drag_areas` weighs the shielded ones [m].
+    """
+
+    cda_by_kind_m2: dict
+    center_m: np.ndarray
+
+
+def free_drag(asm: Assembly) -> FreeDrag:
+    """The :class:`FreeDrag` of an assembly (no silhouettes: about a fifth of :func:`drag_areas`' time)."""
+    prims = primitives(asm, silhouettes=False)
+    by_kind: dict[str, np.ndarray] = {}
+    center = np.zeros(3)
+    for case, w in _WIND.items():
+        free = np.array([_free_cda(pr, w) for pr in prims])
+        for pr, a in zip(prims, free):
+            if pr.counts:
+                by_kind.setdefault(pr.part_kind, np.zeros(3))[case] += a
+        if case == 0 and len(prims) and free.sum() > 0:
+            center = (free[:, None] * np.array([pr.center for pr in prims])).sum(axis=0) / free.sum() * 1e-3
+    return FreeDrag(by_kind, center)
 
 
 def drag_areas(asm: Assembly) -> DragAreas:

@@ -15,9 +15,10 @@ Approximations (documented so that nobody mistakes them for the pipeline's label
   (:data:`MATERIALS`): within ≈ 0.2 % of the stage's mass. The CG puts every part at the centroid of
   its shape (closed form for boxes, discs, motors, hubs and the fuselage; the few flange and cargo-case
   shapes meshed once each), so a design's row never depends on the designs computed before it.
-* Body drag: per-axis drag areas from the part primitives of :mod:`aircraftverse.geometry.drag`
-  (tubes and motor cans as cylinders, flanges as plates) with coefficients fitted to that model
-  (the shielding is in them), acting at the drag-weighted centre of the primitives.
+* Body drag: per-axis drag areas from the free-stream Cd·A of the primitives of
+  :mod:`aircraftverse.geometry.drag` (its own formulas, without the costly shielding), combined per part
+  group with coefficients fitted to the stage's shielded areas, acting at the free Cd·A-weighted centre of
+  the primitives, wings included (as the stage weighs them).
 * The motor limits are the FDM's warnings: current ≤ MAX_CURRENT and current × battery voltage ≤
   MAX_POWER.
 * Static propulsion: each motor at full throttle (ESC output = battery voltage, the mean of the
@@ -49,6 +50,7 @@ from ..errors import GeometryBuildError
 from ..geometry.massprops import DEFAULT_MATERIALS as _GEOMETRY_MATERIALS
 from ..geometry.massprops import mesh_mass_properties
 from ..geometry.constants import HUB_CONNECTOR_RADIUS
+from ..geometry.drag import free_drag
 from ..geometry.partshape import (HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, Box, Cylinder, capsule_below, hub_directions,
                                   shape_key)
 from ..geometry.partshape import describe as describe_shape
@@ -56,6 +58,7 @@ from ..geometry.partshape import fuselage as fuselage_shape
 from ..geometry.partshape import fuselage_centroid_mm
 from ..geometry.shapes import local_manifold, manifold_arrays
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
+from ._atspeed import rotor_tables
 from ._lp import margin_lp, margin_lps
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 
@@ -150,6 +153,12 @@ _TRIM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 5
 _TRIM_PITCHES_DEG = tuple(float(d) for d in range(-90, 91, 10))
 #: each LP may move the pitch by up to half the grid step (gravity linearised in the pitch) [deg]
 _TRIM_PITCH_HALF_STEP_DEG = 5.0
+#: pitch offsets [deg] of the finer search around each speed's best grid pitch (designs with wings), and the
+#: half-width of each of its LPs' pitch intervals [deg]
+_TRIM_REFINE_OFFSETS_DEG = (-7.5, -5.0, -2.5, 0.0, 2.5, 5.0, 7.5)
+_TRIM_REFINE_HALF_STEP_DEG = 1.25
+#: the finer search is made at the speeds whose grid margin is at least this [-]
+_TRIM_REFINE_FROM = 0.5
 #: the speeds whose margins are features of their own
 _TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
 #: the speeds whose FDM-tolerance margins are features of their own
@@ -257,11 +266,12 @@ FEATURES: tuple = (
     ("hover_alloc_motor_ratio_max", "-", "largest motor current / MAX_CURRENT in that allocation"),
     ("hover_alloc_battery_ratio", "-", "battery current of that allocation / continuous limit"),
     ("ff_drag_area_m2", "m^2", "forward drag area estimate: fuselage frontal area, cargo case, propulsors"),
-    ("body_drag_area_x_m2", "m^2", "body drag area along x from the part primitives (tubes and motor cans: "
-                                   "cross-flow and end faces, flanges; coefficients fitted to geometry.drag)"),
+    ("body_drag_area_x_m2", "m^2", "body drag area along x: the primitives' free-stream Cd·A per part group "
+                                   "(geometry.drag.free_drag), coefficients fitted to the shielded areas"),
     ("body_drag_area_y_m2", "m^2", "the same along y"),
     ("body_drag_area_z_m2", "m^2", "the same along z"),
-    ("drag_centre_dx_m", "m", "x of the body drag centre (drag-weighted primitives, forward case) minus the CG's"),
+    ("drag_centre_dx_m", "m", "x of the body drag centre (free Cd·A-weighted primitives, wings included, forward "
+                              "case) minus the CG's"),
     ("drag_centre_dz_m", "m", "z of that drag centre minus the CG's (CAD z down)"),
     ("inertia_xx_kg_m2", "kg*m^2", "roll inertia about the estimated CG (parts as point masses)"),
     ("inertia_yy_kg_m2", "kg*m^2", "pitch inertia (idem)"),
@@ -279,7 +289,7 @@ FEATURES: tuple = (
     ("trim_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
     ("trim_max_distance_m", "m", "largest speed x 0.8 capacity / current of the least-power trim allocation"),
     ("trim_speed_at_max_distance_m_s", "m/s", "speed of that distance"),
-    ("trim_pitch_at_max_distance_deg", "deg", "body pitch of that trim (grid value)"),
+    ("trim_pitch_at_max_distance_deg", "deg", "body pitch of that trim (the centre of its LP's pitch interval)"),
     ("trim_power_at_max_distance_W", "W", "electrical power of that trim (static propeller curves)"),
     ("trim_time_at_max_distance_s", "s", "flight time of that trim"),
     *((f"trim_fdm_margin_v{int(v)}", "-", f"trim LP margin at {int(v)} m/s (best grid pitch of trim_margin) with the "
@@ -292,6 +302,9 @@ FEATURES: tuple = (
     ("trim_fdm_near_margin_max", "-", "trim_fdm_margin_max with 10 x the FDM's tolerance (the CG and drag centre "
                                       "are estimates)"),
     ("trim_fdm_near_n_speeds", "-", "grid speeds of 2-50 m/s whose margin at 10 x the FDM's tolerance is at least 1"),
+    ("trim_fdm_near_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
+    ("trim_fdm_near_max_distance_m", "m", "largest speed x flight time of the least-power trims at 10 x the FDM's "
+                                          "tolerance"),
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 #: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
@@ -301,12 +314,15 @@ PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES
 BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}
 _HUB_CODES = {name: i for i, name in enumerate(HUB_TYPES)}
-#: body drag area [m^2] per unit primitive term (fitted to geometry.drag on 3,000 designs; the shielding is in
-#: the coefficients), rows x, y, z: constant (fuselage, cargo case), tube cross-flow d·L·sin³, motor-can
-#: cross-flow, motor-can end face, fuselage side/front area, flange plate
-_DRAG_COEF = np.array([[0.0415, 0.7052, 0.3241, 0.8917, 0.0, 0.063],
-                       [0.0881, 0.5302, 0.2215, 0.5829, 0.0438, 0.3822],
-                       [0.0638, 0.999, 0.761, 0.9927, 0.0, 0.0]])
+#: the part kinds whose free-stream Cd·A (geometry.drag.free_drag) are the drag-area model's terms
+DRAG_AREA_GROUPS: dict = {"tube": ("tube",), "motor": ("motor",), "flange": ("side_flange", "axial_flange"),
+                          "fuselage": ("fuselage",)}
+#: body drag area [m^2] per unit free Cd·A of each group and the constant (cargo case and shielding), rows
+#: x, y, z: least squares against the geometry stage's shielded areas (tools/fit_drag_areas.py, 2,400 training
+#: designs of the 20,000-design dataset)
+_DRAG_AREA_COEF = np.array([[0.909, 0.5536, 0.698, 0.4247, 0.0369],
+                            [0.723, 0.3829, 1.0902, 0.9155, 0.0331],
+                            [0.8989, 0.791, 0.3388, 0.7321, 0.018]])
 
 
 @dataclass(frozen=True)
@@ -532,66 +548,25 @@ def _tube_hits(centres, axes, radii, p0, p1) -> int:
     return int(np.count_nonzero(cross & inside))
 
 
-def _body_drag(asm, cg) -> tuple[np.ndarray, np.ndarray]:
-    """(drag areas along x, y, z [m^2], drag centre [m]) of the part primitives, after geometry.drag's model.
+def drag_area_terms(free) -> np.ndarray:
+    """(3, groups + 1) terms of the drag-area model: each :data:`DRAG_AREA_GROUPS` group's free Cd·A per wind
+    case and a constant 1 (``free``: a :class:`aircraftverse.geometry.drag.FreeDrag`)."""
+    out = np.ones((3, len(DRAG_AREA_GROUPS) + 1))
+    for g, kinds in enumerate(DRAG_AREA_GROUPS.values()):
+        out[:, g] = sum((free.cda_by_kind_m2.get(k, np.zeros(3)) for k in kinds), np.zeros(3))
+    return out
 
-    Tubes and motor cans (1.5 × length behind the motor, as geometry.drag) are cylinders with a sin³
-    cross-flow law and an end face; flanges plates; the fuselage and cargo case, nearly the same in every
-    design, sit mostly in the constant. Coefficients :data:`_DRAG_COEF`. The centre is the forward case's
-    drag-weighted mean of the primitives (the constant at the fuselage, else at the CG).
+
+def _body_drag(asm, cg) -> tuple[np.ndarray, np.ndarray]:
+    """(drag areas along x, y, z [m^2], drag centre [m]) after geometry.drag's model, without its shielding.
+
+    The areas combine the primitives' free-stream Cd·A per part group (:data:`_DRAG_AREA_COEF`: the
+    shielding and the constant parts are in the coefficients); the centre is the free Cd·A-weighted centre
+    of the primitives, wings included, as the stage weighs its shielded ones (median error about 5 mm).
     """
-    axes, dias, lengths, mids, groups = [], [], [], [], []
-    flange_area, flange_at = [], []
-    fus_term = np.zeros(3)
-    for p in asm.parts:
-        d, fr = p.dims, p.frame
-        if p.kind == "tube":
-            length = max(d["length"], 1e-3) * 1e-3
-            axes.append(fr.z)
-            dias.append(d["od"] * 1e-3)
-            lengths.append(length)
-            mids.append(fr.origin * 1e-3 + 0.5 * length * fr.z)
-            groups.append(0)
-        elif p.kind == "motor":
-            axis = np.asarray(p.info["thrust_axis"], dtype=float)
-            axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
-            length = 1.5 * d["length"] * 1e-3
-            axes.append(axis)
-            dias.append(d["can_diameter"] * 1e-3)
-            lengths.append(length)
-            mids.append(fr.origin * 1e-3 - (0.025 * d["length"] * 1e-3 + 0.5 * length) * axis)
-            groups.append(1)
-        elif p.kind == "fuselage":
-            length, dia = d["length"] * 1e-3, 0.5 * (d["horz_diameter"] + d["vert_diameter"]) * 1e-3
-            cos = np.abs(fr.x)
-            fus_term += cos * math.pi * dia * dia / 4.0 + (1.0 - cos) * (length + dia) * dia
-        elif p.kind in ("side_flange", "axial_flange"):
-            flange_area.append((d["box"] * 1e-3) ** 2)
-            flange_at.append(fr.origin * 1e-3)
-    terms = np.zeros((3, 6))
-    terms[:, 0], terms[:, 4], terms[:, 5] = 1.0, fus_term, sum(flange_area)
-    weight_x, centre_x = [np.zeros(0)], [np.zeros((0, 3))]
-    if axes:
-        cos = np.abs(np.array(axes))                                      # (k, 3) per wind axis
-        dia, length, motor = np.array(dias), np.array(lengths), np.array(groups) == 1
-        cross = np.sqrt(np.clip(1.0 - cos**2, 0.0, 1.0)) ** 3 * (dia * length)[:, None]
-        end = cos * (math.pi * dia * dia / 4.0)[:, None] * motor[:, None]
-        terms[:, 1] = cross[~motor].sum(axis=0)
-        terms[:, 2] = cross[motor].sum(axis=0)
-        terms[:, 3] = end.sum(axis=0)
-        weight_x.append(np.where(motor, _DRAG_COEF[0, 2], _DRAG_COEF[0, 1]) * cross[:, 0]
-                        + _DRAG_COEF[0, 3] * end[:, 0])
-        centre_x.append(np.array(mids))
-    if flange_area:
-        weight_x.append(_DRAG_COEF[0, 5] * np.array(flange_area))
-        centre_x.append(np.array(flange_at))
-    areas = np.einsum("ag,ag->a", _DRAG_COEF, terms)
-    w = np.concatenate(weight_x)
-    pts = np.vstack(centre_x)
-    fus = asm.of_kind("fuselage")
-    w = np.maximum(np.r_[w, areas[0] - w.sum()], 0.0)
-    pts = np.vstack([pts, fus[0].frame.origin * 1e-3 if fus else np.asarray(cg)])
-    centre = (w[:, None] * pts).sum(axis=0) / w.sum() if w.sum() > 0 else np.asarray(cg, dtype=float)
+    free = free_drag(asm)
+    areas = np.maximum(np.einsum("cg,cg->c", _DRAG_AREA_COEF, drag_area_terms(free)), 0.0)
+    centre = free.center_m if np.any(free.center_m) else np.asarray(cg, dtype=float)
     return areas, centre
 
 
@@ -993,13 +968,13 @@ def _physics(f: dict, d: _Design) -> None:
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
-    omega_cap = np.array([c_[2] for c_ in caps])
     spin = np.array([pu.direction for pu in pus], dtype=float)
     arms = d.centres - d.cg
     f.update(_hover_allocation(arms, d.eff, spin, t_cap, q_per_t, d.weight, statics, pus, catalog, f))
     f.update(_forward_flight(f, d.weight, t_cap, d.asm, catalog))
-    f.update(_trim_margins(f, d.weight, arms, d.eff, spin, t_cap, omega_cap, q_per_t, statics, pus, d.asm, catalog,
-                           d.cg, d.drag_areas, d.drag_centre - d.cg, _fdm_tolerances(d.mass, d.inertia)))
+    tables = rotor_tables(catalog, [(pu.motor_choice, pu.propeller_choice) for pu in pus], volt) if volt > 0 else []
+    f.update(_trim_margins(f, d.weight, arms, d.eff, spin, t_cap, q_per_t, statics, tables, d.asm, catalog, d.cg,
+                           d.drag_areas, d.drag_centre - d.cg, _fdm_tolerances(d.mass, d.inertia)))
 
 
 #: body pitch of the tilted hover margins [deg] (the FDM's trims pitch the body; tilted rotors need it)
@@ -1136,37 +1111,95 @@ def _electric(thrusts, statics, pus, catalog) -> tuple[float, float, float]:
     return cur, pw, ratio
 
 
-def _trim_margins(f, weight, arms, axes, spin, t_cap, omega_cap, q_per_t, statics, pus, asm, catalog, cg,
-                  drag_areas, drag_arm, fdm_tol) -> dict:
+def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, asm, catalog, cg, drag_areas,
+                  drag_arm, fdm_tol) -> dict:
     """Forward-flight trim LPs: over a (speed, pitch) grid, can the rotors and the wings' controls balance
     weight (with the turn's centripetal load), body drag and wing forces, moments included?
 
-    Body drag: the primitives' drag areas acting at their drag centre (``drag_arm`` from the CG). The grid's
-    LPs use the loose tolerances of the hover LPs; at each speed's best pitch the LP is solved again as the
-    FDM judges a trim (``fdm_tol``: every acceleration within 0.01).
+    Body drag: the primitives' drag areas acting at their drag centre (``drag_arm`` from the CG). Rotor thrust
+    caps and the current of a trim's thrusts come from each rotor's table at its axial inflow
+    (:mod:`aircraftverse.learn._atspeed`: the FDM's motor model). The grid's LPs use the loose tolerances of the
+    hover LPs; at each speed's best pitch the LP is solved again as the FDM judges a trim (``fdm_tol``: every
+    acceleration within 0.01) and at 10 x that tolerance.
     """
     keys = [f"trim_margin_v{int(v)}" for v in _TRIM_MARGIN_SPEEDS] + [
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
         "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
         "trim_time_at_max_distance_s", *(f"trim_fdm_margin_v{int(v)}" for v in _TRIM_FDM_SPEEDS),
         "trim_fdm_margin_max", "trim_fdm_n_speeds", "trim_fdm_max_speed_m_s", "trim_fdm_max_distance_m",
-        "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds"]
+        "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds", "trim_fdm_near_max_speed_m_s",
+        "trim_fdm_near_max_distance_m"]
     out = dict.fromkeys(keys, 0.0)
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         return out
-    a_all, r_all, tol, caps = _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, catalog, cg,
-                                         drag_areas, drag_arm)
+    def grid(speeds, pitches_rad, half_step_rad):
+        return _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds,
+                          pitches_rad, half_step_rad)
+
+    n_s, n_p = len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG)
+    coarse = grid(np.repeat(_TRIM_SPEEDS, n_p), np.tile(np.radians(_TRIM_PITCHES_DEG), n_s),
+                  math.radians(_TRIM_PITCH_HALF_STEP_DEG))
+    margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0)).reshape(n_s, n_p)
+    rows = np.arange(n_s) * n_p + np.argmax(margins, axis=1)
+    best, top = coarse.take(rows), margins.max(axis=1)
+    speeds = np.asarray(_TRIM_SPEEDS)
+    near = np.flatnonzero((top >= _TRIM_REFINE_FROM) & (speeds > 0))
+    if asm.wings and len(near):
+        # wing lift is far from linear over a grid step: search finer pitches around the best of each speed
+        # that is near a trim
+        offsets = np.radians(_TRIM_REFINE_OFFSETS_DEG)
+        n_o = len(offsets)
+        lim = FDM_SETTINGS.max_pitch_rad
+        fine = grid(np.repeat(speeds[near], n_o), np.clip(np.repeat(best.pitch_rad[near], n_o)
+                                                          + np.tile(offsets, len(near)), -lim, lim),
+                    math.radians(_TRIM_REFINE_HALF_STEP_DEG))
+        m_fine = np.nan_to_num(margin_lps(fine.a, fine.r, fine.tol, fine.caps, 2.0)).reshape(len(near), n_o)
+        better = np.flatnonzero(m_fine.max(axis=1) > top[near])
+        if len(better):
+            best = best.replace(near[better], fine.take(better * n_o + np.argmax(m_fine[better], axis=1)))
+            top[near] = np.maximum(top[near], m_fine.max(axis=1))
     energy = PROPULSION.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
-    _trim_readout(out, a_all, r_all, tol, caps, fdm_tol, energy, statics, pus, catalog)
+    _trim_readout(out, best, top, fdm_tol, energy, statics, tables)
     return out
 
 
-def _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, catalog, cg, drag_areas, drag_arm):
-    """The trim LPs of the whole (speed, pitch) grid at once: ``(A, r, tolerances, caps)``, row g = speed-major.
+@dataclass
+class _TrimGrid:
+    """The trim LPs of the whole (speed, pitch) grid, row g = speed-major: ``|a x − α r| ≤ tol``, ``0 ≤ x ≤ caps``.
 
-    Variables: the rotor thrusts (capped at the advance ratio of their inflow), the pitch offset within its
-    grid step, one control-surface share per wing.
+    Variables: the rotor thrusts (capped at their inflow), the pitch offset within its grid step, one
+    control-surface share per wing."""
+
+    a: np.ndarray           # (G, 6, n + 1 + wings)
+    r: np.ndarray           # (G, 6)
+    tol: np.ndarray         # (6,)
+    caps: np.ndarray        # (G, n + 1 + wings)
+    v_axial: np.ndarray     # (G, n): each rotor's axial inflow [m/s]
+    speed_m_s: np.ndarray   # (G,)
+    pitch_rad: np.ndarray   # (G,): the centre of each LP's pitch interval
+
+    def take(self, rows) -> "_TrimGrid":
+        """The LPs of some rows (the tolerances are shared)."""
+        return _TrimGrid(self.a[rows], self.r[rows], self.tol, self.caps[rows], self.v_axial[rows],
+                         self.speed_m_s[rows], self.pitch_rad[rows])
+
+    def replace(self, rows, other: "_TrimGrid") -> "_TrimGrid":
+        """A copy with some rows replaced by the LPs of ``other`` (same columns)."""
+        out = _TrimGrid(*(np.array(getattr(self, k)) for k in ("a", "r", "tol", "caps", "v_axial", "speed_m_s",
+                                                                 "pitch_rad")))
+        for k in ("a", "r", "caps", "v_axial", "speed_m_s", "pitch_rad"):
+            getattr(out, k)[rows] = getattr(other, k)
+        return out
+
+
+def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds_m_s,
+               pitches_rad, half_step_rad) -> _TrimGrid:
+    """The :class:`_TrimGrid` of a design at (speed, pitch) points; each LP may move the pitch by up to
+    ``half_step_rad`` either way.
+
+    The pitch offset moves gravity and the wings' forces linearly (their slopes over the interval); body
+    drag and the rotors' inflow are taken at the interval's centre.
     """
     from ..physics.aero import wing_coefficients
     from ..physics.designs import wing_models
@@ -1176,27 +1209,16 @@ def _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, ca
     rho = c.air_density
     rot = _rotor_columns(arms, axes, spin, q_per_t)
     tol = _tolerances(weight, arms)
-    diam = np.array([catalog.propellers[pu.propeller_choice].diameter_m for pu in pus])
-    tables = [catalog.propellers[pu.propeller_choice].table for pu in pus]
-    n_cap = np.maximum(omega_cap, 1e-9) / (2.0 * math.pi)
-    ct0 = np.array([max(float(tb.ct_at(0.0, w)), 1e-9) for tb, w in zip(tables, omega_cap)])
     wings = wing_models(asm, catalog, first_channel=0)
-    if wings:
-        normals = np.array([w.normal for w in wings], dtype=float)
-        horizontal = np.abs(normals[:, 1]) < 1e-9
-        w_ny = np.where(horizontal, 0.0, normals[:, 1])
-        w_nz = np.where(horizontal, 1.0, normals[:, 2])
-        w_inc = np.arcsin(np.clip(normals[:, 0], -1.0, 1.0))
-        w_r = np.array([w.position_m for w in wings], dtype=float) - cg
-        d_lo = math.radians(s_fdm.wing_delta_min_deg) * s_fdm.wing_tau_a
-        d_hi = math.radians(s_fdm.wing_delta_max_deg) * s_fdm.wing_tau_a
-    h = math.radians(_TRIM_PITCH_HALF_STEP_DEG)
-    # the whole (speed, pitch) grid at once: g = speed-major index
-    v = np.repeat(np.array(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
-    th = np.tile(np.radians(_TRIM_PITCHES_DEG), len(_TRIM_SPEEDS))
+    h = half_step_rad
+    v, th = np.asarray(speeds_m_s, dtype=float), np.asarray(pitches_rad, dtype=float)
     n_g = len(v)
     w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
-    u = np.stack([v * np.cos(th), np.zeros(n_g), v * np.sin(th)], axis=1)       # body velocity (fdm-spec §1.8)
+
+    def body_velocity(pitch):
+        return np.stack([v * np.cos(pitch), np.zeros(n_g), v * np.sin(pitch)], axis=1)   # fdm-spec §1.8
+
+    u = body_velocity(th)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
     fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
     body_drag = -0.5 * rho * np.asarray(drag_areas)[None, :] * u * np.abs(u)   # at the drag centre
@@ -1206,92 +1228,126 @@ def _trim_grid(weight, arms, axes, spin, t_cap, omega_cap, q_per_t, pus, asm, ca
     pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
     cols = [np.broadcast_to(rot, (n_g, *rot.shape)), pitch_col]
     if wings:
+        normals = np.array([w.normal for w in wings], dtype=float)
+        horizontal = np.abs(normals[:, 1]) < 1e-9
+        w_ny = np.where(horizontal, 0.0, normals[:, 1])
+        w_nz = np.where(horizontal, 1.0, normals[:, 2])
+        w_inc = np.arcsin(np.clip(normals[:, 0], -1.0, 1.0))
+        w_r = np.array([w.position_m for w in wings], dtype=float) - cg
+        area = np.array([w.area_m2 for w in wings])[None, :]
         coef = [np.array([getattr(w, k) for w in wings]) for k in
                 ("lift_slope_per_rad", "cl0", "cl_max", "cl_min", "cd0", "k", "cd_flat_plate")]
-        vn = u[:, 2:3] * w_nz[None, :]
-        alpha = np.arctan2(vn, u[:, 0:1])
-        qs = 0.5 * rho * (u[:, 0:1] ** 2 + vn**2) * np.array([w.area_m2 for w in wings])[None, :]
-        sa, ca = np.sin(alpha), np.cos(alpha)
-        forces = []
-        for d in (d_lo, d_hi):
-            cl, cd = wing_coefficients(alpha + d + w_inc[None, :], *coef)
+        d_lo = math.radians(s_fdm.wing_delta_min_deg) * s_fdm.wing_tau_a
+        d_hi = math.radians(s_fdm.wing_delta_max_deg) * s_fdm.wing_tau_a
+
+        def angle_of_attack(pitch):
+            uw = body_velocity(pitch)
+            vn = uw[:, 2:3] * w_nz[None, :]
+            return uw, vn, np.arctan2(vn, uw[:, 0:1])
+
+        def wing_loads(pitch, delta):
+            """(force (G, 3), moment about the CG (G, 3)) of all wings at a body pitch and control deflection."""
+            uw, vn, alpha = angle_of_attack(pitch)
+            qs = 0.5 * rho * (uw[:, 0:1] ** 2 + vn**2) * area
+            sa, ca = np.sin(alpha), np.cos(alpha)
+            cl, cd = wing_coefficients(alpha + delta + w_inc[None, :], *coef)
             lift, drag = qs * cl, qs * cd
             fperp = -lift * ca - drag * sa
-            forces.append(np.stack([lift * sa - drag * ca, fperp * w_ny[None, :], fperp * w_nz[None, :]], axis=2))
-        f0, f1 = forces                                                    # (G, wings, 3)
-        fixed += f0.sum(axis=1)
-        mom += np.cross(w_r[None, :, :], f0).sum(axis=1)
-        dfw = f1 - f0
-        cols.append(np.concatenate([dfw, np.cross(w_r[None, :, :], dfw)], axis=2).transpose(0, 2, 1))
+            fw = np.stack([lift * sa - drag * ca, fperp * w_ny[None, :], fperp * w_nz[None, :]], axis=2)
+            return fw, np.cross(w_r[None, :, :], fw)
+
+        # the control share moves each wing's deflection over the part of its range where the lift stays
+        # linear (a column between both ends of the range would average in the stalled end)
+        slope, cl0, cl_max, cl_min = coef[0], coef[1], coef[2], coef[3]
+        base = angle_of_attack(th)[2] + w_inc[None, :]
+        d_a = np.clip((cl_min - cl0) / slope - base, d_lo, d_hi)
+        d_b = np.clip((cl_max - cl0) / slope - base, d_lo, d_hi)
+        f_lo, m_lo = wing_loads(th - h, d_a)
+        f_hi, m_hi = wing_loads(th + h, d_a)
+        fixed += f_lo.sum(axis=1)
+        mom += m_lo.sum(axis=1)
+        pitch_col[:, :3, 0] += (f_hi - f_lo).sum(axis=1) / (2.0 * h)
+        pitch_col[:, 3:, 0] += (m_hi - m_lo).sum(axis=1) / (2.0 * h)
+        f0, m0 = wing_loads(th, d_a)
+        f1, m1 = wing_loads(th, d_b)
+        cols.append(np.concatenate([f1 - f0, m1 - m0], axis=2).transpose(0, 2, 1))
     a_all = np.ascontiguousarray(np.concatenate(cols, axis=2))
     r_all = -np.concatenate([fixed, mom], axis=1)
-    inflow = np.clip(u @ axes.T, 0.0, None) / (n_cap * diam)[None, :]      # advance ratio J of each rotor
-    ratio = np.stack([np.maximum(np.asarray(tb.ct_at(inflow[:, i], omega_cap[i]), dtype=float), 0.0) / ct0[i]
-                      for i, tb in enumerate(tables)], axis=1)
-    caps = np.concatenate([t_cap[None, :] * np.minimum(ratio, 1.0), np.full((n_g, 1), 2.0 * h),
-                           np.ones((n_g, len(wings)))], axis=1)
-    return a_all, r_all, tol, caps
+    v_axial = np.clip(u @ axes.T, 0.0, None)
+    rotor_caps = np.stack([tb.cap_at(v_axial[:, i]) for i, tb in enumerate(tables)], axis=1)
+    caps = np.concatenate([rotor_caps, np.full((n_g, 1), 2.0 * h), np.ones((n_g, len(wings)))], axis=1)
+    return _TrimGrid(a_all, r_all, tol, caps, v_axial, v, th)
 
 
-def _trim_readout(out, a_all, r_all, tol, caps, fdm_tol, energy, statics, pus, catalog) -> None:
-    """Solve the grid's LPs and fill ``out``: margins per speed, trimmable speeds, the least-power trims' best
-    distance, and the FDM-tolerance margins at each speed's best pitch."""
+def _electric_at_speed(thrusts, v_axial, tables) -> tuple[float, float]:
+    """(motor current sum [A], electrical power [W]) of rotor thrusts at their axial inflows (off when 0)."""
+    cur = pw = 0.0
+    for tb, t, va in zip(tables, thrusts, v_axial):
+        if t > 1e-9:
+            i_m, p_m = tb.electric_at(va, float(t))
+            cur, pw = cur + i_m, pw + p_m
+    return cur, pw
+
+
+def _trim_readout(out, best: _TrimGrid, top, fdm_tol, energy, statics, tables) -> None:
+    """Fill ``out`` from each speed's best LP (``best``, row k = ``_TRIM_SPEEDS[k]``) and its margin ``top``:
+    trimmable speeds, the least-power trims' best distance, and the margins and distance within the FDM's
+    tolerance (and 10 x it)."""
     c = PROPULSION
-    margins = margin_lps(a_all, r_all, tol, caps, 2.0)
-    margins = np.nan_to_num(margins).reshape(len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG))
-    best = {"distance": 0.0}
-    speeds_ok = []
-    fdm_ok, fdm_distance = [], 0.0
-    # the FDM's judgement at each speed's best pitch, and with 10 x its tolerance (the CG and drag centre
-    # are estimates)
-    at_best = np.arange(len(_TRIM_SPEEDS)) * len(_TRIM_PITCHES_DEG) + np.argmax(margins, axis=1)
-    strict = np.nan_to_num(margin_lps(a_all[at_best], r_all[at_best], fdm_tol, caps[at_best], 2.0))
-    near = np.nan_to_num(margin_lps(a_all[at_best], r_all[at_best], _FDM_TOL_NEAR * fdm_tol, caps[at_best], 2.0))
-    for k, speed in enumerate(_TRIM_SPEEDS):
-        j = int(np.argmax(margins[k]))
-        top = float(margins[k, j])
-        if speed > 0:
-            g = int(at_best[k])
-            m_fdm = float(strict[k])
-            out["trim_fdm_near_margin_max"] = max(out["trim_fdm_near_margin_max"], float(near[k]))
-            out["trim_fdm_near_n_speeds"] += float(near[k] >= 1.0)
-            if speed in _TRIM_FDM_SPEEDS:
-                out[f"trim_fdm_margin_v{int(speed)}"] = m_fdm
-            out["trim_fdm_margin_max"] = max(out["trim_fdm_margin_max"], m_fdm)
-            if m_fdm >= 1.0 and energy > 0:
-                fdm_ok.append(speed)
-                thrusts = _least_power(a_all[g], r_all[g], fdm_tol, caps[g], statics)
-                if thrusts is not None:
-                    i_batt = _electric(thrusts, statics, pus, catalog)[0] / c.esc_efficiency
-                    fdm_distance = max(fdm_distance, speed * energy / i_batt if i_batt > 0 else 0.0)
-        if speed in _TRIM_MARGIN_SPEEDS:
-            out[f"trim_margin_v{int(speed)}"] = top
-        out["trim_margin_max"] = max(out["trim_margin_max"], top)
-        if top < 1.0 or energy <= 0:
-            continue
-        speeds_ok.append(speed)
-        g = k * len(_TRIM_PITCHES_DEG) + j
-        thrusts = _least_power(a_all[g], r_all[g], tol, caps[g], statics)
-        if thrusts is None:
-            continue
-        cur, pw, _ratio = _electric(thrusts, statics, pus, catalog)
+    a_all, r_all, caps = best.a, best.r, best.caps
+
+    def distance(k, tolerance):
+        """(distance [m], flight time [s], battery power [W]) of the least-power trim of LP ``k`` (0s if none)."""
+        thrusts = _least_power(a_all[k], r_all[k], tolerance, caps[k], statics)
+        if thrusts is None or energy <= 0:
+            return 0.0, 0.0, 0.0
+        cur, pw = _electric_at_speed(thrusts, best.v_axial[k], tables)
         i_batt = cur / c.esc_efficiency
         t_flight = energy / i_batt if i_batt > 0 else 0.0
-        if speed * t_flight > best["distance"]:
-            best = {"distance": speed * t_flight, "speed": speed, "pitch": _TRIM_PITCHES_DEG[j],
-                    "power": pw / c.esc_efficiency, "time": t_flight}
+        return _TRIM_SPEEDS[k] * t_flight, t_flight, pw / c.esc_efficiency
+
+    # the FDM's judgement at each speed's best pitch, and with 10 x its tolerance (the CG and drag centre
+    # are estimates)
+    strict = np.nan_to_num(margin_lps(a_all, r_all, fdm_tol, caps, 2.0))
+    near = np.nan_to_num(margin_lps(a_all, r_all, _FDM_TOL_NEAR * fdm_tol, caps, 2.0))
+    best_trim = {"distance": 0.0}
+    speeds_ok, fdm_ok, near_ok = [], [], []
+    for k, speed in enumerate(_TRIM_SPEEDS):
+        if speed > 0:
+            out["trim_fdm_near_margin_max"] = max(out["trim_fdm_near_margin_max"], float(near[k]))
+            if speed in _TRIM_FDM_SPEEDS:
+                out[f"trim_fdm_margin_v{int(speed)}"] = float(strict[k])
+            out["trim_fdm_margin_max"] = max(out["trim_fdm_margin_max"], float(strict[k]))
+            if strict[k] >= 1.0:
+                fdm_ok.append(speed)
+                out["trim_fdm_max_distance_m"] = max(out["trim_fdm_max_distance_m"], distance(k, fdm_tol)[0])
+            if near[k] >= 1.0:
+                near_ok.append(speed)
+                out["trim_fdm_near_max_distance_m"] = max(out["trim_fdm_near_max_distance_m"],
+                                                          distance(k, _FDM_TOL_NEAR * fdm_tol)[0])
+        if speed in _TRIM_MARGIN_SPEEDS:
+            out[f"trim_margin_v{int(speed)}"] = float(top[k])
+        out["trim_margin_max"] = max(out["trim_margin_max"], float(top[k]))
+        if top[k] < 1.0 or energy <= 0:
+            continue
+        speeds_ok.append(speed)
+        dist, t_flight, power = distance(k, best.tol)
+        if dist > best_trim["distance"]:
+            best_trim = {"distance": dist, "speed": speed, "pitch": math.degrees(best.pitch_rad[k]), "power": power,
+                         "time": t_flight}
     if fdm_ok:
         out["trim_fdm_n_speeds"], out["trim_fdm_max_speed_m_s"] = float(len(fdm_ok)), max(fdm_ok)
-        out["trim_fdm_max_distance_m"] = fdm_distance
+    if near_ok:
+        out["trim_fdm_near_n_speeds"], out["trim_fdm_near_max_speed_m_s"] = float(len(near_ok)), max(near_ok)
     if speeds_ok:
         out["trim_n_speeds"] = float(len(speeds_ok))
         out["trim_min_speed_m_s"], out["trim_max_speed_m_s"] = min(speeds_ok), max(speeds_ok)
-    if best["distance"] > 0:
-        out["trim_max_distance_m"] = best["distance"]
-        out["trim_speed_at_max_distance_m_s"] = best["speed"]
-        out["trim_pitch_at_max_distance_deg"] = best["pitch"]
-        out["trim_power_at_max_distance_W"] = best["power"]
-        out["trim_time_at_max_distance_s"] = best["time"]
+    if best_trim["distance"] > 0:
+        out["trim_max_distance_m"] = best_trim["distance"]
+        out["trim_speed_at_max_distance_m_s"] = best_trim["speed"]
+        out["trim_pitch_at_max_distance_deg"] = best_trim["pitch"]
+        out["trim_power_at_max_distance_W"] = best_trim["power"]
+        out["trim_time_at_max_distance_s"] = best_trim["time"]
 
 
 def _forward_flight(f, weight, t_cap, asm, catalog) -> dict:
@@ -1309,24 +1365,24 @@ def _forward_flight(f, weight, t_cap, asm, catalog) -> dict:
     energy_J = c.usable_capacity_fraction * f["battery_energy_Wh"] * 3600.0
     if weight <= 0 or thrust_avail <= 0 or energy_J <= 0:
         return out
+    v = np.arange(1.0, 51.0)
+    q = 0.5 * rho * v * v
+    drag = q * drag_area
+    lift = np.minimum(q * wing_cl_area, weight)
+    thrust = np.hypot(weight - lift, drag)
+    vi = np.sqrt(thrust / (2.0 * rho * disc))                       # hover induced velocity, then Glauert
+    for _ in range(20):
+        vi = thrust / (2.0 * rho * disc * np.sqrt(v * v + vi * vi))
+    power = (thrust * vi / _FIGURE_OF_MERIT + drag * v / _PROPULSIVE_EFF) / c.esc_efficiency
+    ok = thrust <= thrust_avail
     best = (0.0, 0.0)
-    for v in np.arange(1.0, 51.0):
-        q = 0.5 * rho * v * v
-        drag = q * drag_area
-        lift = min(q * wing_cl_area, weight)
-        thrust = math.hypot(weight - lift, drag)
-        if thrust > thrust_avail:
-            continue
-        vi = math.sqrt(thrust / (2.0 * rho * disc))                 # hover induced velocity, then Glauert
-        for _ in range(20):
-            vi = thrust / (2.0 * rho * disc * math.sqrt(v * v + vi * vi))
-        power = (thrust * vi / _FIGURE_OF_MERIT + drag * v / _PROPULSIVE_EFF) / c.esc_efficiency
-        out["ff_max_speed_m_s"] = float(v)
-        if v == 10.0:
-            out["ff_power_at_10_m_s_W"] = power
-        dist = v * energy_J / power
-        if dist > best[0]:
-            best = (dist, float(v))
+    if ok.any():
+        out["ff_max_speed_m_s"] = float(v[ok][-1])
+        out["ff_power_at_10_m_s_W"] = float(power[9]) if ok[9] else 0.0
+        dist = np.where(ok, v * energy_J / power, 0.0)
+        k = int(np.argmax(dist))
+        if dist[k] > 0:
+            best = (float(dist[k]), float(v[k]))
     out["ff_max_distance_m"], out["ff_speed_at_max_distance_m_s"] = best
     return out
 

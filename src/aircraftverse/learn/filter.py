@@ -33,6 +33,8 @@ class HoverFilter:
     threshold: float
     recall: float
     source: str
+    #: sha256 of the checkpoint's files (a resumed build refuses a retrained checkpoint at the same path)
+    fingerprint: str = ""
 
     def probabilities(self, trees) -> np.ndarray:
         """P(hover) of design trees (features and tokens only; no geometry or physics)."""
@@ -43,7 +45,26 @@ class HoverFilter:
     def describe(self) -> dict:
         """JSON data naming the filter (checkpoint, model, recall target, threshold)."""
         return {"checkpoint": self.source, "model": self.model.name, "task": self.model.task.name,
-                "recall_target": self.recall, "threshold": round(self.threshold, 6)}
+                "recall_target": self.recall, "threshold": round(self.threshold, 6), "sha256": self.fingerprint}
+
+
+def checkpoint_fingerprint(checkpoint) -> str:
+    """sha256 over what defines a checkpoint's predictions: its files by name, without the metrics, the
+    figures and the training time (so retraining the same model on the same data gives the same value)."""
+    import hashlib
+    import json
+
+    folder = Path(checkpoint)
+    h = hashlib.sha256()
+    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+        if path.name == "metrics.json" or path.suffix == ".png":
+            continue
+        data = path.read_bytes()
+        if path.name == "model.json":
+            meta = {k: v for k, v in json.loads(data).items() if k not in ("train_seconds", "metrics")}
+            data = json.dumps(meta, sort_keys=True).encode()
+        h.update(path.relative_to(folder).as_posix().encode() + b"\0" + data)
+    return h.hexdigest()
 
 
 def load_filter(checkpoint, recall: float = 0.9) -> HoverFilter:
@@ -55,4 +76,5 @@ def load_filter(checkpoint, recall: float = 0.9) -> HoverFilter:
     if positives is None:
         raise AircraftVerseError("the checkpoint keeps no validation probabilities (retrain it with this version)",
                                  file=str(Path(checkpoint) / "model.json"))
-    return HoverFilter(model, recall_threshold(positives, recall), recall, str(checkpoint))
+    return HoverFilter(model, recall_threshold(positives, recall), recall, str(checkpoint),
+                       checkpoint_fingerprint(checkpoint))

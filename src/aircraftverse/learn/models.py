@@ -168,13 +168,15 @@ def _booster_params(task_kind: str, profile: Profile, seed: int) -> dict:
             "seed": seed, "deterministic": True, "force_row_wise": True, "num_threads": profile.threads, "verbose": -1}
 
 
-def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: TrainLog | None = None):
-    """A LightGBM booster with early stopping on the validation rows (the number of trees is the 'epoch')."""
+def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: TrainLog | None = None, *,
+                   weight=None, weight_val=None):
+    """A LightGBM booster with early stopping on the validation rows (the number of trees is the 'epoch');
+    ``weight``/``weight_val``: optional row weights of both."""
     lgb = _lgb()
-    train = lgb.Dataset(x, y, free_raw_data=False)
+    train = lgb.Dataset(x, y, weight=weight, free_raw_data=False)
     sets, names = [train], ["train"]
     if len(yv):
-        sets.append(lgb.Dataset(xv, yv, reference=train))
+        sets.append(lgb.Dataset(xv, yv, weight=weight_val, reference=train))
         names.append("val")
     record: dict = {}
     callbacks = [lgb.record_evaluation(record)]
@@ -248,6 +250,8 @@ class OursModel(Surrogate):
       nothing trims) are a hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor
       trained on the positive designs only (the product is the MSE-optimal prediction), blended with a
       direct regressor at the weight that does best on the validation split.
+      Where the task has a scale feature (``Task.scale_feature``: the battery energy for the hover time and the
+      range) the regressor learns the target per unit of it, weighted by its square.
     * A target with a closed-form estimate among the features (``Task.estimate_feature``: the mass) is
       learnt as the ratio to it (so the trees only correct the estimate's 5–10 % bias per part mix).
     * Classification tasks: boosting with more trees and leaves than the ``gbm`` baseline.
@@ -255,6 +259,8 @@ class OursModel(Surrogate):
 
     name = "ours"
     is_tabular = True
+    #: the hurdle regressor's scale feature (``Task.scale_feature``), or None
+    scale_feature: str | None = None
 
     def _fit(self, train, y_train, val, y_val):
         from .features import FEATURE_NAMES
@@ -271,8 +277,15 @@ class OursModel(Surrogate):
                                          f"({int(pos.sum())}) to fit the {self.task.name} model")
             self.gate = _train_booster(train.features, pos.astype(float), val.features, pos_v.astype(float),
                                        "classification", params, self.seed, log)
-            self.booster = _train_booster(train.features[pos], y_train[pos], val.features[pos_v], y_val[pos_v],
-                                          "regression", params, self.seed + 1)
+            # with a scale feature the regressor learns the target per unit of it, weighted by its square
+            # (the loss stays the squared error in the target's units); a ratio extrapolates to the
+            # longest ranges, which few training designs reach
+            self.scale_feature = self.task.scale_feature
+            s_tr, s_va = self._scale(train.features[pos]), self._scale(val.features[pos_v])
+            self.booster = _train_booster(train.features[pos], y_train[pos] / s_tr, val.features[pos_v],
+                                          y_val[pos_v] / s_va, "regression", params, self.seed + 1,
+                                          weight=s_tr**2 if self.scale_feature else None,
+                                          weight_val=s_va**2 if self.scale_feature else None)
             # a direct regressor on all designs, blended with the hurdle product at the weight that
             # scores best on the validation split (the two err on different designs)
             self.direct = _train_booster(train.features, y_train, val.features, y_val, "regression", params,
@@ -282,7 +295,8 @@ class OursModel(Surrogate):
                 hurdle, direct = self._parts(val.features)
                 scores = {w: -np.mean((w * hurdle + (1.0 - w) * direct - y_val) ** 2) for w in _BLEND_WEIGHTS}
                 self.blend = max(scores, key=scores.get)
-            log.note = (f"hurdle: P(y>0) x E[y | y>0], blended {self.blend:.2f} : {1 - self.blend:.2f} "
+            per = f" per unit of {self.scale_feature}" if self.scale_feature else ""
+            log.note = (f"hurdle: P(y>0) x E[y | y>0]{per}, blended {self.blend:.2f} : {1 - self.blend:.2f} "
                         "with a direct regressor")
         elif self.task.estimate_feature is not None:
             self.mode = "ratio"
@@ -297,9 +311,17 @@ class OursModel(Surrogate):
                                           self.seed, log)
         return log
 
+    def _scale(self, x) -> np.ndarray:
+        """The scale feature's column of ``x`` (floored at 1e-3), or ones without one."""
+        if not self.scale_feature:
+            return np.ones(len(x))
+        from .features import FEATURE_NAMES
+
+        return np.maximum(x[:, FEATURE_NAMES.index(self.scale_feature)], 1e-3)
+
     def _parts(self, x) -> tuple[np.ndarray, np.ndarray]:
         """(hurdle product, direct regression) of a hurdle model, both clipped at 0."""
-        hurdle = self.gate.predict(x) * np.maximum(self.booster.predict(x), 0.0)
+        hurdle = self.gate.predict(x) * np.maximum(self.booster.predict(x), 0.0) * self._scale(x)
         direct = np.maximum(self.direct.predict(x), 0.0) if self.direct is not None else hurdle
         return hurdle, direct
 
@@ -316,7 +338,8 @@ class OursModel(Surrogate):
         return np.asarray(self.booster.predict(x), dtype=np.float64)
 
     def config(self):
-        return {"mode": self.mode, **({"blend": self.blend} if self.mode == "hurdle" else {})}
+        hurdle = {"blend": self.blend, "scale_feature": self.scale_feature} if self.mode == "hurdle" else {}
+        return {"mode": self.mode, **hurdle}
 
     def _save(self, folder):
         write_atomic(folder / "booster.txt", _model_text(self.booster))
@@ -331,6 +354,7 @@ class OursModel(Surrogate):
         if self.mode == "hurdle":
             self.gate = _load_booster(folder / "gate.txt")
             self.blend = float(config.get("blend", 1.0))
+            self.scale_feature = config.get("scale_feature")
             self.direct = _load_booster(folder / "direct.txt") if self.blend < 1.0 else None
 
 

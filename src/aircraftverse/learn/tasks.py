@@ -41,6 +41,9 @@ class Task:
         The classification task whose "no" makes this target 0 (the hover time is 0 without hover), or None.
     estimate_feature
         A tabular feature that estimates the target in closed form (``ours`` learns the ratio to it), or None.
+    scale_feature
+        A tabular feature the target grows in proportion to (the battery energy, for an endurance or a range):
+        ``ours`` learns the target per unit of it where the target is positive, or None.
     is_point_task
         The point-cloud models are trained for it (as the paper's GCNN: hover and interference).
     """
@@ -55,6 +58,7 @@ class Task:
     is_zero_inflated: bool = False
     gated_by: str | None = None
     estimate_feature: str | None = None
+    scale_feature: str | None = None
     is_point_task: bool = False
 
     @property
@@ -82,11 +86,11 @@ TASKS = {t.name: t for t in (
          "airworthy: Hover_Time > 0", is_point_task=True),
     Task("hover_time", "regression", "Hover_Time", "s", ("r2", "r2_hovering"),
          "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper", is_zero_inflated=True,
-         gated_by="hover"),
+         gated_by="hover", scale_feature="battery_energy_Wh"),
     Task("mass", "regression", "Mass", "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper",
          max_label=MAX_MASS_KG, estimate_feature="mass_estimate_kg"),
     Task("max_distance", "regression", "Max_Distance", "m", ("r2",), "Max_Distance [m] (0 when nothing trims)",
-         is_zero_inflated=True),
+         is_zero_inflated=True, scale_feature="battery_energy_Wh"),
     Task("max_speed", "regression", "Max_Speed", "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)",
          is_zero_inflated=True),
     Task("interference", "classification", "Interferences", "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),

@@ -39,13 +39,15 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_netlist", "ReferenceValues", "DesignModel", "fit_drag_areas"]
+__all__ = ["model_from_assembly", "model_from_netlist", "motor_model", "ReferenceValues", "DesignModel",
+           "fit_drag_areas", "wing_models"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
 
 
-def _motor(rec) -> Motor:
+def motor_model(rec) -> Motor:
+    """The FDM's :class:`Motor` of a catalog motor record."""
     return Motor(
         name=rec.name,
         kv_rpm_per_V=rec.kv_rpm_per_V,
@@ -191,7 +193,7 @@ def _propellers(asm, catalog) -> list:
                 spin=1 if pu.direction >= 0 else -1,
                 diameter_m=d_m,
                 table=prec.table,
-                motor=_motor(mrec),
+                motor=motor_model(mrec),
                 channel=k,
                 battery=0,
                 rotor_inertia_kg_m2=prec.mass_kg * d_m**2 / 12.0,

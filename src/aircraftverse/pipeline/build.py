@@ -46,6 +46,8 @@ class BuildSpec:
     #: a generation filter screens drawn designs (``build --filter``): its checkpoint and recall target
     filter: str = ""
     recall: float = 0.9
+    #: sha256 of the filter checkpoint's files (``learn.filter.checkpoint_fingerprint``), "" without one
+    filter_sha256: str = ""
 
     def to_dict(self) -> dict:
         """The specification as plain JSON data (``build.json``)."""

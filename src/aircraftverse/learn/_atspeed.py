@@ -1,0 +1,122 @@
+"""Each rotor's thrust and motor current in forward flight: the FDM's own motor and propeller model
+(:func:`aircraftverse.physics.propulsion.motor_operating_point`) tabulated over axial inflow and throttle.
+
+The trim LPs of :mod:`aircraftverse.learn.features` read their thrust caps and the current of a trim's
+thrusts from these tables, so a rotor that unloads in the inflow (it spins faster and, within its motor's
+limits, may give more thrust than statically) is judged as the FDM judges it. One table per (motor,
+propeller, battery voltage), cached across designs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import numpy as np
+
+from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
+
+__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "rotor_table", "rotor_tables"]
+
+#: the tables' axial inflow speeds [m/s] (the trims' forward speeds reach 50 m/s)
+V_AXIAL_GRID_M_S = np.linspace(0.0, 50.0, 11)
+#: the tables' throttle settings uc [-]
+THROTTLE_GRID = np.linspace(0.0, 1.0, 26)
+
+
+@dataclass(frozen=True)
+class RotorTable:
+    """One rotor's thrust [N] and motor current [A] (without the ESC loss) on the (inflow, throttle) grid,
+    and its largest thrust within the FDM's motor limits at each inflow."""
+
+    thrust_N: np.ndarray      # (K, J), non-decreasing along the throttle
+    current_A: np.ndarray     # (K, J)
+    power_W: np.ndarray       # (K, J): electrical power V_m·I at the motor (without the ESC loss)
+    cap_N: np.ndarray         # (K,): largest thrust with current ≤ MAX_CURRENT and current × V_batt ≤ MAX_POWER
+
+    def cap_at(self, v_axial_m_s) -> np.ndarray:
+        """Largest thrust within the limits [N] at axial inflows (any shape; negative inflow counts as 0)."""
+        return np.interp(np.clip(v_axial_m_s, 0.0, None), V_AXIAL_GRID_M_S, self.cap_N)
+
+    def electric_at(self, v_axial_m_s: float, thrust_N: float) -> tuple[float, float]:
+        """(motor current [A], electrical power [W]) giving ``thrust_N`` at one axial inflow (the thrust clipped
+        into the table)."""
+        v = min(max(float(v_axial_m_s), 0.0), float(V_AXIAL_GRID_M_S[-1]))
+        k = min(int(np.searchsorted(V_AXIAL_GRID_M_S, v, side="right")) - 1, len(V_AXIAL_GRID_M_S) - 2)
+        w = (v - V_AXIAL_GRID_M_S[k]) / (V_AXIAL_GRID_M_S[k + 1] - V_AXIAL_GRID_M_S[k])
+        thrust = (1.0 - w) * self.thrust_N[k] + w * self.thrust_N[k + 1]
+        current = (1.0 - w) * self.current_A[k] + w * self.current_A[k + 1]
+        power = (1.0 - w) * self.power_W[k] + w * self.power_W[k + 1]
+        return float(np.interp(thrust_N, thrust, current)), float(np.interp(thrust_N, thrust, power))
+
+
+#: tables computed so far, by (catalog, motor, propeller, voltage); cleared when it would pass 4,096
+_TABLES: dict = {}
+_MAX_TABLES = 4096
+
+
+def rotor_table(catalog, motor: str, prop: str, voltage_V: float) -> RotorTable:
+    """The :class:`RotorTable` of a (motor, propeller) pair on a battery of ``voltage_V``."""
+    return rotor_tables(catalog, [(motor, prop)], voltage_V)[0]
+
+
+def rotor_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
+    """The :class:`RotorTable` of each (motor, propeller) pair on one battery voltage; the pairs not seen
+    before are computed together (one call of the FDM's motor model) and kept for later designs."""
+    keys = [(catalog, m, p, float(voltage_V)) for m, p in pairs]
+    missing = list(dict.fromkeys(k for k in keys if k not in _TABLES))
+    if missing:
+        if len(_TABLES) + len(missing) > _MAX_TABLES:
+            _TABLES.clear()
+            missing = list(dict.fromkeys(keys))
+        for key, table in zip(missing, _compute_tables(catalog, [k[1:3] for k in missing], float(voltage_V))):
+            _TABLES[key] = table
+    return [_TABLES[k] for k in keys]
+
+
+def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
+    from ..physics.designs import motor_model
+    from ..physics.model import Propeller
+    from ..physics.propulsion import RotorSet, motor_operating_point
+
+    s = FDM_SETTINGS
+    rotors, motors = [], []
+    for motor, prop in pairs:
+        prec, mrec = catalog.propellers[prop], catalog.motors[motor]
+        rotors.append(Propeller(name=prop, position_m=np.zeros(3), axis=np.array([0.0, 0.0, -1.0]), spin=1,
+                                diameter_m=prec.diameter_m, table=prec.table, motor=motor_model(mrec), channel=0))
+        motors.append(mrec)
+    rs = RotorSet(rotors, ct_scale=s.ct_scale, cp_scale=s.cp_scale, air_density=s.air_density)
+    k, j, n = len(V_AXIAL_GRID_M_S), len(THROTTLE_GRID), len(pairs)
+    uc = np.repeat(np.tile(THROTTLE_GRID, k)[:, None], n, axis=1)
+    v_ax = np.repeat(np.repeat(V_AXIAL_GRID_M_S, j)[:, None], n, axis=1)
+    op = motor_operating_point(rs, uc, v_ax, np.full(n, voltage_V), s.esc_efficiency)
+    out = []
+    for i, mrec in enumerate(motors):
+        thrust = np.maximum.accumulate(op.thrust_N[:, i].reshape(k, j), axis=1)
+        current = op.current_A[:, i].reshape(k, j)
+        power = (op.voltage_V[:, i] * op.current_A[:, i]).reshape(k, j)
+        power.setflags(write=False)
+        out.append(RotorTable(thrust, current, power, _cap(thrust, current, mrec, voltage_V)))
+    return out
+
+
+def _cap(thrust, current, mrec, voltage_V: float) -> np.ndarray:
+    """Largest thrust at each inflow within the FDM's warnings (fdm-spec §1.8): motor current over
+    MAX_CURRENT, current x battery voltage over MAX_POWER."""
+    def load(i):
+        out = i / max(mrec.max_current_A, 1e-9)
+        return np.maximum(out, i * voltage_V / mrec.max_power_W) if mrec.max_power_W > 0 else out
+
+    j = thrust.shape[1]
+    over = load(current) > 1.0
+    first = np.where(over.any(axis=1), np.argmax(over, axis=1), j)
+    cap = np.where(first == j, thrust[:, -1], 0.0)
+    rows = np.flatnonzero((first < j) & (first > 0))
+    # the thrust where the first limit is reached, interpolated between the bracketing throttle settings
+    hi = first[rows]
+    lo = hi - 1
+    lo_load, hi_load = load(current[rows, lo]), load(current[rows, hi])
+    t = (1.0 - lo_load) / np.maximum(hi_load - lo_load, 1e-12)
+    cap[rows] = thrust[rows, lo] + t * (thrust[rows, hi] - thrust[rows, lo])
+    for a in (thrust, current, cap):
+        a.setflags(write=False)
+    return cap
