@@ -25,6 +25,12 @@ def unit(v) -> np.ndarray:
     return v / n
 
 
+def cross3(a, b) -> np.ndarray:
+    """a × b of two 3-vectors: np.cross's own arithmetic (the same bits) without its overhead on one pair."""
+    (a0, a1, a2), (b0, b1, b2) = np.asarray(a, dtype=float).tolist(), np.asarray(b, dtype=float).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def rot(axis, angle_deg: float) -> np.ndarray:
     """Right-handed rotation matrix by ``angle_deg`` [deg] about the unit vector ``axis`` (Rodrigues)."""
     k = unit(axis)
@@ -58,7 +64,7 @@ class Frame:
     @cached_property
     def y(self) -> np.ndarray:
         """Local y axis = z × x (read-only)."""
-        y = np.cross(self.z, self.x)
+        y = cross3(self.z, self.x)
         y.setflags(write=False)
         return y
 

@@ -19,7 +19,7 @@ from ..design.netlist import Netlist
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part, Propulsor, WingInfo
-from .frames import UP, Frame, rot
+from .frames import UP, Frame, cross3, rot
 
 _SIDE = re.compile(r"Side_Connector_(\d+)$")
 
@@ -128,7 +128,7 @@ class _Walker:
             return np.array([math.cos(az), math.sin(az), 0.0])
 
         zdir = direction(3) if n > 2 else direction(2)
-        self.emit(hub, "hub", Frame.make(centre, zdir, np.cross(UP, zdir)), self.hub_dims(n))
+        self.emit(hub, "hub", Frame.make(centre, zdir, cross3(UP, zdir)), self.hub_dims(n))
         self.emit("Orient", "orient", Frame.identity()) if "Orient" in self.nl.by_instance else None
         for port, (other, oport) in sorted(self.ports.get(hub, {}).items()):
             m = _SIDE.match(port)
@@ -178,7 +178,7 @@ class _Walker:
             return rot(axis, _connector_angle(j, a_sp) - phi_in) @ (-d)
 
         zdir = direction(2) if n == 2 else direction(3)
-        self.emit(inst, "hub", Frame.make(centre, zdir, np.cross(axis, zdir)),
+        self.emit(inst, "hub", Frame.make(centre, zdir, cross3(axis, zdir)),
                   self.hub_dims(n), mounted_on=parent, anghorzconn=a_sp)
         for p_name, (other, oport) in sorted(self.ports.get(inst, {}).items()):
             if p_name == port:
@@ -196,13 +196,13 @@ class _Walker:
     def flange(self, inst, port, e, d, x, parent) -> None:
         if port == "SideConnector":
             q = e - K.SIDE_FLANGE_BACK * d
-            frame = Frame.make(q - K.SIDE_FLANGE_ORIGIN_DROP * x, d, np.cross(x, d))
+            frame = Frame.make(q - K.SIDE_FLANGE_ORIGIN_DROP * x, d, cross3(x, d))
             self.emit(inst, "side_flange", frame, self.flange_dims(), mounted_on=parent, axis_point=q)
             base = q + K.SIDE_FLANGE_MOTOR_BASE * x
             thrust = x
             side = True
         elif port == "BottomConnector":
-            frame = Frame.make(e - K.AXIAL_FLANGE_BACK * d, np.cross(d, x), -x)
+            frame = Frame.make(e - K.AXIAL_FLANGE_BACK * d, cross3(d, x), -x)
             self.emit(inst, "axial_flange", frame, self.flange_dims(), mounted_on=parent)
             base = e + K.AXIAL_FLANGE_MOTOR_BASE * d
             thrust = d
@@ -219,9 +219,9 @@ class _Walker:
         length = mm(spec.length_m)
         m = base + length * thrust
         if side:
-            frame = Frame.make(m, d, np.cross(d, x))
+            frame = Frame.make(m, d, cross3(d, x))
         else:
-            frame = Frame.make(m, np.cross(d, x), x)
+            frame = Frame.make(m, cross3(d, x), x)
         dims = {"length": length, "can_diameter": mm(spec.can_diameter_m), "can_length": mm(spec.can_length_m),
                 "total_length": mm(spec.total_length_m), "shaft_diameter": mm(spec.shaft_diameter_m)}
         self.emit(inst, "motor", frame, dims, spec.mass_kg, mounted_on=parent, thrust_axis=thrust.copy(), base=base)
@@ -233,7 +233,7 @@ class _Walker:
         pspec = self.cat.propellers[pc.choice]
         hub_t, diameter = mm(pspec.hub_thickness_m), mm(pspec.diameter_m)
         origin = m + hub_t * thrust
-        pframe = Frame.make(origin, -thrust, d if side else np.cross(d, x))
+        pframe = Frame.make(origin, -thrust, d if side else cross3(d, x))
         self.emit(prop, "propeller", pframe, {"diameter": diameter, "hub_thickness": hub_t},
                   pspec.mass_kg, mounted_on=inst, thrust_axis=thrust.copy())
         self.propulsors.append(Propulsor(
@@ -257,12 +257,12 @@ class _Walker:
             zw = -d
             origin = e + span * d - 0.25 * (c1 + c2) / 2.0 * xw
         else:
-            zw = np.cross(d, xw)
+            zw = cross3(d, xw)
             s = span - offset
             chord = c1 + (c2 - c1) * s / span
             t = thick / 100.0
             h = 5 * t * (0.2969 * 0.5 - 0.1260 * 0.25 - 0.3516 * 0.25**2 + 0.2843 * 0.25**3 - 0.1036 * 0.25**4) * chord
-            yw = np.cross(zw, xw)
+            yw = cross3(zw, xw)
             origin = e - 0.25 * chord * xw - s * zw + h * yw
         frame = Frame.make(origin, zw, xw)
         dims = {"span": span, "chord1": c1, "chord2": c2, "thickness_pct": thick, "taper_offset": taper_offset,

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 
-__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "rotor_table", "rotor_tables"]
+__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "prefetch", "rotor_table", "rotor_tables"]
 
 #: the tables' axial inflow speeds [m/s] (the trims' forward speeds reach 50 m/s)
 V_AXIAL_GRID_M_S = np.linspace(0.0, 50.0, 11)
@@ -70,6 +70,18 @@ def rotor_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
         for key, table in zip(missing, _compute_tables(catalog, [k[1:3] for k in missing], float(voltage_V))):
             _TABLES[key] = table
     return [_TABLES[k] for k in keys]
+
+
+def prefetch(catalog, wanted) -> None:
+    """Compute the tables of many designs at once: ``wanted`` holds (motor, propeller, voltage) triples; the
+    ones not cached yet are computed in one call of the motor model per voltage (a batch pays the model's
+    fixed cost a few times instead of once per design)."""
+    by_voltage: dict[float, list] = {}
+    for motor, prop, volt in wanted:
+        if volt > 0 and (catalog, motor, prop, float(volt)) not in _TABLES:
+            by_voltage.setdefault(float(volt), []).append((motor, prop))
+    for volt, pairs in by_voltage.items():
+        rotor_tables(catalog, list(dict.fromkeys(pairs))[:_MAX_TABLES], volt)
 
 
 def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:

@@ -303,6 +303,7 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
               + "; ".join(f"{t}: " + ", ".join(f"{m} {k} {v}" for m, k, v in rows) for t, rows in PAPER.items()), ""]
     lines += ["## Targets (best model on the test split)", "", "| task | metric | target | best | model | met |",
               "|---|---|---|---|---|---|"]
+    missed = False
     for t, items in TARGETS.items():
         for k, target in items:
             vals = [(v, m) for m in models if m != "trivial" and (v := _value(report, t, m, k)) is not None]
@@ -310,8 +311,12 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
                 lines.append(f"| {t} | {k} | {target} | – | – | not run |")
                 continue
             best, bm = max(vals)
+            missed |= best < target
             ok = "yes" if best >= target else f"no ({best - target:+.4f})"
             lines.append(f"| {t} | {k} | {target} | {_fmt(best)} | {bm} | {ok} |")
+    if missed:
+        lines += ["", "A missed target: what was tried, with each step's gain, and where the rest of the error is "
+                  "are in `docs/learn.md` (Results)."]
     if any(curves.values()):
         sizes = [s for s in LEARNING_CURVE_SIZES if any(s == p for c in curves.values() for p, _ in c)]
         lines += ["", f"## Learning curve ({curve_model})", "",

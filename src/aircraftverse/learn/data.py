@@ -93,13 +93,14 @@ class DesignInputs:
 
 
 def _read_design(path: Path, tokenizer, catalog):
+    """(sequence entries, raw tokens, tree, stored netlist or None) of one design file or folder."""
     from .._io import read_json
     from ..design.load import SEQ, read_tree
-    from .features import features, stored_netlist
+    from .features import stored_netlist
 
     path = Path(path)
     tree = read_tree(path)
-    netlist = stored_netlist(path)  # None: features() compiles the tree already read
+    netlist = stored_netlist(path)  # None: feature_matrix compiles the tree already read
     seq_file = path / SEQ if path.is_dir() and (path / SEQ).is_file() else None
     if seq_file is not None:
         entries = read_json(seq_file)
@@ -108,7 +109,7 @@ def _read_design(path: Path, tokenizer, catalog):
 
         entries = to_sequence(tree)
     x = tokenizer.encode(entries, file=str(seq_file or path))
-    return entries, x, features(tree, netlist, catalog)
+    return entries, x, tree, netlist
 
 
 def inputs_of_trees(trees, catalog=None, tokenizer=None) -> DesignInputs:
@@ -117,13 +118,13 @@ def inputs_of_trees(trees, catalog=None, tokenizer=None) -> DesignInputs:
 
     from ..catalog import Catalog
     from ..design.sequence import to_sequence
-    from .features import FEATURE_NAMES, features
+    from .features import FEATURE_NAMES, feature_matrix
 
     catalog = catalog or Catalog.load()
     tokenizer = tokenizer or _tokenizer(catalog)
     seqs = [to_sequence(t) for t in trees]
     blocks = [sp.csr_matrix(tokenizer.encode(s)) for s in seqs]
-    feats = [features(t, None, catalog) for t in trees]
+    feats = feature_matrix([(t, None) for t in trees], catalog)
     lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
     rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim))
     return DesignInputs([t.name for t in trees], seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),
@@ -148,21 +149,20 @@ def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None) -> De
     import scipy.sparse as sp
 
     from ..catalog import Catalog
-    from .features import FEATURE_NAMES
+    from .features import FEATURE_NAMES, feature_matrix
 
     catalog = catalog or Catalog.load()
     tokenizer = tokenizer or _tokenizer(catalog)
-    names, seqs, blocks, feats, folders = [], [], [], [], []
+    names, seqs, blocks, designs, folders = [], [], [], [], []
     for path in paths:
         path = Path(path)
-        entries, x, f = _read_design(path, tokenizer, catalog)
+        entries, x, tree, netlist = _read_design(path, tokenizer, catalog)
         names.append(path.name if path.is_dir() else path.parent.name if path.parent.name else path.stem)
         seqs.append(entries)
         blocks.append(sp.csr_matrix(x))
-        feats.append(f)
+        designs.append((tree, netlist))
         folders.append(path if path.is_dir() else path.parent)
-        if progress is not None:
-            progress(1)
+    feats = feature_matrix(designs, catalog, progress)
     lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
     rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim))
     return DesignInputs(names, seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),

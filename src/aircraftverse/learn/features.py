@@ -769,7 +769,7 @@ def _battery(f: dict, d: _Design) -> None:
     packs = [d.catalog.batteries[comp.choice] for comp in d.netlist.components if comp.type == "Battery"]
     if packs:
         b0 = packs[0]
-        volt = float(np.mean([b.voltage_V for b in packs]))
+        volt = battery_voltage_V(d.netlist, d.catalog)
         f["battery_capacity_Ah"] = b0.capacity_mAh / 1000.0
         f["battery_voltage_V"] = volt
         f["battery_energy_Wh"] = volt * b0.capacity_mAh / 1000.0
@@ -1394,26 +1394,42 @@ def design_features(tree: DesignTree, netlist=None, catalog=None, *, assembly=No
     return DesignFeatures(tree.name, values)
 
 
-def feature_matrix(designs: Iterable, catalog=None) -> np.ndarray:
+def feature_matrix(designs: Iterable, catalog=None, progress=None) -> np.ndarray:
     """Stack the features of many designs.
 
     Parameters
     ----------
     designs
-        ``(tree, netlist)`` pairs (a netlist may be None: compiled from the tree).
+        ``(tree, netlist)`` pairs (a netlist may be None: compiled from the tree), or ``(tree, netlist,
+        assembly)`` triples with the placed assembly.
     catalog
         The catalog; default ``Catalog.load()``.
+    progress
+        Optional callable, called with 1 after each design.
 
     Returns
     -------
     (n, F) float64 ndarray
-        Row i = :func:`features` of design i.
+        Row i = :func:`features` of design i (the rotor tables of the whole batch are computed first, in a
+        few batched calls: the same rows as one design at a time).
     """
+    from ..design.compile import compile_netlist
+    from ..geometry.placement import place
+
     if catalog is None:
         from ..catalog import Catalog
 
         catalog = Catalog.load()
-    rows = [features(tree, netlist, catalog) for tree, netlist in designs]
+    full = []
+    for tree, netlist, *asm in designs:
+        netlist = netlist if netlist is not None else compile_netlist(tree, catalog)
+        full.append((tree, netlist, asm[0] if asm and asm[0] is not None else place(netlist, catalog)))
+    prefetch_rotor_tables([(netlist, asm) for _tree, netlist, asm in full], catalog)
+    rows = []
+    for tree, netlist, asm in full:
+        rows.append(features(tree, netlist, catalog, assembly=asm))
+        if progress is not None:
+            progress(1)
     return np.array(rows, dtype=np.float64).reshape(len(rows), len(FEATURE_NAMES))
 
 
@@ -1434,6 +1450,21 @@ def read_features(paths: Iterable, catalog=None) -> np.ndarray:
         path = Path(path)
         pairs.append((read_tree(path), stored_netlist(path)))
     return feature_matrix(pairs, catalog)
+
+
+def battery_voltage_V(netlist, catalog) -> float:
+    """The mean voltage of a netlist's battery packs [V] (0 without one), as the FDM model takes it."""
+    packs = [catalog.batteries[comp.choice].voltage_V for comp in netlist.components if comp.type == "Battery"]
+    return float(np.mean(packs)) if packs else 0.0
+
+
+def prefetch_rotor_tables(designs, catalog) -> None:
+    """Compute the rotor tables (:mod:`aircraftverse.learn._atspeed`) of many ``(netlist, assembly)`` designs
+    in a few batched calls before their features (the same tables as computed one design at a time)."""
+    from ._atspeed import prefetch
+
+    prefetch(catalog, [(pu.motor_choice, pu.propeller_choice, battery_voltage_V(netlist, catalog))
+                       for netlist, asm in designs for pu in asm.propulsors])
 
 
 def stored_netlist(path):
