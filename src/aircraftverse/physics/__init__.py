@@ -26,35 +26,50 @@ Example
 731.93...
 """
 
+import importlib
 import warnings
 
-from .constants import DEFAULT_SETTINGS, FAST_SOLVER, FastSolverSettings, FDMSettings
-from .designs import DesignModel, ReferenceValues, fit_drag_areas, model_from_assembly, model_from_netlist
-from .dynamics import Accelerations, Dynamics, FlightState, Linearisation, dynamics_of
-from .family import TrimRange, trim_range, trim_ranges
-from .model import AircraftModel, Battery, Motor, Propeller, Wing, inertia_tensor, wing_induced_drag_factor
-from .namelist import model_from_namelist, model_from_namelist_file, parse_namelist
-from .outputs import OUTPUT_KEYS, OUTPUT_UNITS, TRIMS_COLUMNS, TRIMS_UNITS
-from .sweep import FlightReport, TrimPass, TrimPoint, sweep
-from .swri_output import read_fdm_output
-from .trim import TrimProblem, TrimSolution, fast_pass, solve_pass
+from .model import AircraftModel
 
-__all__ = [
-    "Accelerations", "AircraftModel", "Battery", "DEFAULT_SETTINGS", "DesignModel", "Dynamics", "FAST_SOLVER",
-    "FDMSettings", "FastSolverSettings", "FlightReport", "FlightState", "Linearisation", "Motor", "OUTPUT_KEYS",
-    "OUTPUT_UNITS", "Propeller", "ReferenceValues", "TRIMS_COLUMNS", "TRIMS_UNITS", "TrimPass", "TrimPoint",
-    "TrimProblem", "TrimRange", "TrimSolution", "Wing",
-    "dynamics_of", "fast_pass", "fit_drag_areas", "inertia_tensor", "model_from_assembly",
-    "model_from_namelist", "model_from_namelist_file", "model_from_netlist", "parse_namelist",
-    "read_fdm_output", "solve_pass", "sweep", "trim_range", "trim_ranges", "wing_induced_drag_factor",
-]
+#: where each public name lives; the submodules load on first use, so that reading a small one (the
+#: ``output.json`` description in :mod:`.outputs`, the constants) does not load the compiled kernels
+_EXPORTS = {
+    "constants": ("DEFAULT_SETTINGS", "FAST_SOLVER", "FastSolverSettings", "FDMSettings"),
+    "designs": ("DesignModel", "ReferenceValues", "fit_drag_areas", "model_from_assembly", "model_from_netlist"),
+    "dynamics": ("Accelerations", "Dynamics", "FlightState", "Linearisation", "dynamics_of"),
+    "family": ("TrimRange", "trim_range", "trim_ranges"),
+    "model": ("AircraftModel", "Battery", "Motor", "Propeller", "Wing", "inertia_tensor", "wing_induced_drag_factor"),
+    "namelist": ("model_from_namelist", "model_from_namelist_file", "parse_namelist"),
+    "outputs": ("OUTPUT_KEYS", "OUTPUT_UNITS", "TRIMS_COLUMNS", "TRIMS_UNITS"),
+    "sweep": ("FlightReport", "TrimPass", "TrimPoint", "sweep"),
+    "swri_output": ("read_fdm_output",),
+    "trim": ("TrimProblem", "TrimSolution", "fast_pass", "solve_pass"),
+}
+_HOME = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_HOME)
 
 
-def _from_namelist(cls, path, *, table_loader=None, settings: FDMSettings = DEFAULT_SETTINGS) -> AircraftModel:
+def __getattr__(name: str):
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))
+
+
+def _from_namelist(cls, path, *, table_loader=None, settings=None) -> AircraftModel:
     """Deprecated: :func:`~aircraftverse.physics.namelist.model_from_namelist_file`."""
+    from .constants import DEFAULT_SETTINGS
+    from .namelist import model_from_namelist_file
+
     warnings.warn("AircraftModel.from_namelist is deprecated; use aircraftverse.physics.model_from_namelist_file",
                   DeprecationWarning, stacklevel=2)
-    return model_from_namelist_file(path, table_loader=table_loader, settings=settings)
+    return model_from_namelist_file(path, table_loader=table_loader, settings=settings or DEFAULT_SETTINGS)
 
 
 # Kept for the callers outside physics until they move to model_from_namelist_file. Attached here

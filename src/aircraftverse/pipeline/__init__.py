@@ -15,8 +15,7 @@ __all__ = ["BuildResult", "BuildSpec", "DESIGN_FILES", "Dataset", "DesignFiles",
 
 
 def __getattr__(name: str):
-    # Dataset is loaded on first use: the index it reads takes physics' output description, and that
-    # loads the compiled kernels, which a command that only builds its parser should not pay for
+    # Dataset is loaded on first use: a command that only builds its parser should not pay for its readers
     if name in ("Dataset", "DesignFiles"):
         from . import dataset
 
