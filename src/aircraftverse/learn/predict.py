@@ -60,6 +60,30 @@ def load_predictors(folder=None) -> dict:
     return models
 
 
+def predict_inputs(inputs, models: dict) -> dict[str, np.ndarray]:
+    """The prediction columns (:data:`PREDICTIONS`, by name) of design inputs, for the tasks ``models`` cover.
+
+    Regressions are clipped at 0 and a task with ``Task.gated_by`` is 0 where its gate says no (no hover
+    time without hover); a column without a model is left out.
+    """
+    predicted = {task: np.asarray(models[task].predict(inputs), dtype=float)
+                 for task in set(COLUMNS.values()) if task in models}
+    out = {}
+    for col in PREDICTIONS:
+        if col.task not in predicted:
+            continue
+        value = predicted[col.task]
+        if col.is_decision:
+            value = value > THRESHOLD
+        elif not TASKS[col.task].is_classification:
+            value = np.maximum(value, 0.0)
+        gate = TASKS[col.task].gated_by
+        if gate in predicted:
+            value = np.where(predicted[gate] > THRESHOLD, value, 0.0)
+        out[col.name] = value
+    return out
+
+
 def predict_designs(paths, models: dict | None = None):
     """A DataFrame with one row per design and the :data:`PREDICTION_COLUMNS` (NaN where no model covers it)."""
     import pandas as pd
@@ -67,20 +91,8 @@ def predict_designs(paths, models: dict | None = None):
     models = models if models is not None else load_predictors()
     paths = list(paths)
     inputs = read_design_inputs(paths)
+    columns = predict_inputs(inputs, models)
     frame = {"design": [str(p) for p in paths]}
-    predicted = {task: models[task].predict(inputs) for task in set(COLUMNS.values()) if task in models}
-    for col in PREDICTIONS:
-        if col.task not in predicted:
-            frame[col.name] = np.full(len(inputs), np.nan)
-            continue
-        value = predicted[col.task]
-        if col.is_decision:
-            value = value > THRESHOLD
-        elif not TASKS[col.task].is_classification:
-            value = np.maximum(value, 0.0)
-        frame[col.name] = value
-    for col in PREDICTIONS:  # consistency: no hover time without hover
-        gate = TASKS[col.task].gated_by
-        if gate in predicted and col.task in predicted:
-            frame[col.name] = np.where(predicted[gate] > THRESHOLD, frame[col.name], 0.0)
+    for name in COLUMNS:
+        frame[name] = columns.get(name, np.full(len(inputs), np.nan))
     return pd.DataFrame(frame, columns=list(PREDICTION_COLUMNS))

@@ -24,9 +24,9 @@ from .metrics import DesignMetrics
 from .objectives import SearchProblem
 from .selection import survive
 
-#: metric → the predictor task that gives it
-PREDICTED = {"hover_time": "hover_time", "mass": "mass", "max_distance": "max_distance", "max_speed": "max_speed",
-             "interferences": "interference"}
+#: metric → the prediction column (learn.predict.PREDICTIONS) that gives it
+PREDICTED = {"hover_time": "hover_time_s", "mass": "mass_kg", "max_distance": "max_distance_m",
+             "max_speed": "max_speed_mps", "interferences": "interference_probability"}
 _STRUCTURAL = ("n_propellers", "n_wings", "hub", "battery")
 
 
@@ -59,20 +59,18 @@ class SurrogateScreen:
         """Predicted metrics of design trees (NaN where no predictor covers a metric)."""
         from ..learn.data import inputs_of_trees
         from ..learn.metrics import THRESHOLD
+        from ..learn.predict import predict_inputs
 
-        inputs = inputs_of_trees(trees, self.catalog)
-        pred = {task: np.asarray(model.predict(inputs), dtype=float) for task, model in self.models.items()}
+        columns = predict_inputs(inputs_of_trees(trees, self.catalog), self.models)
         n = len(trees)
         out_cols = {key: np.full(n, math.nan) for key in OUTPUT_KEYS}
-        for metric, task in PREDICTED.items():
-            if task in pred:
+        for metric, column in PREDICTED.items():
+            if column in columns:
                 key = next(k for k in OUTPUT_KEYS if k.lower() == metric)
                 # an interference constraint sees 0 or 1 (P(interference) > ½): a probability as a
                 # violation would make every child infeasible and hide the objective
-                out_cols[key] = (pred[task] > THRESHOLD).astype(float) if task == "interference" \
-                    else np.maximum(pred[task], 0.0)
-        if "hover" in pred and "hover_time" in pred:
-            out_cols["Hover_Time"] = np.where(pred["hover"] > THRESHOLD, out_cols["Hover_Time"], 0.0)
+                out_cols[key] = (columns[column] > THRESHOLD).astype(float) if metric == "interferences" \
+                    else columns[column]
         metrics = []
         for i, tree in enumerate(trees):
             counts = count_parts(tree)
