@@ -222,8 +222,8 @@ def test_thrust_cap_uses_the_fdm_power_limit(catalog):
     prop = next(iter(catalog.propellers))
     volt = 22.2
     s = F._static(catalog, motor_name, prop, volt)
-    t_cap, _q, w_cap = F._capped_thrust(s, motor, volt)
-    k = int(np.searchsorted(s.omega, w_cap))
+    t_cap, _q = F._capped_thrust(s, motor, volt)
+    k = int(np.searchsorted(s.thrust, t_cap))  # the slowest shaft speed giving the capped thrust
     current = s.power[k] / max(s.omega[k], 1e-9) / motor.kt_Nm_per_A + motor.idle_current_A
     assert current <= motor.max_current_A + 1e-9 and current * volt <= motor.max_power_W + 1e-6
     assert t_cap <= s.thrust_max_N

@@ -964,7 +964,7 @@ def _interference_proxies(f: dict, d: _Design) -> None:
 def _physics(f: dict, d: _Design) -> None:
     """The LP features: hover allocation, forward-flight estimate and trim margins (about the CG estimate)."""
     catalog, pus, statics, volt = d.catalog, d.pus, d.statics, d.volt
-    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0, 0.0)
+    caps = [_capped_thrust(s, catalog.motors[pu.motor_choice], volt) if s is not None else (0.0, 0.0)
             for s, pu in zip(statics, pus)]
     t_cap = np.array([c_[0] for c_ in caps])
     q_per_t = np.array([c_[1] for c_ in caps])
@@ -988,15 +988,14 @@ _FIGURE_OF_MERIT, _PROPULSIVE_EFF, _WING_CL_SHARE = 0.6, 0.7, 0.7
 _CARGO_CASE_DRAG_M2, _PROPULSOR_DRAG_M2 = 0.036, 0.003
 
 
-def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float, float]:
-    """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m],
-    shaft speed of that thrust [rad/s]).
+def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float]:
+    """(largest static thrust within the motor's current and power limits [N], torque per thrust near hover [m]).
 
     The limits are the FDM's warnings: motor current ≤ MAX_CURRENT and current × battery voltage ≤ MAX_POWER
     (the battery's voltage, not the motor's: fdm-spec §1.8).
     """
     if s.thrust_max_N <= 0.0:
-        return 0.0, 0.0, 0.0
+        return 0.0, 0.0
     w = np.maximum(s.omega, 1e-9)
     torque = s.power / w
     current = torque / motor.kt_Nm_per_A + motor.idle_current_A
@@ -1007,7 +1006,7 @@ def _capped_thrust(s: "_Static", motor, voltage_V: float) -> tuple[float, float,
     half = int(np.searchsorted(s.thrust, 0.5 * max(t_cap, 1e-9)))
     half = min(max(half, 1), len(s.thrust) - 1)
     q_t = float(torque[half] / s.thrust[half]) if s.thrust[half] > 0 else 0.0
-    return t_cap, q_t, float(s.omega[last])
+    return t_cap, q_t
 
 
 def _hover_allocation(arms, axes, spin, t_cap, q_per_t, weight, statics, pus, catalog, f) -> dict:
