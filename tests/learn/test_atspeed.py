@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, rotor_table
+from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, rotor_tables
 
 VOLTAGE_V = 22.2
 
@@ -36,7 +36,7 @@ def _operating_point(rs, uc, v_axial):
 def test_table_is_the_fdm_motor_model(catalog, pair):
     """Grid entries are motor_operating_point's thrust and current at that throttle and inflow."""
     motor, prop, rs = pair
-    table = rotor_table(catalog, motor, prop, VOLTAGE_V)
+    table = rotor_tables(catalog, [(motor, prop)], VOLTAGE_V)[0]
     for k, j in ((0, len(THROTTLE_GRID) - 1), (3, 10), (len(V_AXIAL_GRID_M_S) - 1, 20)):
         op = _operating_point(rs, THROTTLE_GRID[j], V_AXIAL_GRID_M_S[k])
         assert table.current_A[k, j] == pytest.approx(float(op.current_A[0, 0]), rel=1e-9)
@@ -47,7 +47,7 @@ def test_cap_keeps_the_motor_within_its_limits(catalog, pair):
     """At every inflow the capped thrust needs no more than MAX_CURRENT and MAX_POWER (a grid step's slack)."""
     motor, prop, _rs = pair
     m = catalog.motors[motor]
-    table = rotor_table(catalog, motor, prop, VOLTAGE_V)
+    table = rotor_tables(catalog, [(motor, prop)], VOLTAGE_V)[0]
     assert np.all(table.cap_N >= 0) and np.all(table.cap_N <= table.thrust_N[:, -1] + 1e-9)
     for v in V_AXIAL_GRID_M_S[::2]:
         cap = float(table.cap_at(v))
@@ -61,7 +61,7 @@ def test_cap_keeps_the_motor_within_its_limits(catalog, pair):
 def test_electric_at_inverts_the_thrust(catalog, pair):
     """The current of a thrust found in the table gives that thrust back through the FDM's motor model."""
     motor, prop, rs = pair
-    table = rotor_table(catalog, motor, prop, VOLTAGE_V)
+    table = rotor_tables(catalog, [(motor, prop)], VOLTAGE_V)[0]
     for v, uc in ((0.0, 0.63), (10.0, 0.81)):    # throttles between grid settings
         op = _operating_point(rs, uc, v)
         current, power = table.electric_at(v, float(op.thrust_N[0, 0]))

@@ -10,11 +10,12 @@ propeller, battery voltage), cached across designs.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 
-__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "prefetch", "rotor_table", "rotor_tables"]
+__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "prefetch", "rotor_tables"]
 
 #: the tables' axial inflow speeds [m/s] (the trims' forward speeds reach 50 m/s)
 V_AXIAL_GRID_M_S = np.linspace(0.0, 50.0, 11)
@@ -53,11 +54,6 @@ _TABLES: dict = {}
 _MAX_TABLES = 4096
 
 
-def rotor_table(catalog, motor: str, prop: str, voltage_V: float) -> RotorTable:
-    """The :class:`RotorTable` of a (motor, propeller) pair on a battery of ``voltage_V``."""
-    return rotor_tables(catalog, [(motor, prop)], voltage_V)[0]
-
-
 def rotor_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
     """The :class:`RotorTable` of each (motor, propeller) pair on one battery voltage; the pairs not seen
     before are computed together (one call of the FDM's motor model) and kept for later designs."""
@@ -81,7 +77,7 @@ def prefetch(catalog, wanted) -> None:
         if volt > 0 and (catalog, motor, prop, float(volt)) not in _TABLES:
             by_voltage.setdefault(float(volt), []).append((motor, prop))
     for volt, pairs in by_voltage.items():
-        rotor_tables(catalog, list(dict.fromkeys(pairs))[:_MAX_TABLES], volt)
+        rotor_tables(catalog, pairs, volt)
 
 
 def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
@@ -106,8 +102,10 @@ def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
         thrust = np.maximum.accumulate(op.thrust_N[:, i].reshape(k, j), axis=1)
         current = op.current_A[:, i].reshape(k, j)
         power = (op.voltage_V[:, i] * op.current_A[:, i]).reshape(k, j)
-        power.setflags(write=False)
-        out.append(RotorTable(thrust, current, power, _cap(thrust, current, mrec, voltage_V)))
+        cap = _cap(thrust, current, mrec, voltage_V)
+        for a in (thrust, current, power, cap):
+            a.setflags(write=False)
+        out.append(RotorTable(thrust, current, power, cap))
     return out
 
 
@@ -129,6 +127,4 @@ def _cap(thrust, current, mrec, voltage_V: float) -> np.ndarray:
     lo_load, hi_load = load(current[rows, lo]), load(current[rows, hi])
     t = (1.0 - lo_load) / np.maximum(hi_load - lo_load, 1e-12)
     cap[rows] = thrust[rows, lo] + t * (thrust[rows, hi] - thrust[rows, lo])
-    for a in (thrust, current, cap):
-        a.setflags(write=False)
     return cap

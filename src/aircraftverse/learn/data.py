@@ -92,7 +92,7 @@ class DesignInputs:
         return out
 
 
-def _read_design(path: Path, tokenizer, catalog):
+def _read_design(path: Path, tokenizer):
     """(sequence entries, raw tokens, tree, stored netlist or None) of one design file or folder."""
     from .._io import read_json
     from ..design.load import SEQ, read_tree
@@ -156,7 +156,7 @@ def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None) -> De
     names, seqs, blocks, designs, folders = [], [], [], [], []
     for path in paths:
         path = Path(path)
-        entries, x, tree, netlist = _read_design(path, tokenizer, catalog)
+        entries, x, tree, netlist = _read_design(path, tokenizer)
         names.append(path.name if path.is_dir() else path.parent.name if path.parent.name else path.stem)
         seqs.append(entries)
         blocks.append(sp.csr_matrix(x))

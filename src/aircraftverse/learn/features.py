@@ -58,6 +58,7 @@ from ..geometry.partshape import fuselage as fuselage_shape
 from ..geometry.partshape import fuselage_centroid_mm
 from ..geometry.shapes import local_manifold, manifold_arrays
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
+from ..physics.designs import battery_voltage_V
 from ._atspeed import rotor_tables
 from ._lp import margin_lp, margin_lps
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
@@ -1399,8 +1400,7 @@ def feature_matrix(designs: Iterable, catalog=None, progress=None) -> np.ndarray
     Parameters
     ----------
     designs
-        ``(tree, netlist)`` pairs (a netlist may be None: compiled from the tree), or ``(tree, netlist,
-        assembly)`` triples with the placed assembly.
+        ``(tree, netlist)`` pairs (a netlist may be None: compiled from the tree).
     catalog
         The catalog; default ``Catalog.load()``.
     progress
@@ -1420,9 +1420,9 @@ def feature_matrix(designs: Iterable, catalog=None, progress=None) -> np.ndarray
 
         catalog = Catalog.load()
     full = []
-    for tree, netlist, *asm in designs:
+    for tree, netlist in designs:
         netlist = netlist if netlist is not None else compile_netlist(tree, catalog)
-        full.append((tree, netlist, asm[0] if asm and asm[0] is not None else place(netlist, catalog)))
+        full.append((tree, netlist, place(netlist, catalog)))
     prefetch_rotor_tables([(netlist, asm) for _tree, netlist, asm in full], catalog)
     rows = []
     for tree, netlist, asm in full:
@@ -1451,19 +1451,16 @@ def read_features(paths: Iterable, catalog=None) -> np.ndarray:
     return feature_matrix(pairs, catalog)
 
 
-def battery_voltage_V(netlist, catalog) -> float:
-    """The mean voltage of a netlist's battery packs [V] (0 without one), as the FDM model takes it."""
-    packs = [catalog.batteries[comp.choice].voltage_V for comp in netlist.components if comp.type == "Battery"]
-    return float(np.mean(packs)) if packs else 0.0
-
-
 def prefetch_rotor_tables(designs, catalog) -> None:
     """Compute the rotor tables (:mod:`aircraftverse.learn._atspeed`) of many ``(netlist, assembly)`` designs
     in a few batched calls before their features (the same tables as computed one design at a time)."""
     from ._atspeed import prefetch
 
-    prefetch(catalog, [(pu.motor_choice, pu.propeller_choice, battery_voltage_V(netlist, catalog))
-                       for netlist, asm in designs for pu in asm.propulsors])
+    wanted = []
+    for netlist, asm in designs:
+        volt = battery_voltage_V(netlist, catalog)
+        wanted += [(pu.motor_choice, pu.propeller_choice, volt) for pu in asm.propulsors]
+    prefetch(catalog, wanted)
 
 
 def stored_netlist(path):

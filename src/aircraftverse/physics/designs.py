@@ -39,8 +39,8 @@ from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
 
-__all__ = ["model_from_assembly", "model_from_netlist", "motor_model", "ReferenceValues", "DesignModel",
-           "fit_drag_areas", "wing_models"]
+__all__ = ["battery_voltage_V", "model_from_assembly", "model_from_netlist", "motor_model", "ReferenceValues",
+           "DesignModel", "fit_drag_areas", "wing_models"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -162,6 +162,12 @@ def model_from_assembly(
         raise PhysicsError(f"cannot build the flight model: {err}", file=source or None) from None
 
 
+def battery_voltage_V(netlist, catalog) -> float:
+    """The mean voltage of a netlist's battery packs [V] (0 without one): the voltage the model's rotors see."""
+    volts = [catalog.batteries[c.choice].voltage_V for c in netlist.components if c.type == "Battery"]
+    return float(np.mean(volts)) if volts else 0.0
+
+
 def _battery(netlist, catalog, source: str) -> Battery:
     """The batteries of the netlist as one: mean voltage, one pack's capacity (module docstring)."""
     batts = [c for c in netlist.components if c.type == "Battery"]
@@ -170,7 +176,7 @@ def _battery(netlist, catalog, source: str) -> Battery:
     recs = [catalog.batteries[b.choice] for b in batts]
     return Battery(
         name="+".join(r.name for r in recs),
-        voltage_V=float(np.mean([r.voltage_V for r in recs])),
+        voltage_V=battery_voltage_V(netlist, catalog),
         capacity_mAh=float(recs[0].capacity_mAh),
         cont_discharge_rate_C=float(recs[0].cont_discharge_rate_C),
         peak_discharge_rate_C=float(recs[0].peak_discharge_rate_C),
