@@ -160,10 +160,16 @@ _TRIM_REFINE_OFFSETS_DEG = (-7.5, -5.0, -2.5, 0.0, 2.5, 5.0, 7.5)
 _TRIM_REFINE_HALF_STEP_DEG = 1.25
 #: the finer search is made at the speeds whose grid margin is at least this [-]
 _TRIM_REFINE_FROM = 0.5
+#: body rolls [deg] searched for the rotors' strongest lift direction (the turn's trim has its roll free within
+#: ±90°), and the share of thrust it must add over level flight to get LPs of its own
+_ROLL_SEARCH_DEG = tuple(float(d) for d in range(-90, 91, 10))
+_ROLL_GAIN = 1.1
+#: a rolled LP may move the roll by this much either way (the centre kept within the FDM's ±90°) [deg]
+_ROLL_HALF_STEP_DEG = 10.0
 #: the speeds whose margins are features of their own
 _TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
-#: the speeds whose FDM-tolerance margins are features of their own
-_TRIM_FDM_SPEEDS = (2.0, 5.0, 10.0, 20.0)
+#: the speeds whose FDM-tolerance margins are features of their own (0: the hover the FDM judges, body pitch free)
+_TRIM_FDM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0)
 #: the looser tolerance of the near-FDM trim features [multiple of the FDM's] [-]
 _FDM_TOL_NEAR = 10.0
 #: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
@@ -296,6 +302,9 @@ FEATURES: tuple = (
     *((f"trim_fdm_margin_v{int(v)}", "-", f"trim LP margin at {int(v)} m/s (best grid pitch of trim_margin) with the "
        "FDM's own trim tolerance: every body acceleration within 0.01 m/s^2 or rad/s^2 (inertia estimate), "
        "body drag at its drag centre") for v in _TRIM_FDM_SPEEDS),
+    ("trim_fdm_near_margin_v0", "-", "trim_fdm_margin_v0 with 10 x the FDM's tolerance"),
+    ("trim_fdm_hover_time_s", "s", "flight time of the least-power hover trim at the FDM's tolerance, body pitch free "
+                                   "(0 when trim_fdm_margin_v0 < 1)"),
     ("trim_fdm_margin_max", "-", "largest of the FDM-tolerance margins over the speed grid 2-50 m/s"),
     ("trim_fdm_n_speeds", "-", "grid speeds of 2-50 m/s whose FDM-tolerance margin is at least 1"),
     ("trim_fdm_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
@@ -1126,6 +1135,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
         "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
         "trim_time_at_max_distance_s", *(f"trim_fdm_margin_v{int(v)}" for v in _TRIM_FDM_SPEEDS),
+        "trim_fdm_near_margin_v0", "trim_fdm_hover_time_s",
         "trim_fdm_margin_max", "trim_fdm_n_speeds", "trim_fdm_max_speed_m_s", "trim_fdm_max_distance_m",
         "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds", "trim_fdm_near_max_speed_m_s",
         "trim_fdm_near_max_distance_m"]
@@ -1133,17 +1143,32 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         return out
-    def grid(speeds, pitches_rad, half_step_rad):
+    rolls = _lift_rolls_rad(axes, t_cap)
+    roll_half = math.radians(_ROLL_HALF_STEP_DEG) if rolls else 0.0
+
+    def grid(speeds, pitches_rad, half_step_rad, rolls_rad=None):
         return _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds,
-                          pitches_rad, half_step_rad)
+                          pitches_rad, half_step_rad, rolls_rad, roll_half)
 
     n_s, n_p = len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG)
-    coarse = grid(np.repeat(_TRIM_SPEEDS, n_p), np.tile(np.radians(_TRIM_PITCHES_DEG), n_s),
-                  math.radians(_TRIM_PITCH_HALF_STEP_DEG))
+    pitch_grid = np.radians(_TRIM_PITCHES_DEG)
+    coarse = grid(np.repeat(_TRIM_SPEEDS, n_p), np.tile(pitch_grid, n_s), math.radians(_TRIM_PITCH_HALF_STEP_DEG))
     margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0)).reshape(n_s, n_p)
     rows = np.arange(n_s) * n_p + np.argmax(margins, axis=1)
     best, top = coarse.take(rows), margins.max(axis=1)
     speeds = np.asarray(_TRIM_SPEEDS)
+    moving = np.flatnonzero(speeds > 0)
+    n_m = len(moving)
+    for roll in rolls:
+        # rotors that lift best with the body rolled (knife-edge designs): the turns' trims may roll, the
+        # straight pass (and so the hover) may not
+        rolled = grid(np.repeat(speeds[moving], n_p), np.tile(pitch_grid, n_m), math.radians(_TRIM_PITCH_HALF_STEP_DEG),
+                      np.full(n_m * n_p, roll))
+        m_roll = np.nan_to_num(margin_lps(rolled.a, rolled.r, rolled.tol, rolled.caps, 2.0)).reshape(n_m, n_p)
+        better = np.flatnonzero(m_roll.max(axis=1) > top[moving])
+        if len(better):
+            best = best.replace(moving[better], rolled.take(better * n_p + np.argmax(m_roll[better], axis=1)))
+            top[moving] = np.maximum(top[moving], m_roll.max(axis=1))
     near = np.flatnonzero((top >= _TRIM_REFINE_FROM) & (speeds > 0))
     if asm.wings and len(near):
         # wing lift is far from linear over a grid step: search finer pitches around the best of each speed
@@ -1153,7 +1178,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         lim = FDM_SETTINGS.max_pitch_rad
         fine = grid(np.repeat(speeds[near], n_o), np.clip(np.repeat(best.pitch_rad[near], n_o)
                                                           + np.tile(offsets, len(near)), -lim, lim),
-                    math.radians(_TRIM_REFINE_HALF_STEP_DEG))
+                    math.radians(_TRIM_REFINE_HALF_STEP_DEG), np.repeat(best.roll_rad[near], n_o))
         m_fine = np.nan_to_num(margin_lps(fine.a, fine.r, fine.tol, fine.caps, 2.0)).reshape(len(near), n_o)
         better = np.flatnonzero(m_fine.max(axis=1) > top[near])
         if len(better):
@@ -1164,42 +1189,66 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
     return out
 
 
+def _lift_rolls_rad(axes, t_cap) -> tuple:
+    """Centres [rad] of the rolled LPs: the body rolls within ±90° that turn the rotors' strongest thrust
+    direction in the body's y-z plane upwards (both signs when they lift alike), each kept a half roll step
+    inside the FDM's bound; none when level flight gives within ``_ROLL_GAIN`` of that thrust."""
+    if len(axes) == 0:
+        return ()
+    psi = np.radians(_ROLL_SEARCH_DEG)
+    up = np.stack([np.zeros_like(psi), -np.sin(psi), -np.cos(psi)], axis=1)   # "up" in the body at roll psi
+    lift = (np.clip(up @ np.asarray(axes, dtype=float).T, 0.0, None) * np.asarray(t_cap)[None, :]).sum(axis=1)
+    k = int(np.argmax(lift))
+    if not lift[k] > _ROLL_GAIN * float(lift[len(psi) // 2]):
+        return ()
+    edge = FDM_SETTINGS.max_roll_rad - math.radians(_ROLL_HALF_STEP_DEG)
+    centre = float(np.clip(psi[k], -edge, edge))
+    mirror = len(psi) - 1 - k      # the grid is symmetric about 0
+    return (centre, -centre) if lift[mirror] >= 0.99 * lift[k] else (centre,)
+
+
 @dataclass
 class _TrimGrid:
     """The trim LPs of the whole (speed, pitch) grid, row g = speed-major: ``|a x − α r| ≤ tol``, ``0 ≤ x ≤ caps``.
 
-    Variables: the rotor thrusts (capped at their inflow), the pitch offset within its grid step, one
-    control-surface share per wing."""
+    Variables: the rotor thrusts (capped at their inflow), the pitch offset within its grid step, for a
+    design with rolled LPs the roll offset (0 wide in the unrolled ones), one control-surface share per wing."""
 
-    a: np.ndarray           # (G, 6, n + 1 + wings)
+    a: np.ndarray           # (G, 6, n + 1 [+ 1] + wings)
     r: np.ndarray           # (G, 6)
     tol: np.ndarray         # (6,)
-    caps: np.ndarray        # (G, n + 1 + wings)
+    caps: np.ndarray        # (G, n + 1 [+ 1] + wings)
     v_axial: np.ndarray     # (G, n): each rotor's axial inflow [m/s]
     speed_m_s: np.ndarray   # (G,)
     pitch_rad: np.ndarray   # (G,): the centre of each LP's pitch interval
+    roll_rad: np.ndarray    # (G,): the body roll of a rolled LP (0: the coordinated turn's bank, built in)
 
     def take(self, rows) -> "_TrimGrid":
         """The LPs of some rows (the tolerances are shared)."""
         return _TrimGrid(self.a[rows], self.r[rows], self.tol, self.caps[rows], self.v_axial[rows],
-                         self.speed_m_s[rows], self.pitch_rad[rows])
+                         self.speed_m_s[rows], self.pitch_rad[rows], self.roll_rad[rows])
 
     def replace(self, rows, other: "_TrimGrid") -> "_TrimGrid":
         """A copy with some rows replaced by the LPs of ``other`` (same columns)."""
         out = _TrimGrid(*(np.array(getattr(self, k)) for k in ("a", "r", "tol", "caps", "v_axial", "speed_m_s",
-                                                                 "pitch_rad")))
-        for k in ("a", "r", "caps", "v_axial", "speed_m_s", "pitch_rad"):
+                                                                 "pitch_rad", "roll_rad")))
+        for k in ("a", "r", "caps", "v_axial", "speed_m_s", "pitch_rad", "roll_rad"):
             getattr(out, k)[rows] = getattr(other, k)
         return out
 
 
 def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds_m_s,
-               pitches_rad, half_step_rad) -> _TrimGrid:
+               pitches_rad, half_step_rad, rolls_rad=None, roll_half_step_rad=0.0) -> _TrimGrid:
     """The :class:`_TrimGrid` of a design at (speed, pitch) points; each LP may move the pitch by up to
     ``half_step_rad`` either way.
 
     The pitch offset moves gravity and the wings' forces linearly (their slopes over the interval); body
-    drag and the rotors' inflow are taken at the interval's centre.
+    drag and the rotors' inflow are taken at the interval's centre. Rows without a roll (``rolls_rad`` 0)
+    fly the coordinated turn: weight and turn load add up along the body's z axis. A rolled row takes the
+    FDM's turning frame at that body roll (fdm-spec §1.8): the velocity, gravity and centripetal load as
+    the turn's trim sees them, the rotor gyroscopic and rotation-damping terms left out. With
+    ``roll_half_step_rad`` > 0 every row has a roll column, which lets a rolled row's weight and turn load
+    turn by up to that much either way (linearised; 0 wide in the unrolled rows).
     """
     from ..physics.aero import wing_coefficients
     from ..physics.designs import wing_models
@@ -1213,20 +1262,39 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     h = half_step_rad
     v, th = np.asarray(speeds_m_s, dtype=float), np.asarray(pitches_rad, dtype=float)
     n_g = len(v)
+    phi = np.zeros(n_g) if rolls_rad is None else np.asarray(rolls_rad, dtype=float)
+    rolled = phi != 0.0
     w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
 
     def body_velocity(pitch):
-        return np.stack([v * np.cos(pitch), np.zeros(n_g), v * np.sin(pitch)], axis=1)   # fdm-spec §1.8
+        """V·C[:, 0]: the flight direction in the body frame (fdm-spec §1.8)."""
+        return v[:, None] * np.stack([np.cos(pitch), np.sin(phi) * np.sin(pitch), np.cos(phi) * np.sin(pitch)],
+                                     axis=1)
+
+    def turn_load(pitch, roll):
+        """Weight plus the turn's centripetal load [N] in the body frame of the rolled rows (FDM frame)."""
+        c_z = np.stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)], axis=1)
+        c_x = np.stack([np.cos(pitch), np.sin(roll) * np.sin(pitch), np.cos(roll) * np.sin(pitch)], axis=1)
+        yaw_rate = v / FDM_SETTINGS.turn_radii_m[-1]
+        return weight * c_z - (weight / c.gravity) * np.cross(yaw_rate[:, None] * c_z, v[:, None] * c_x)
 
     u = body_velocity(th)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
     fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
+    pitch_col = np.zeros((n_g, 6, 1))
+    pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
+    hr = roll_half_step_rad
+    roll_col = np.zeros((n_g, 6, 1 if hr > 0 else 0))
+    if rolled.any():
+        lo, hi = turn_load(th - h, phi - hr), turn_load(th + h, phi - hr)
+        fixed[rolled] = lo[rolled]
+        pitch_col[rolled, :3, 0] = ((hi - lo) / (2.0 * h))[rolled]
+        if hr > 0:
+            roll_col[rolled, :3, 0] = ((turn_load(th, phi + hr) - turn_load(th, phi - hr)) / (2.0 * hr))[rolled]
     body_drag = -0.5 * rho * np.asarray(drag_areas)[None, :] * u * np.abs(u)   # at the drag centre
     fixed += body_drag
     mom = np.cross(drag_arm[None, :], body_drag)
-    pitch_col = np.zeros((n_g, 6, 1))
-    pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
-    cols = [np.broadcast_to(rot, (n_g, *rot.shape)), pitch_col]
+    cols = [np.broadcast_to(rot, (n_g, *rot.shape)), pitch_col, roll_col]
     if wings:
         normals = np.array([w.normal for w in wings], dtype=float)
         horizontal = np.abs(normals[:, 1]) < 1e-9
@@ -1242,7 +1310,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
 
         def angle_of_attack(pitch):
             uw = body_velocity(pitch)
-            vn = uw[:, 2:3] * w_nz[None, :]
+            vn = uw[:, 2:3] * w_nz[None, :] + uw[:, 1:2] * w_ny[None, :]
             return uw, vn, np.arctan2(vn, uw[:, 0:1])
 
         def wing_loads(pitch, delta):
@@ -1262,6 +1330,10 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
         base = angle_of_attack(th)[2] + w_inc[None, :]
         d_a = np.clip((cl_min - cl0) / slope - base, d_lo, d_hi)
         d_b = np.clip((cl_max - cl0) / slope - base, d_lo, d_hi)
+        # a wing stalled over its whole range (a flat plate to the flow) keeps the whole range: its force
+        # still moves with the deflection, and a column of zero width would pin it at one end
+        stalled = d_b - d_a < 1e-9
+        d_a, d_b = np.where(stalled, d_lo, d_a), np.where(stalled, d_hi, d_b)
         f_lo, m_lo = wing_loads(th - h, d_a)
         f_hi, m_hi = wing_loads(th + h, d_a)
         fixed += f_lo.sum(axis=1)
@@ -1275,8 +1347,9 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     r_all = -np.concatenate([fixed, mom], axis=1)
     v_axial = np.clip(u @ axes.T, 0.0, None)
     rotor_caps = np.stack([tb.cap_at(v_axial[:, i]) for i, tb in enumerate(tables)], axis=1)
-    caps = np.concatenate([rotor_caps, np.full((n_g, 1), 2.0 * h), np.ones((n_g, len(wings)))], axis=1)
-    return _TrimGrid(a_all, r_all, tol, caps, v_axial, v, th)
+    roll_cap = np.where(rolled, 2.0 * hr, 0.0)[:, None][:, : roll_col.shape[2]]
+    caps = np.concatenate([rotor_caps, np.full((n_g, 1), 2.0 * h), roll_cap, np.ones((n_g, len(wings)))], axis=1)
+    return _TrimGrid(a_all, r_all, tol, caps, v_axial, v, th, phi)
 
 
 def _electric_at_speed(thrusts, v_axial, tables) -> tuple[float, float]:
@@ -1313,10 +1386,15 @@ def _trim_readout(out, best: _TrimGrid, top, fdm_tol, energy, statics, tables) -
     best_trim = {"distance": 0.0}
     speeds_ok, fdm_ok, near_ok = [], [], []
     for k, speed in enumerate(_TRIM_SPEEDS):
-        if speed > 0:
+        if speed in _TRIM_FDM_SPEEDS:
+            out[f"trim_fdm_margin_v{int(speed)}"] = float(strict[k])
+        if speed == 0:
+            # the hover as the FDM judges it: its straight pass trims V = 0 with the pitch free
+            out["trim_fdm_near_margin_v0"] = float(near[k])
+            if strict[k] >= 1.0:
+                out["trim_fdm_hover_time_s"] = distance(k, fdm_tol)[1]
+        else:
             out["trim_fdm_near_margin_max"] = max(out["trim_fdm_near_margin_max"], float(near[k]))
-            if speed in _TRIM_FDM_SPEEDS:
-                out[f"trim_fdm_margin_v{int(speed)}"] = float(strict[k])
             out["trim_fdm_margin_max"] = max(out["trim_fdm_margin_max"], float(strict[k]))
             if strict[k] >= 1.0:
                 fdm_ok.append(speed)
