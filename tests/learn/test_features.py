@@ -255,3 +255,50 @@ def test_fdm_tolerance_margins_are_ordered(generated_matrix):
     assert np.all(X[:, col("trim_fdm_n_speeds")] <= X[:, col("trim_fdm_near_n_speeds")])
     assert np.all((X[:, col("trim_fdm_max_speed_m_s")] > 0) == (X[:, col("trim_fdm_n_speeds")] > 0))
     assert np.all(X[:, col("trim_fdm_max_distance_m")] >= 0)
+
+
+def test_hover_at_the_fdm_tolerance_is_ordered(generated_matrix):
+    """The pitch-free hover at the FDM's tolerance is no looser than at 10 x it, and has a flight time only
+    where it holds."""
+    X = generated_matrix
+    assert np.all(X[:, col("trim_fdm_margin_v0")] <= X[:, col("trim_fdm_near_margin_v0")] + 1e-9)
+    holds = X[:, col("trim_fdm_margin_v0")] >= 1.0
+    assert np.all((X[:, col("trim_fdm_hover_time_s")] > 0) <= holds)
+    assert np.all(X[holds, col("trim_fdm_hover_time_s")] > 0)
+
+
+def test_lift_rolls_of_knife_edge_rotors():
+    """Rotors that push sideways get rolled LPs (both signs when they lift alike, inside the FDM's ±90°);
+    upward rotors get none."""
+    from aircraftverse.learn.features import _lift_rolls_rad
+
+    assert _lift_rolls_rad(np.array([[0.0, 0.0, -1.0]] * 4), np.full(4, 10.0)) == ()
+    both = _lift_rolls_rad(np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]), np.array([10.0, 10.0]))
+    assert sorted(np.degrees(both).round(6)) == [-80.0, 80.0]
+    one = _lift_rolls_rad(np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]), np.array([10.0, 4.0]))
+    assert len(one) == 1 and abs(abs(np.degrees(one[0])) - 80.0) < 1e-9
+
+
+def test_rolled_frame_at_the_coordinated_bank_is_the_level_turn():
+    """At the coordinated bank angle (level pitch) the FDM's turning frame of a rolled row loads the rotors as
+    the level rows' weight x turn load does: no side force, the same vertical force."""
+    from types import SimpleNamespace
+
+    from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, RotorTable
+    from aircraftverse.learn.features import _TURN_RADIUS_M, _trim_grid
+    from aircraftverse.physics.constants import DEFAULT_SETTINGS
+
+    k = len(V_AXIAL_GRID_M_S)
+    thrust = np.tile(THROTTLE_GRID * 20.0, (k, 1))
+    table = RotorTable(thrust, thrust, thrust, np.full(k, 20.0))
+    axes = np.array([[0.0, 0.0, -1.0]] * 4)
+    arms = np.array([[0.2, 0.2, 0.0], [-0.2, 0.2, 0.0], [-0.2, -0.2, 0.0], [0.2, -0.2, 0.0]])
+    speed, weight = 20.0, 30.0
+    bank = np.arctan(speed**2 / (PROPULSION.gravity * DEFAULT_SETTINGS.turn_radii_m[-1]))  # negative: a left turn
+    assert abs(DEFAULT_SETTINGS.turn_radii_m[-1]) == _TURN_RADIUS_M
+    grid = _trim_grid(weight, arms, axes, np.array([1.0, -1.0, 1.0, -1.0]), np.full(4, 0.02), [table] * 4,
+                      SimpleNamespace(wings=[]), None, np.zeros(3), np.zeros(3), np.zeros(3), np.full(2, speed),
+                      np.zeros(2), 1e-7, np.array([0.0, bank]))
+    level, rolled = grid.r
+    assert np.allclose(rolled[:3], level[:3], rtol=1e-6, atol=1e-6)
+    assert abs(rolled[1]) < 1e-6

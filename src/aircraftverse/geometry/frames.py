@@ -7,6 +7,7 @@ point ``p_local`` maps to ``origin + matrix @ p_local``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -19,7 +20,8 @@ UP = np.array([0.0, 0.0, -1.0])
 def unit(v) -> np.ndarray:
     """``v / |v|`` as a float array."""
     v = np.asarray(v, dtype=float)
-    n = np.linalg.norm(v)
+    flat = v.ravel()
+    n = math.sqrt(flat.dot(flat))  # np.linalg.norm's own arithmetic (the same bits) without its overhead
     if n == 0.0:
         raise ValueError("cannot normalise a zero vector")
     return v / n

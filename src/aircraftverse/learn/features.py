@@ -166,6 +166,9 @@ _ROLL_SEARCH_DEG = tuple(float(d) for d in range(-90, 91, 10))
 _ROLL_GAIN = 1.1
 #: a rolled LP may move the roll by this much either way (the centre kept within the FDM's ±90°) [deg]
 _ROLL_HALF_STEP_DEG = 10.0
+#: the rolled LPs' pitch grid [deg] and the pitch half-step of each [deg]
+_ROLL_PITCHES_DEG = tuple(float(d) for d in range(-80, 81, 20))
+_ROLL_PITCH_HALF_STEP_DEG = 10.0
 #: the speeds whose margins are features of their own
 _TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
 #: the speeds whose FDM-tolerance margins are features of their own (0: the hover the FDM judges, body pitch free)
@@ -1152,22 +1155,29 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
 
     n_s, n_p = len(_TRIM_SPEEDS), len(_TRIM_PITCHES_DEG)
     pitch_grid = np.radians(_TRIM_PITCHES_DEG)
-    coarse = grid(np.repeat(_TRIM_SPEEDS, n_p), np.tile(pitch_grid, n_s), math.radians(_TRIM_PITCH_HALF_STEP_DEG))
-    margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0)).reshape(n_s, n_p)
-    rows = np.arange(n_s) * n_p + np.argmax(margins, axis=1)
-    best, top = coarse.take(rows), margins.max(axis=1)
     speeds = np.asarray(_TRIM_SPEEDS)
     moving = np.flatnonzero(speeds > 0)
     n_m = len(moving)
-    for roll in rolls:
-        # rotors that lift best with the body rolled (knife-edge designs): the turns' trims may roll, the
-        # straight pass (and so the hover) may not
-        rolled = grid(np.repeat(speeds[moving], n_p), np.tile(pitch_grid, n_m), math.radians(_TRIM_PITCH_HALF_STEP_DEG),
-                      np.full(n_m * n_p, roll))
-        m_roll = np.nan_to_num(margin_lps(rolled.a, rolled.r, rolled.tol, rolled.caps, 2.0)).reshape(n_m, n_p)
+    # the level grid, then one block per roll for the forward speeds on a coarser pitch grid: rotors that
+    # lift best with the body rolled (knife-edge designs) may roll in the turns' trims, not in the straight
+    # pass (and so the hover)
+    roll_pitches = np.radians(_ROLL_PITCHES_DEG)
+    n_r = len(roll_pitches)
+    n_level = n_s * n_p
+    coarse = grid(np.concatenate([np.repeat(speeds, n_p)] + [np.repeat(speeds[moving], n_r)] * len(rolls)),
+                  np.concatenate([np.tile(pitch_grid, n_s)] + [np.tile(roll_pitches, n_m)] * len(rolls)),
+                  np.repeat([math.radians(_TRIM_PITCH_HALF_STEP_DEG), math.radians(_ROLL_PITCH_HALF_STEP_DEG)],
+                            [n_level, n_m * n_r * len(rolls)]),
+                  np.concatenate([np.zeros(n_level)] + [np.full(n_m * n_r, roll) for roll in rolls]))
+    margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0))
+    level = margins[:n_level].reshape(n_s, n_p)
+    best, top = coarse.take(np.arange(n_s) * n_p + np.argmax(level, axis=1)), level.max(axis=1)
+    for b in range(len(rolls)):
+        first = n_level + b * n_m * n_r
+        m_roll = margins[first: first + n_m * n_r].reshape(n_m, n_r)
         better = np.flatnonzero(m_roll.max(axis=1) > top[moving])
         if len(better):
-            best = best.replace(moving[better], rolled.take(better * n_p + np.argmax(m_roll[better], axis=1)))
+            best = best.replace(moving[better], coarse.take(first + better * n_r + np.argmax(m_roll[better], axis=1)))
             top[moving] = np.maximum(top[moving], m_roll.max(axis=1))
     near = np.flatnonzero((top >= _TRIM_REFINE_FROM) & (speeds > 0))
     if asm.wings and len(near):
@@ -1240,7 +1250,7 @@ class _TrimGrid:
 def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds_m_s,
                pitches_rad, half_step_rad, rolls_rad=None, roll_half_step_rad=0.0) -> _TrimGrid:
     """The :class:`_TrimGrid` of a design at (speed, pitch) points; each LP may move the pitch by up to
-    ``half_step_rad`` either way.
+    ``half_step_rad`` (one for all rows, or one per row) either way.
 
     The pitch offset moves gravity and the wings' forces linearly (their slopes over the interval); body
     drag and the rotors' inflow are taken at the interval's centre. Rows without a roll (``rolls_rad`` 0)
@@ -1262,6 +1272,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     h = half_step_rad
     v, th = np.asarray(speeds_m_s, dtype=float), np.asarray(pitches_rad, dtype=float)
     n_g = len(v)
+    h = np.broadcast_to(np.asarray(h, dtype=float), th.shape)
     phi = np.zeros(n_g) if rolls_rad is None else np.asarray(rolls_rad, dtype=float)
     rolled = phi != 0.0
     w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
@@ -1288,7 +1299,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     if rolled.any():
         lo, hi = turn_load(th - h, phi - hr), turn_load(th + h, phi - hr)
         fixed[rolled] = lo[rolled]
-        pitch_col[rolled, :3, 0] = ((hi - lo) / (2.0 * h))[rolled]
+        pitch_col[rolled, :3, 0] = ((hi - lo) / (2.0 * h[:, None]))[rolled]
         if hr > 0:
             roll_col[rolled, :3, 0] = ((turn_load(th, phi + hr) - turn_load(th, phi - hr)) / (2.0 * hr))[rolled]
     body_drag = -0.5 * rho * np.asarray(drag_areas)[None, :] * u * np.abs(u)   # at the drag centre
@@ -1338,8 +1349,8 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
         f_hi, m_hi = wing_loads(th + h, d_a)
         fixed += f_lo.sum(axis=1)
         mom += m_lo.sum(axis=1)
-        pitch_col[:, :3, 0] += (f_hi - f_lo).sum(axis=1) / (2.0 * h)
-        pitch_col[:, 3:, 0] += (m_hi - m_lo).sum(axis=1) / (2.0 * h)
+        pitch_col[:, :3, 0] += (f_hi - f_lo).sum(axis=1) / (2.0 * h[:, None])
+        pitch_col[:, 3:, 0] += (m_hi - m_lo).sum(axis=1) / (2.0 * h[:, None])
         f0, m0 = wing_loads(th, d_a)
         f1, m1 = wing_loads(th, d_b)
         cols.append(np.concatenate([f1 - f0, m1 - m0], axis=2).transpose(0, 2, 1))
@@ -1348,7 +1359,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     v_axial = np.clip(u @ axes.T, 0.0, None)
     rotor_caps = np.stack([tb.cap_at(v_axial[:, i]) for i, tb in enumerate(tables)], axis=1)
     roll_cap = np.where(rolled, 2.0 * hr, 0.0)[:, None][:, : roll_col.shape[2]]
-    caps = np.concatenate([rotor_caps, np.full((n_g, 1), 2.0 * h), roll_cap, np.ones((n_g, len(wings)))], axis=1)
+    caps = np.concatenate([rotor_caps, (2.0 * h)[:, None], roll_cap, np.ones((n_g, len(wings)))], axis=1)
     return _TrimGrid(a_all, r_all, tol, caps, v_axial, v, th, phi)
 
 

@@ -87,12 +87,14 @@ class Surrogate:
     """Base class: a model of one task.
 
     The class attributes describe the model: ``name`` (its registry key), ``needs_points`` (it reads point
-    clouds, so it is trained only for the tasks with ``Task.is_point_task``), ``is_tabular`` (it reads the tabular
-    features, so its checkpoint records their names) and ``is_torch`` (a torch network: the slow models).
+    clouds, so it is trained only for the tasks with ``Task.is_point_task``), ``needs_tokens`` (it reads the
+    sequence tokens), ``is_tabular`` (it reads the tabular features, so its checkpoint records their names) and
+    ``is_torch`` (a torch network: the slow models).
     """
 
     name = "base"
     needs_points = False
+    needs_tokens = False
     is_tabular = False
     is_torch = False
 
@@ -433,6 +435,8 @@ def _tuples(config: dict) -> dict:
 
 class SequenceModel(TorchModel):
     """A sequence baseline on the normalised 749-dim tokens (``X_norm``, statistics of the training split)."""
+
+    needs_tokens = True
 
     def _prepare(self, train):
         from .tokenizer import Tokenizer
