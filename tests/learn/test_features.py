@@ -34,7 +34,7 @@ def reference(catalog):
 
 
 def test_columns_are_documented():
-    assert len(FEATURE_NAMES) == len(FEATURES) == 137
+    assert len(FEATURE_NAMES) == len(FEATURES) == 142
     assert len(set(FEATURE_NAMES)) == len(FEATURE_NAMES)
     assert set(FEATURE_UNITS) == set(FEATURE_NAMES)
     assert all(desc for _n, _u, desc in FEATURES)

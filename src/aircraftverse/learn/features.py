@@ -308,6 +308,12 @@ FEATURES: tuple = (
     ("trim_fdm_near_margin_v0", "-", "trim_fdm_margin_v0 with 10 x the FDM's tolerance"),
     ("trim_fdm_hover_time_s", "s", "flight time of the least-power hover trim at the FDM's tolerance, body pitch free "
                                    "(0 when trim_fdm_margin_v0 < 1)"),
+    ("trim_roll_margin_max", "-", "largest trim LP margin of 2-50 m/s with the body rolled to where its rotors lift "
+                                  "best (the turns' trims may roll; 0 when level lifts within 10 % as well)"),
+    ("trim_roll_n_speeds", "-", "grid speeds of 2-50 m/s whose rolled trim LP margin is at least 1"),
+    ("trim_roll_fdm_margin_max", "-", "trim_roll_margin_max at the FDM's own trim tolerance"),
+    ("trim_roll_fdm_n_speeds", "-", "grid speeds of 2-50 m/s whose rolled FDM-tolerance margin is at least 1"),
+    ("trim_roll_fdm_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
     ("trim_fdm_margin_max", "-", "largest of the FDM-tolerance margins over the speed grid 2-50 m/s"),
     ("trim_fdm_n_speeds", "-", "grid speeds of 2-50 m/s whose FDM-tolerance margin is at least 1"),
     ("trim_fdm_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
@@ -1138,7 +1144,8 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         "trim_margin_max", "trim_n_speeds", "trim_min_speed_m_s", "trim_max_speed_m_s", "trim_max_distance_m",
         "trim_speed_at_max_distance_m_s", "trim_pitch_at_max_distance_deg", "trim_power_at_max_distance_W",
         "trim_time_at_max_distance_s", *(f"trim_fdm_margin_v{int(v)}" for v in _TRIM_FDM_SPEEDS),
-        "trim_fdm_near_margin_v0", "trim_fdm_hover_time_s",
+        "trim_fdm_near_margin_v0", "trim_fdm_hover_time_s", "trim_roll_margin_max", "trim_roll_n_speeds",
+        "trim_roll_fdm_margin_max", "trim_roll_fdm_n_speeds", "trim_roll_fdm_max_speed_m_s",
         "trim_fdm_margin_max", "trim_fdm_n_speeds", "trim_fdm_max_speed_m_s", "trim_fdm_max_distance_m",
         "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds", "trim_fdm_near_max_speed_m_s",
         "trim_fdm_near_max_distance_m"]
@@ -1172,13 +1179,19 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
     margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0))
     level = margins[:n_level].reshape(n_s, n_p)
     best, top = coarse.take(np.arange(n_s) * n_p + np.argmax(level, axis=1)), level.max(axis=1)
-    for b in range(len(rolls)):
-        first = n_level + b * n_m * n_r
-        m_roll = margins[first: first + n_m * n_r].reshape(n_m, n_r)
-        better = np.flatnonzero(m_roll.max(axis=1) > top[moving])
-        if len(better):
-            best = best.replace(moving[better], coarse.take(first + better * n_r + np.argmax(m_roll[better], axis=1)))
-            top[moving] = np.maximum(top[moving], m_roll.max(axis=1))
+    if rolls:
+        # the rolled blocks give features of their own; the level ones keep the level grid (a rolled row's
+        # least-power estimates would mislead the range and speed regressors: 5-fold R² of the range
+        # 0.849 -> 0.843 when the rolled rows replaced the level ones)
+        flat = margins[n_level:].reshape(len(rolls), n_m, n_r).transpose(1, 0, 2).reshape(n_m, -1)
+        roll_block, pitch = np.divmod(np.argmax(flat, axis=1), n_r)
+        rolled = coarse.take(n_level + (roll_block * n_m + np.arange(n_m)) * n_r + pitch)
+        top_roll = flat.max(axis=1)
+        strict_roll = np.nan_to_num(margin_lps(rolled.a, rolled.r, fdm_tol, rolled.caps, 2.0))
+        out["trim_roll_margin_max"], out["trim_roll_n_speeds"] = float(top_roll.max()), float(np.sum(top_roll >= 1.0))
+        out["trim_roll_fdm_margin_max"] = float(strict_roll.max())
+        out["trim_roll_fdm_n_speeds"] = float(np.sum(strict_roll >= 1.0))
+        out["trim_roll_fdm_max_speed_m_s"] = float(speeds[moving][strict_roll >= 1.0].max(initial=0.0))
     near = np.flatnonzero((top >= _TRIM_REFINE_FROM) & (speeds > 0))
     if asm.wings and len(near):
         # wing lift is far from linear over a grid step: search finer pitches around the best of each speed
