@@ -1201,7 +1201,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         lim = FDM_SETTINGS.max_pitch_rad
         fine = grid(np.repeat(speeds[near], n_o), np.clip(np.repeat(best.pitch_rad[near], n_o)
                                                           + np.tile(offsets, len(near)), -lim, lim),
-                    math.radians(_TRIM_REFINE_HALF_STEP_DEG), np.repeat(best.roll_rad[near], n_o))
+                    math.radians(_TRIM_REFINE_HALF_STEP_DEG))
         m_fine = np.nan_to_num(margin_lps(fine.a, fine.r, fine.tol, fine.caps, 2.0)).reshape(len(near), n_o)
         better = np.flatnonzero(m_fine.max(axis=1) > top[near])
         if len(better):
@@ -1282,10 +1282,9 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     rot = _rotor_columns(arms, axes, spin, q_per_t)
     tol = _tolerances(weight, arms)
     wings = wing_models(asm, catalog, first_channel=0)
-    h = half_step_rad
     v, th = np.asarray(speeds_m_s, dtype=float), np.asarray(pitches_rad, dtype=float)
     n_g = len(v)
-    h = np.broadcast_to(np.asarray(h, dtype=float), th.shape)
+    h = np.broadcast_to(np.asarray(half_step_rad, dtype=float), th.shape)
     phi = np.zeros(n_g) if rolls_rad is None else np.asarray(rolls_rad, dtype=float)
     rolled = phi != 0.0
     w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
