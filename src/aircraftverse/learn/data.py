@@ -94,7 +94,7 @@ class DesignInputs:
 
 def _read_design(path: Path, tokenizer):
     """(sequence entries, raw tokens, tree, stored netlist or None) of one design file or folder; without a
-    tokenizer no sequence is read (empty entries and tokens)."""
+    tokenizer no sequence is read (no entries, tokens None)."""
     from .._io import read_json
     from ..design.load import SEQ, read_tree
     from .features import stored_netlist
@@ -103,7 +103,7 @@ def _read_design(path: Path, tokenizer):
     tree = read_tree(path)
     netlist = stored_netlist(path)  # None: feature_matrix compiles the tree already read
     if tokenizer is None:
-        return [], np.zeros((0, 0), dtype=np.float32), tree, netlist
+        return [], None, tree, netlist
     seq_file = path / SEQ if path.is_dir() and (path / SEQ).is_file() else None
     if seq_file is not None:
         entries = read_json(seq_file)
@@ -157,19 +157,20 @@ def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None, *, to
 
     catalog = catalog or Catalog.load()
     tokenizer = (tokenizer or _tokenizer(catalog)) if tokens else None
-    dim = (tokenizer or _tokenizer(catalog)).dim
     names, seqs, blocks, designs, folders = [], [], [], [], []
     for path in paths:
         path = Path(path)
         entries, x, tree, netlist = _read_design(path, tokenizer)
         names.append(path.name if path.is_dir() else path.parent.name if path.parent.name else path.stem)
         seqs.append(entries)
-        blocks.append(sp.csr_matrix(x) if tokenizer is not None else sp.csr_matrix((0, dim), dtype=np.float32))
+        if x is not None:
+            blocks.append(sp.csr_matrix(x))
         designs.append((tree, netlist))
         folders.append(path if path.is_dir() else path.parent)
     feats = feature_matrix(designs, catalog, progress)
-    lengths = np.array([b.shape[0] for b in blocks], dtype=np.int64)
-    rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, dim))
+    # without tokens every design has none, in a matrix without columns
+    lengths = np.array([b.shape[0] for b in blocks] if tokenizer else [0] * len(names), dtype=np.int64)
+    rows = sp.vstack(blocks, format="csr") if blocks else sp.csr_matrix((0, tokenizer.dim if tokenizer else 0))
     return DesignInputs(names, seqs, rows, np.concatenate([[0], np.cumsum(lengths)]),
                         np.array(feats, dtype=np.float64).reshape(len(feats), len(FEATURE_NAMES)), folders)
 

@@ -1289,17 +1289,19 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     rolled = phi != 0.0
     w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
 
+    def flight_direction(pitch, roll):
+        """C[:, 0]: the flight direction in the body frame at a body pitch and roll (fdm-spec §1.8)."""
+        return np.stack([np.cos(pitch), np.sin(roll) * np.sin(pitch), np.cos(roll) * np.sin(pitch)], axis=1)
+
     def body_velocity(pitch):
-        """V·C[:, 0]: the flight direction in the body frame (fdm-spec §1.8)."""
-        return v[:, None] * np.stack([np.cos(pitch), np.sin(phi) * np.sin(pitch), np.cos(phi) * np.sin(pitch)],
-                                     axis=1)
+        return v[:, None] * flight_direction(pitch, phi)
 
     def turn_load(pitch, roll):
         """Weight plus the turn's centripetal load [N] in the body frame of the rolled rows (FDM frame)."""
         c_z = np.stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)], axis=1)
-        c_x = np.stack([np.cos(pitch), np.sin(roll) * np.sin(pitch), np.cos(roll) * np.sin(pitch)], axis=1)
         yaw_rate = v / FDM_SETTINGS.turn_radii_m[-1]
-        return weight * c_z - (weight / c.gravity) * np.cross(yaw_rate[:, None] * c_z, v[:, None] * c_x)
+        return weight * c_z - (weight / c.gravity) * np.cross(yaw_rate[:, None] * c_z,
+                                                              v[:, None] * flight_direction(pitch, roll))
 
     u = body_velocity(th)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
