@@ -279,26 +279,53 @@ def test_lift_rolls_of_knife_edge_rotors():
     assert len(one) == 1 and abs(abs(np.degrees(one[0])) - 80.0) < 1e-9
 
 
-def test_rolled_frame_at_the_coordinated_bank_is_the_level_turn():
-    """At the coordinated bank angle (level pitch) the FDM's turning frame of a rolled row loads the rotors as
-    the level rows' weight x turn load does: no side force, the same vertical force."""
+def _four_rotor_grid(axes, speeds, roll_half_step_rad, rolls=None):
+    """The trim LPs of four 20 N rotors on a 0.4 m square (spins alternating), 30 N of weight, no drag."""
     from types import SimpleNamespace
 
     from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, RotorTable
-    from aircraftverse.learn.features import _TURN_RADIUS_M, _trim_grid
-    from aircraftverse.physics.constants import DEFAULT_SETTINGS
+    from aircraftverse.learn.features import _trim_grid
 
     k = len(V_AXIAL_GRID_M_S)
     thrust = np.tile(THROTTLE_GRID * 20.0, (k, 1))
     table = RotorTable(thrust, thrust, thrust, np.full(k, 20.0))
-    axes = np.array([[0.0, 0.0, -1.0]] * 4)
     arms = np.array([[0.2, 0.2, 0.0], [-0.2, 0.2, 0.0], [-0.2, -0.2, 0.0], [0.2, -0.2, 0.0]])
+    speeds = np.asarray(speeds, dtype=float)
+    return _trim_grid(30.0, arms, np.asarray(axes, dtype=float), np.array([1.0, -1.0, 1.0, -1.0]), np.full(4, 0.02),
+                      [table] * 4, SimpleNamespace(wings=[]), None, np.zeros(3), np.zeros(3), np.zeros(3), speeds,
+                      np.zeros(len(speeds)), 1e-7, rolls, roll_half_step_rad)
+
+
+def test_level_turn_rows_fly_the_coordinated_bank_with_the_roll_free():
+    """A forward-speed row without a roll of its own is the FDM's turning frame at the coordinated bank: no side
+    force, weight x turn load along the body's z axis; its roll is free, the 0 m/s row (the straight pass's
+    hover) stays level."""
+    from aircraftverse.learn.features import _TURN_RADIUS_M
+    from aircraftverse.physics.constants import DEFAULT_SETTINGS
+
+    assert _TURN_RADIUS_M == DEFAULT_SETTINGS.turn_radii_m[-1]
     speed, weight = 20.0, 30.0
-    bank = np.arctan(speed**2 / (PROPULSION.gravity * DEFAULT_SETTINGS.turn_radii_m[-1]))  # negative: a left turn
-    assert abs(DEFAULT_SETTINGS.turn_radii_m[-1]) == _TURN_RADIUS_M
-    grid = _trim_grid(weight, arms, axes, np.array([1.0, -1.0, 1.0, -1.0]), np.full(4, 0.02), [table] * 4,
-                      SimpleNamespace(wings=[]), None, np.zeros(3), np.zeros(3), np.zeros(3), np.full(2, speed),
-                      np.zeros(2), 1e-7, np.array([0.0, bank]))
-    level, rolled = grid.r
-    assert np.allclose(rolled[:3], level[:3], rtol=1e-6, atol=1e-6)
-    assert abs(rolled[1]) < 1e-6
+    bank = np.arctan(speed**2 / (PROPULSION.gravity * _TURN_RADIUS_M))  # negative: a left turn
+    grid = _four_rotor_grid([[0.0, 0.0, -1.0]] * 4, [0.0, speed, speed], 0.0, np.array([0.0, 0.0, bank]))
+    assert np.allclose(grid.roll_rad, [0.0, bank, bank])
+    hover, level, rolled = grid.r
+    assert np.allclose(level, rolled, atol=1e-9)
+    assert abs(level[1]) < 1e-6
+    assert np.isclose(-level[2], weight * np.hypot(1.0, speed**2 / (PROPULSION.gravity * _TURN_RADIUS_M)))
+    assert np.isclose(-hover[2], weight)
+    free = _four_rotor_grid([[0.0, 0.0, -1.0]] * 4, [0.0, speed], np.radians(10.0))
+    assert list(free.caps[:, 5]) == [0.0, pytest.approx(np.radians(20.0))]
+
+
+def test_a_free_roll_trims_rotors_canted_sideways():
+    """Rotors canted 5 degrees sideways push the body sideways in level flight; the turn's trim rolls the body
+    against it (the FDM's turn passes trim the roll), so the LP with the roll free balances and the one at the
+    fixed bank does not."""
+    from aircraftverse.learn._lp import margin_lps
+
+    cant = np.radians(5.0)
+    axes = [[0.0, np.sin(cant), -np.cos(cant)]] * 4
+    fixed = _four_rotor_grid(axes, [5.0], 0.0)
+    free = _four_rotor_grid(axes, [5.0], np.radians(10.0))
+    assert margin_lps(fixed.a, fixed.r, fixed.tol, fixed.caps, 2.0)[0] < 0.5
+    assert margin_lps(free.a, free.r, free.tol, free.caps, 2.0)[0] >= 1.0

@@ -164,7 +164,8 @@ _TRIM_REFINE_FROM = 0.5
 #: ±90°), and the share of thrust it must add over level flight to get LPs of its own
 _ROLL_SEARCH_DEG = tuple(float(d) for d in range(-90, 91, 10))
 _ROLL_GAIN = 1.1
-#: a rolled LP may move the roll by this much either way (the centre kept within the FDM's ±90°) [deg]
+#: every forward-speed LP may move the body roll by this much either way about its centre (the coordinated
+#: bank, or a rolled LP's roll kept within the FDM's ±90°): the turn passes trim with the roll free [deg]
 _ROLL_HALF_STEP_DEG = 10.0
 #: the rolled LPs' pitch grid [deg] and the pitch half-step of each [deg]
 _ROLL_PITCHES_DEG = tuple(float(d) for d in range(-80, 81, 20))
@@ -175,8 +176,9 @@ _TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
 _TRIM_FDM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0)
 #: the looser tolerance of the near-FDM trim features [multiple of the FDM's] [-]
 _FDM_TOL_NEAR = 10.0
-#: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins) [m]
-_TURN_RADIUS_M = abs(FDM_SETTINGS.turn_radii_m[-1])
+#: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins; signed:
+#: negative is a left turn) [m]
+_TURN_RADIUS_M = FDM_SETTINGS.turn_radii_m[-1]
 
 
 FEATURES: tuple = (
@@ -1154,7 +1156,7 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         return out
     rolls = _lift_rolls_rad(axes, t_cap)
-    roll_half = math.radians(_ROLL_HALF_STEP_DEG) if rolls else 0.0
+    roll_half = math.radians(_ROLL_HALF_STEP_DEG)
 
     def grid(speeds, pitches_rad, half_step_rad, rolls_rad=None):
         return _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag_areas, drag_arm, speeds,
@@ -1234,8 +1236,8 @@ def _lift_rolls_rad(axes, t_cap) -> tuple:
 class _TrimGrid:
     """The trim LPs of the whole (speed, pitch) grid, row g = speed-major: ``|a x − α r| ≤ tol``, ``0 ≤ x ≤ caps``.
 
-    Variables: the rotor thrusts (capped at their inflow), the pitch offset within its grid step, for a
-    design with rolled LPs the roll offset (0 wide in the unrolled ones), one control-surface share per wing."""
+    Variables: the rotor thrusts (capped at their inflow), the pitch offset within its grid step, the roll
+    offset (0 wide at 0 m/s: the straight pass hovers level), one control-surface share per wing."""
 
     a: np.ndarray           # (G, 6, n + 1 [+ 1] + wings)
     r: np.ndarray           # (G, 6)
@@ -1244,7 +1246,7 @@ class _TrimGrid:
     v_axial: np.ndarray     # (G, n): each rotor's axial inflow [m/s]
     speed_m_s: np.ndarray   # (G,)
     pitch_rad: np.ndarray   # (G,): the centre of each LP's pitch interval
-    roll_rad: np.ndarray    # (G,): the body roll of a rolled LP (0: the coordinated turn's bank, built in)
+    roll_rad: np.ndarray    # (G,): the centre of each LP's body roll (a forward speed's level row: the bank)
 
     def take(self, rows) -> "_TrimGrid":
         """The LPs of some rows (the tolerances are shared)."""
@@ -1266,12 +1268,13 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     ``half_step_rad`` (one for all rows, or one per row) either way.
 
     The pitch offset moves gravity and the wings' forces linearly (their slopes over the interval); body
-    drag and the rotors' inflow are taken at the interval's centre. Rows without a roll (``rolls_rad`` 0)
-    fly the coordinated turn: weight and turn load add up along the body's z axis. A rolled row takes the
-    FDM's turning frame at that body roll (fdm-spec §1.8): the velocity, gravity and centripetal load as
-    the turn's trim sees them, the rotor gyroscopic and rotation-damping terms left out. With
-    ``roll_half_step_rad`` > 0 every row has a roll column, which lets a rolled row's weight and turn load
-    turn by up to that much either way (linearised; 0 wide in the unrolled rows).
+    drag and the rotors' inflow are taken at the interval's centre. Every forward-speed row is a trim of the
+    turn in the FDM's turning frame (fdm-spec §1.8): the velocity, gravity and centripetal load as the turn's
+    trim sees them at the row's body roll, the rotor gyroscopic and rotation-damping terms left out. A row
+    without a roll (``rolls_rad`` 0) flies at the coordinated bank, where weight and turn load add up along
+    the body's z axis. The turn passes trim (uc, φ, θ), so with ``roll_half_step_rad`` > 0 every
+    forward-speed row has its roll free by up to that much either way (linearised); a 0 m/s row is the
+    straight pass's level hover.
     """
     from ..physics.aero import wing_coefficients
     from ..physics.designs import wing_models
@@ -1285,9 +1288,10 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     v, th = np.asarray(speeds_m_s, dtype=float), np.asarray(pitches_rad, dtype=float)
     n_g = len(v)
     h = np.broadcast_to(np.asarray(half_step_rad, dtype=float), th.shape)
-    phi = np.zeros(n_g) if rolls_rad is None else np.asarray(rolls_rad, dtype=float)
-    rolled = phi != 0.0
-    w_eff = weight * np.hypot(1.0, v * v / (c.gravity * _TURN_RADIUS_M))
+    phi = np.zeros(n_g) if rolls_rad is None else np.array(rolls_rad, dtype=float)
+    level_turn = (phi == 0.0) & (v > 0)
+    phi[level_turn] = np.arctan(v[level_turn] ** 2 / (c.gravity * _TURN_RADIUS_M))   # the coordinated bank
+    rolled = v > 0
 
     def flight_direction(pitch, roll):
         """C[:, 0]: the flight direction in the body frame at a body pitch and roll (fdm-spec §1.8)."""
@@ -1297,17 +1301,18 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
         return v[:, None] * flight_direction(pitch, phi)
 
     def turn_load(pitch, roll):
-        """Weight plus the turn's centripetal load [N] in the body frame of the rolled rows (FDM frame)."""
+        """Weight plus the turn's centripetal load [N] in the body frame of the turning rows (FDM frame)."""
         c_z = np.stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)], axis=1)
-        yaw_rate = v / FDM_SETTINGS.turn_radii_m[-1]
+        yaw_rate = v / _TURN_RADIUS_M
         return weight * c_z - (weight / c.gravity) * np.cross(yaw_rate[:, None] * c_z,
                                                               v[:, None] * flight_direction(pitch, roll))
 
     u = body_velocity(th)
-    # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h]
-    fixed = np.stack([-w_eff * np.sin(th - h), np.zeros(n_g), w_eff * np.cos(th - h)], axis=1)
+    # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h] (the level
+    # hover rows; the turning rows below)
+    fixed = np.stack([-weight * np.sin(th - h), np.zeros(n_g), weight * np.cos(th - h)], axis=1)
     pitch_col = np.zeros((n_g, 6, 1))
-    pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -w_eff * np.cos(th), -w_eff * np.sin(th)
+    pitch_col[:, 0, 0], pitch_col[:, 2, 0] = -weight * np.cos(th), -weight * np.sin(th)
     hr = roll_half_step_rad
     roll_col = np.zeros((n_g, 6, 1 if hr > 0 else 0))
     if rolled.any():
