@@ -171,9 +171,10 @@ def _booster_params(task_kind: str, profile: Profile, seed: int) -> dict:
 
 
 def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: TrainLog | None = None, *,
-                   weight=None, weight_val=None):
+                   weight=None, weight_val=None, min_leaf: int | None = None):
     """A LightGBM booster with early stopping on the validation rows (the number of trees is the 'epoch');
-    ``weight``/``weight_val``: optional row weights of both."""
+    ``weight``/``weight_val``: optional row weights of both; ``min_leaf``: the fewest training rows per leaf
+    (default: the profile's boosting, 5)."""
     lgb = _lgb()
     train = lgb.Dataset(x, y, weight=weight, free_raw_data=False)
     sets, names = [train], ["train"]
@@ -184,7 +185,10 @@ def _train_booster(x, y, xv, yv, kind: str, profile: Profile, seed: int, log: Tr
     callbacks = [lgb.record_evaluation(record)]
     if len(yv):
         callbacks.append(lgb.early_stopping(max(50, profile.gbm_rounds // 20), verbose=False))
-    booster = lgb.train(_booster_params(kind, profile, seed), train, num_boost_round=profile.gbm_rounds,
+    params = _booster_params(kind, profile, seed)
+    if min_leaf is not None:
+        params["min_data_in_leaf"] = int(min_leaf)
+    booster = lgb.train(params, train, num_boost_round=profile.gbm_rounds,
                         valid_sets=sets, valid_names=names, callbacks=callbacks)
     if log is not None:
         metric = next(iter(record.get("train", {"": []})), None)
@@ -243,13 +247,18 @@ class GBMModel(Surrogate):
 
 #: weights of the hurdle product tried against the direct regression (on the validation split)
 _BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: the hurdle gate's fewest training rows per leaf, as a share of the training split (at least 5): 50 leaves
+#: of av20k's 13,983, picked on the validation log-loss (range gate 0.087 -> 0.083 against 5 rows; hover time
+#: and max speed alike)
+_GATE_MIN_LEAF_SHARE = 0.0036
 
 
 class OursModel(Surrogate):
     """Ours: physics features + gradient boosting, shaped by what the labels are.
 
     * Zero-inflated targets (``Task.is_zero_inflated``: hover time, max distance, max speed are 0 when
-      nothing trims) are a hurdle model: P(y > 0) from a classifier times E[y | y > 0] from a regressor
+      nothing trims) are a hurdle model: P(y > 0) from a classifier (with larger leaves: calibrated
+      probabilities matter more than sharp ones) times E[y | y > 0] from a regressor
       trained on the positive designs only (the product is the MSE-optimal prediction), blended with a
       direct regressor at the weight that does best on the validation split.
       Where the task has a scale feature (``Task.scale_feature``: the battery energy for the hover time and the
@@ -278,7 +287,8 @@ class OursModel(Surrogate):
                 raise AircraftVerseError(f"too few designs with {self.task.column} > 0 in the training split "
                                          f"({int(pos.sum())}) to fit the {self.task.name} model")
             self.gate = _train_booster(train.features, pos.astype(float), val.features, pos_v.astype(float),
-                                       "classification", params, self.seed, log)
+                                       "classification", params, self.seed, log,
+                                       min_leaf=max(5, round(_GATE_MIN_LEAF_SHARE * len(y_train))))
             # with a scale feature the regressor learns the target per unit of it, weighted by its square
             # (the loss stays the squared error in the target's units); a ratio extrapolates to the
             # longest ranges, which few training designs reach
