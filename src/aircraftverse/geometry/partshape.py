@@ -40,6 +40,14 @@ HUB_SLEEVE_LENGTH = 25.0
 """Hub sleeve length past each mating face [mm]."""
 HUB_SLEEVE_OD = 14.6
 """Hub sleeve outer diameter [mm]."""
+MOTOR_CAN_MIN_SHARE = 0.2
+"""A motor's can covers at least this share of its LENGTH [-]."""
+MOTOR_BODY_DIAMETER_SHARE = 0.7
+"""A motor's body behind the can has this share of the can's diameter [-]."""
+MOTOR_SHAFT_MIN_LENGTH = 0.5
+"""A motor's shaft (TOTAL_LENGTH past LENGTH) is drawn when longer than this [mm]."""
+MOTOR_SHAFT_START = -0.01
+"""Where the shaft starts along the thrust, from the motor origin [mm] (just inside the can)."""
 PER_DESIGN_KINDS = frozenset({"tube", "wing", "propeller", "battery", "servo", "sensor", "cargo"})
 """Kinds cheap to build or nearly unique per design (tube lengths, wing sections): shared within one
 assembly only, so that they never push the costly shapes out of the process caches."""
@@ -273,13 +281,13 @@ def motor(d, local_thrust: tuple[float, float, float]) -> Shape:
     """Can + body (0.7 can diameter) behind the motor origin + shaft to TOTAL_LENGTH, turned onto the thrust."""
     length = d["length"]
     can_r = d["can_diameter"] / 2.0
-    can_len = min(max(d["can_length"], 0.2 * length), length)
+    can_len = min(max(d["can_length"], MOTOR_CAN_MIN_SHARE * length), length)
     pieces = [Cylinder(can_r, can_len, -can_len)]
     if length - can_len > 1e-6:
-        pieces.append(Cylinder(0.7 * can_r, length - can_len, -length))
+        pieces.append(Cylinder(MOTOR_BODY_DIAMETER_SHARE * can_r, length - can_len, -length))
     shaft = d["total_length"] - length
-    if shaft > 0.5 and d["shaft_diameter"] > 0:
-        pieces.append(Cylinder(d["shaft_diameter"] / 2.0, shaft, -0.01))
+    if shaft > MOTOR_SHAFT_MIN_LENGTH and d["shaft_diameter"] > 0:
+        pieces.append(Cylinder(d["shaft_diameter"] / 2.0, shaft, MOTOR_SHAFT_START))
     return Turned(Union(tuple(pieces)), local_thrust)
 
 

@@ -51,8 +51,9 @@ from ..geometry.massprops import DEFAULT_MATERIALS as _GEOMETRY_MATERIALS
 from ..geometry.massprops import mesh_mass_properties
 from ..geometry.constants import HUB_CONNECTOR_RADIUS
 from ..geometry.drag import free_drag
-from ..geometry.partshape import (HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, Box, Cylinder, capsule_below, hub_directions,
-                                  shape_key)
+from ..geometry.partshape import (HUB_SLEEVE_LENGTH, HUB_SLEEVE_OD, MOTOR_BODY_DIAMETER_SHARE, MOTOR_CAN_MIN_SHARE,
+                                  MOTOR_SHAFT_MIN_LENGTH, MOTOR_SHAFT_START, Box, Cylinder, capsule_below,
+                                  hub_directions, shape_key)
 from ..geometry.partshape import describe as describe_shape
 from ..geometry.partshape import fuselage as fuselage_shape
 from ..geometry.partshape import fuselage_centroid_mm
@@ -501,12 +502,12 @@ def _motor_centroid_m(part) -> np.ndarray:
     """Centroid of a motor's shape (geometry.partshape.motor: can, body, shaft on the thrust axis) [m], closed form."""
     d = part.dims
     length, can_r = d["length"], d["can_diameter"] / 2.0
-    can_len = min(max(d["can_length"], 0.2 * length), length)
+    can_len = min(max(d["can_length"], MOTOR_CAN_MIN_SHARE * length), length)
     shaft = d["total_length"] - length
     pieces = [(can_r**2 * can_len, -0.5 * can_len),
-              ((0.7 * can_r) ** 2 * (length - can_len), -0.5 * (length + can_len))]
-    if shaft > 0.5 and d["shaft_diameter"] > 0:
-        pieces.append(((d["shaft_diameter"] / 2.0) ** 2 * shaft, 0.5 * shaft - 0.01))
+              ((MOTOR_BODY_DIAMETER_SHARE * can_r) ** 2 * (length - can_len), -0.5 * (length + can_len))]
+    if shaft > MOTOR_SHAFT_MIN_LENGTH and d["shaft_diameter"] > 0:
+        pieces.append(((d["shaft_diameter"] / 2.0) ** 2 * shaft, 0.5 * shaft + MOTOR_SHAFT_START))
     vol = sum(v for v, _z in pieces)
     z = sum(v * z for v, z in pieces) / vol if vol > 0 else 0.0
     axis = np.asarray(part.info["thrust_axis"], dtype=float)
