@@ -1279,6 +1279,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     """
     from ..physics.aero import wing_coefficients
     from ..physics.designs import wing_models
+    from ..physics.dynamics import body_frame
 
     s_fdm = FDM_SETTINGS
     c = PROPULSION
@@ -1294,19 +1295,15 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
     phi[level_turn] = np.arctan(v[level_turn] ** 2 / (c.gravity * _TURN_RADIUS_M))   # the coordinated bank
     rolled = v > 0
 
-    def flight_direction(pitch, roll):
-        """C[:, 0]: the flight direction in the body frame at a body pitch and roll (fdm-spec §1.8)."""
-        return np.stack([np.cos(pitch), np.sin(roll) * np.sin(pitch), np.cos(roll) * np.sin(pitch)], axis=1)
+    yaw_rate = v / _TURN_RADIUS_M
 
     def body_velocity(pitch):
-        return v[:, None] * flight_direction(pitch, phi)
+        return body_frame(pitch, phi, v, yaw_rate).v_body
 
     def turn_load(pitch, roll):
         """Weight plus the turn's centripetal load [N] in the body frame of the turning rows (FDM frame)."""
-        c_z = np.stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)], axis=1)
-        yaw_rate = v / _TURN_RADIUS_M
-        return weight * c_z - (weight / c.gravity) * np.cross(yaw_rate[:, None] * c_z,
-                                                              v[:, None] * flight_direction(pitch, roll))
+        fr = body_frame(pitch, roll, v, yaw_rate)
+        return weight * fr.c_z - (weight / c.gravity) * np.cross(fr.rates, fr.v_body)
 
     u = body_velocity(th)
     # gravity, linearised in the pitch: th - h + d with the pitch column's variable d in [0, 2h] (the level

@@ -271,7 +271,9 @@ def model_arrays(model, rotors: RotorSet) -> ModelArrays:
 # ---------------------------------------------------------------------- numpy evaluation
 
 
-class _Frame(NamedTuple):
+class BodyFrame(NamedTuple):
+    """The FDM's flight condition in the body frame at an attitude (ZYX Euler angles, ψ = 0; fdm-spec §1.8)."""
+
     c_z: np.ndarray        # (B, 3) third column of C (gravity, yaw rate)
     v_body: np.ndarray     # (B, 3) [m/s]
     rates: np.ndarray      # (B, 3) [rad/s]
@@ -294,7 +296,7 @@ class _Wings(NamedTuple):
 class NumpyLoads(NamedTuple):
     """The numpy evaluation of one batch with its intermediates (:func:`numpy_loads`)."""
 
-    frame: _Frame
+    frame: BodyFrame
     uc_prop: np.ndarray            # (B, Np) throttle of each rotor [-]
     rotors: RotorOperatingPoint
     body_drag: np.ndarray          # (B, 3) [N]
@@ -302,16 +304,17 @@ class NumpyLoads(NamedTuple):
     acc: np.ndarray                # (B, 6)
 
 
-def _frame(theta, phi, speed, yaw_rate) -> _Frame:
+def body_frame(theta, phi, speed, yaw_rate) -> BodyFrame:
+    """The :class:`BodyFrame` of a batch: pitch θ and roll φ [rad], air speed [m/s] and world yaw rate [rad/s]."""
     st, ct = np.sin(theta), np.cos(theta)
     sp, cp = np.sin(phi), np.cos(phi)
     # columns of C we need: C[:,0] (velocity) and C[:,2] (gravity, yaw rate)
     c_x = np.stack([ct, sp * st, cp * st], axis=-1)      # (B, 3)
     c_z = np.stack([-st, sp * ct, cp * ct], axis=-1)     # (B, 3)
-    return _Frame(c_z, speed[:, None] * c_x, yaw_rate[:, None] * c_z, bool(np.any(yaw_rate)))
+    return BodyFrame(c_z, speed[:, None] * c_x, yaw_rate[:, None] * c_z, bool(np.any(yaw_rate)))
 
 
-def _wing_loads(a: ModelArrays, uc, fr: _Frame) -> _Wings:
+def _wing_loads(a: ModelArrays, uc, fr: BodyFrame) -> _Wings:
     r = a.r_wing_m                                      # (Nw, 3)
     v_b = fr.v_body
     # local flow: v + Ω × r
@@ -344,7 +347,7 @@ def numpy_loads(a: ModelArrays, rs: RotorSet, uc, theta, phi, speed, yaw_rate, *
     :class:`ModelArrays` and :class:`~aircraftverse.physics.propulsion.RotorSet`.
     """
     uc = np.asarray(uc, dtype=float)
-    fr = _frame(np.asarray(theta, dtype=float), np.asarray(phi, dtype=float), np.asarray(speed, dtype=float),
+    fr = body_frame(np.asarray(theta, dtype=float), np.asarray(phi, dtype=float), np.asarray(speed, dtype=float),
                 np.asarray(yaw_rate, dtype=float))
     v_b, om = fr.v_body, fr.rates
     # rotors
