@@ -34,7 +34,7 @@ def reference(catalog):
 
 
 def test_columns_are_documented():
-    assert len(FEATURE_NAMES) == len(FEATURES) == 142
+    assert len(FEATURE_NAMES) == len(FEATURES) == 145
     assert len(set(FEATURE_NAMES)) == len(FEATURE_NAMES)
     assert set(FEATURE_UNITS) == set(FEATURE_NAMES)
     assert all(desc for _n, _u, desc in FEATURES)
@@ -288,7 +288,7 @@ def _four_rotor_grid(axes, speeds, roll_half_step_rad, rolls=None):
 
     k = len(V_AXIAL_GRID_M_S)
     thrust = np.tile(THROTTLE_GRID * 20.0, (k, 1))
-    table = RotorTable(thrust, thrust, thrust, np.full(k, 20.0))
+    table = RotorTable(thrust, thrust, thrust, np.full(k, 20.0), 0.02 * thrust)
     arms = np.array([[0.2, 0.2, 0.0], [-0.2, 0.2, 0.0], [-0.2, -0.2, 0.0], [0.2, -0.2, 0.0]])
     speeds = np.asarray(speeds, dtype=float)
     return _trim_grid(30.0, arms, np.asarray(axes, dtype=float), np.array([1.0, -1.0, 1.0, -1.0]), np.full(4, 0.02),

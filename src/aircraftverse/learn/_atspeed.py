@@ -25,13 +25,14 @@ THROTTLE_GRID = np.linspace(0.0, 1.0, 26)
 
 @dataclass(frozen=True)
 class RotorTable:
-    """One rotor's thrust [N] and motor current [A] (without the ESC loss) on the (inflow, throttle) grid,
-    and its largest thrust within the FDM's motor limits at each inflow."""
+    """One rotor's thrust [N], motor current [A] (without the ESC loss) and reaction torque [N m] on the
+    (inflow, throttle) grid, and its largest thrust within the FDM's motor limits at each inflow."""
 
     thrust_N: np.ndarray      # (K, J), non-decreasing along the throttle
     current_A: np.ndarray     # (K, J)
     power_W: np.ndarray       # (K, J): electrical power V_m·I at the motor (without the ESC loss)
     cap_N: np.ndarray         # (K,): largest thrust with current ≤ MAX_CURRENT and current × V_batt ≤ MAX_POWER
+    torque_Nm: np.ndarray     # (K, J): the propeller's torque
 
     def cap_at(self, v_axial_m_s) -> np.ndarray:
         """Largest thrust within the limits [N] at axial inflows (any shape; negative inflow counts as 0)."""
@@ -103,9 +104,10 @@ def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
         current = op.current_A[:, i].reshape(k, j)
         power = (op.voltage_V[:, i] * op.current_A[:, i]).reshape(k, j)
         cap = _cap(thrust, current, mrec, voltage_V)
-        for a in (thrust, current, power, cap):
+        torque = op.torque_Nm[:, i].reshape(k, j)
+        for a in (thrust, current, power, cap, torque):
             a.setflags(write=False)
-        out.append(RotorTable(thrust, current, power, cap))
+        out.append(RotorTable(thrust, current, power, cap, torque))
     return out
 
 

@@ -62,6 +62,7 @@ from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 from ..physics.designs import battery_voltage_V
 from ._atspeed import rotor_tables
 from ._lp import margin_lp, margin_lps
+from ._roots import MAX_ROOT_VARIABLES, trim_roots
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 
 __all__ = [
@@ -180,6 +181,8 @@ _FDM_TOL_NEAR = 10.0
 #: the turn whose trims the labels' Max_Distance / Max_Speed come from (fdm-spec: the last sweep wins; signed:
 #: negative is a left turn) [m]
 _TURN_RADIUS_M = FDM_SETTINGS.turn_radii_m[-1]
+#: the loose trim margin from which a speed's best LP is also solved for a root with the tabulated torque
+_ROOT_FROM_MARGIN = 0.5
 
 
 FEATURES: tuple = (
@@ -327,6 +330,12 @@ FEATURES: tuple = (
     ("trim_fdm_near_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
     ("trim_fdm_near_max_distance_m", "m", "largest speed x flight time of the least-power trims at 10 x the FDM's "
                                           "tolerance"),
+    ("trim_root_n_speeds", "-", "grid speeds of 2-50 m/s whose trim, solved with the rotors' tabulated torque "
+                                "(a root of at most 6 free variables at the speed's best pitch), lies within the "
+                                "FDM's tolerance and the thrust caps"),
+    ("trim_root_slack_max", "-", "largest slack of those roots' variables in their ranges (x/cap and 1 - x/cap; "
+                                 "< 0 outside; -1 when no root is within the tolerance)"),
+    ("trim_root_max_distance_m", "m", "largest speed x flight time of the roots within the caps"),
 )
 FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 #: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
@@ -1151,8 +1160,9 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         "trim_roll_fdm_margin_max", "trim_roll_fdm_n_speeds", "trim_roll_fdm_max_speed_m_s",
         "trim_fdm_margin_max", "trim_fdm_n_speeds", "trim_fdm_max_speed_m_s", "trim_fdm_max_distance_m",
         "trim_fdm_near_margin_max", "trim_fdm_near_n_speeds", "trim_fdm_near_max_speed_m_s",
-        "trim_fdm_near_max_distance_m"]
+        "trim_fdm_near_max_distance_m", "trim_root_n_speeds", "trim_root_slack_max", "trim_root_max_distance_m"]
     out = dict.fromkeys(keys, 0.0)
+    out["trim_root_slack_max"] = -1.0
     n = len(t_cap)
     if n == 0 or weight <= 0 or not np.any(t_cap > 0):
         return out
@@ -1212,7 +1222,33 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
             top[near] = np.maximum(top[near], m_fine.max(axis=1))
     energy = PROPULSION.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
     _trim_readout(out, best, top, fdm_tol, energy, statics, tables)
+    # the root solves: each speed's best LP and every level-grid pitch near a trim
+    near_rows = np.flatnonzero((margins[:n_level] >= _ROOT_FROM_MARGIN) & (np.repeat(speeds, n_p) > 0))
+    _trim_root_readout(out, best.concat(coarse.take(near_rows)), np.r_[top, margins[near_rows]], fdm_tol, energy,
+                       axes, spin, q_per_t, tables)
     return out
+
+
+def _trim_root_readout(out, best: _TrimGrid, top, fdm_tol, energy, axes, spin, q_per_t, tables) -> None:
+    """Fill the ``trim_root_*`` entries of ``out``: each forward speed near a trim (loose margin ≥
+    ``_ROOT_FROM_MARGIN``) whose best LP has at most :data:`MAX_ROOT_VARIABLES` free variables, solved as a
+    square system with the rotors' tabulated torque (:mod:`aircraftverse.learn._roots`)."""
+    n_free = (best.caps > 0).sum(axis=1)
+    rows = np.flatnonzero((best.speed_m_s > 0) & (top >= _ROOT_FROM_MARGIN) & (n_free <= MAX_ROOT_VARIABLES))
+    if len(rows) == 0 or not tables:
+        return
+    sub = best.take(rows)
+    roots = trim_roots(sub.a, sub.r, sub.caps, sub.v_axial, fdm_tol, axes, spin, q_per_t, tables)
+    solved = roots.residual <= 1.0
+    if solved.any():
+        out["trim_root_slack_max"] = max(-1.0, float(roots.slack[solved].max()))
+    ok = np.flatnonzero(solved & (roots.slack >= 0.0))
+    out["trim_root_n_speeds"] = float(len(np.unique(sub.speed_m_s[ok])))
+    for k in ok:
+        i_batt = _electric_at_speed(roots.thrust_N[k], sub.v_axial[k], tables)[0] / PROPULSION.esc_efficiency
+        if i_batt > 0 and energy > 0:
+            out["trim_root_max_distance_m"] = max(out["trim_root_max_distance_m"],
+                                                  float(sub.speed_m_s[k]) * energy / i_batt)
 
 
 def _lift_rolls_rad(axes, t_cap) -> tuple:
@@ -1253,6 +1289,11 @@ class _TrimGrid:
         """The LPs of some rows (the tolerances are shared)."""
         return _TrimGrid(self.a[rows], self.r[rows], self.tol, self.caps[rows], self.v_axial[rows],
                          self.speed_m_s[rows], self.pitch_rad[rows], self.roll_rad[rows])
+
+    def concat(self, other: "_TrimGrid") -> "_TrimGrid":
+        """The LPs of both (same columns and tolerances)."""
+        return _TrimGrid(*(np.concatenate([getattr(self, k), getattr(other, k)]) if k != "tol" else self.tol
+                           for k in ("a", "r", "tol", "caps", "v_axial", "speed_m_s", "pitch_rad", "roll_rad")))
 
     def replace(self, rows, other: "_TrimGrid") -> "_TrimGrid":
         """A copy with some rows replaced by the LPs of ``other`` (same columns)."""
