@@ -330,9 +330,9 @@ FEATURES: tuple = (
     ("trim_fdm_near_max_speed_m_s", "m/s", "fastest of them (0 when none)"),
     ("trim_fdm_near_max_distance_m", "m", "largest speed x flight time of the least-power trims at 10 x the FDM's "
                                           "tolerance"),
-    ("trim_root_n_speeds", "-", "grid speeds of 2-50 m/s whose trim, solved with the rotors' tabulated torque "
-                                "(a root of at most 6 free variables at the speed's best pitch), lies within the "
-                                "FDM's tolerance and the thrust caps"),
+    ("trim_root_n_speeds", "-", "grid speeds of 2-50 m/s with a trim solved with the rotors' tabulated torque "
+                                "(a root of at most 6 free variables at the speed's best pitch or a grid pitch of "
+                                "loose margin >= 0.5) within the FDM's tolerance and the thrust caps"),
     ("trim_root_slack_max", "-", "largest slack of those roots' variables in their ranges (x/cap and 1 - x/cap; "
                                  "< 0 outside; -1 when no root is within the tolerance)"),
     ("trim_root_max_distance_m", "m", "largest speed x flight time of the roots within the caps"),
@@ -1230,9 +1230,10 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
 
 
 def _trim_root_readout(out, best: _TrimGrid, top, fdm_tol, energy, axes, spin, q_per_t, tables) -> None:
-    """Fill the ``trim_root_*`` entries of ``out``: each forward speed near a trim (loose margin ≥
-    ``_ROOT_FROM_MARGIN``) whose best LP has at most :data:`MAX_ROOT_VARIABLES` free variables, solved as a
-    square system with the rotors' tabulated torque (:mod:`aircraftverse.learn._roots`)."""
+    """Fill the ``trim_root_*`` entries of ``out``: the forward-speed LPs of ``best`` (row by row, with their
+    loose margins ``top``) near a trim (margin ≥ ``_ROOT_FROM_MARGIN``) and with at most
+    :data:`MAX_ROOT_VARIABLES` free variables, solved as a square system with the rotors' tabulated torque
+    (:mod:`aircraftverse.learn._roots`)."""
     n_free = (best.caps > 0).sum(axis=1)
     rows = np.flatnonzero((best.speed_m_s > 0) & (top >= _ROOT_FROM_MARGIN) & (n_free <= MAX_ROOT_VARIABLES))
     if len(rows) == 0 or not tables:
