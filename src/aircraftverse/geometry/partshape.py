@@ -233,7 +233,7 @@ def shape_key(part: Part, prop_blades: bool = False, ndigits: int | None = None)
     if k == "hub":
         extra = (part.info.get("anghorzconn"), bool(part.info.get("has_top", False)))
     elif k == "motor":
-        extra = tuple(num(v) for v in part.frame.matrix.T @ part.info["thrust_axis"])
+        extra = _local_thrust(part, ndigits)   # the axis the solid is built along, rounded the same way
     elif k == "wing":
         extra = (part.info.get("naca", "0012"), wing_camber_sign(part))
     elif k == "propeller":
