@@ -14,9 +14,7 @@ import dataclasses
 import json
 import math
 from collections.abc import Callable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from multiprocessing import get_context
 from pathlib import Path
 
 from ..design.nodes import DesignTree
@@ -24,6 +22,7 @@ from ..errors import AircraftVerseError
 from ..pipeline.evaluate import EvaluateOptions, evaluate
 from ..pipeline.record import DESIGN_FILES, is_failed
 from ..pipeline.store import RECORDS_DIR, design_folder_name, store_record, write_design_folder
+from ..pipeline.workers import Workers
 from .metrics import HASH_KEY, DesignMetrics, measurements
 
 #: the files each searched design gets (all eight for the reported best designs)
@@ -180,9 +179,7 @@ class Evaluator:
         self.stored = stored_records(self.root) if resume else {}
         self.by_hash: dict[str, Evaluation] = {}
         self.evaluated = 0  # real evaluations in this session
-        self._pool = None
-        self._client = None
-        self._cluster = None
+        self._workers = Workers(self.workers, scheduler)
         self._warm = False
 
     def __enter__(self) -> "Evaluator":
@@ -229,61 +226,18 @@ class Evaluator:
             return
         root = str(self.root)
         if self.workers == 1 and self.scheduler == "local":
-            for c in todo:
-                yield evaluate_candidates(self._task([c]), root, self.seed, self.options)
-            return
-        if not self._warm:
-            # the first design runs here: it fills the on-disk kernel caches before the workers start
-            self._warm = True
-            yield evaluate_candidates(self._task(todo[:1]), root, self.seed, self.options)
-            todo = todo[1:]
-        size = max(1, math.ceil(len(todo) / (self.workers * 4)))
-        chunks = [self._task(todo[i:i + size]) for i in range(0, len(todo), size)]
-        if self.scheduler == "local":
-            yield from self._run_pool(chunks, root)
+            chunks = [[c] for c in todo]
         else:
-            yield from self._run_dask(chunks, root)
-
-    def _run_pool(self, chunks, root) -> Iterator[list[dict]]:
-        if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
-        pending = {self._pool.submit(evaluate_candidates, chunk, root, self.seed, self.options) for chunk in chunks}
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                yield fut.result()
-
-    def _run_dask(self, chunks, root) -> Iterator[list[dict]]:
-        if self._client is None:
-            try:
-                from dask.distributed import Client, LocalCluster
-            except ImportError as err:  # pragma: no cover
-                raise AircraftVerseError("the Dask scheduler needs `pip install 'dask[distributed]'`") from err
-            if self.scheduler == "processes":
-                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                             dashboard_address=None, silence_logs=40)
-                self._client = Client(self._cluster)
-            else:
-                try:
-                    self._client = Client(self.scheduler, timeout=30)
-                except OSError as err:
-                    raise AircraftVerseError(f"cannot reach the Dask scheduler at {self.scheduler}: {err}") from None
-        from dask.distributed import as_completed
-
-        futures = [self._client.submit(evaluate_candidates, chunk, root, self.seed, self.options, pure=False)
-                   for chunk in chunks]
-        for fut in as_completed(futures):
-            yield fut.result()
-            fut.release()
+            if not self._warm:
+                # the first design runs here: it fills the on-disk kernel caches before the workers start
+                self._warm = True
+                yield evaluate_candidates(self._task(todo[:1]), root, self.seed, self.options)
+                todo = todo[1:]
+            size = max(1, math.ceil(len(todo) / (self.workers * 4)))
+            chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        yield from self._workers.map_unordered(
+            evaluate_candidates, [(self._task(chunk), root, self.seed, self.options) for chunk in chunks])
 
     def close(self) -> None:
         """Shut the worker pool or the Dask client down."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
-        if self._client is not None:
-            self._client.close()
-            self._client = None
-        if self._cluster is not None:
-            self._cluster.close()
-            self._cluster = None
+        self._workers.close()

@@ -11,9 +11,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
@@ -22,6 +20,7 @@ from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord, Status, is_failed
 from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, store_record
+from .workers import Workers
 
 _WORKER_STATE: dict = {}
 
@@ -197,54 +196,6 @@ def _check_same_spec(root: Path, spec: BuildSpec) -> None:
                                  "same options to resume, or another --out folder", file=str(path))
 
 
-def _run_local(spec, batches, root, workers, on_done):
-    if workers <= 1:
-        for batch in batches:
-            on_done(run_batch(spec, batch, str(root)))
-        return
-    ctx = get_context("spawn")  # OpenCascade deadlocks after fork
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        pending = set()
-        it = iter(batches)
-        for batch in it:
-            pending.add(pool.submit(run_batch, spec, batch, str(root)))
-            if len(pending) >= workers * 2:
-                break
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                on_done(fut.result())
-                nxt = next(it, None)
-                if nxt is not None:
-                    pending.add(pool.submit(run_batch, spec, nxt, str(root)))
-
-
-def _run_dask(spec, batches, root, workers, scheduler, on_done):
-    try:
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError as err:  # pragma: no cover
-        raise AircraftVerseError("the Dask scheduler needs `pip install 'dask[distributed]'`") from err
-    cluster = None
-    if scheduler == "processes":
-        cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(scheduler, timeout=30)
-        except OSError as err:
-            raise AircraftVerseError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
-    try:
-        futures = [client.submit(run_batch, spec, batch, str(root), pure=False) for batch in batches]
-        for fut in as_completed(futures):
-            on_done(fut.result())
-            fut.release()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
 #: a filtered build gives up when fewer designs than n pass in this many draws per design
 MAX_DRAWS_PER_DESIGN = 200
 
@@ -359,10 +310,9 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     progress = Progress(len(todo), quiet)
     batches = _batches(todo, workers)
     try:
-        if scheduler == "local":
-            _run_local(spec, batches, root, workers, on_done)
-        else:
-            _run_dask(spec, batches, root, workers, scheduler, on_done)
+        with Workers(workers, scheduler) as pool:
+            for rows in pool.map_unordered(run_batch, [(spec, batch, str(root)) for batch in batches]):
+                on_done(rows)
     finally:
         progress.close()
     result.wall_s = time.perf_counter() - t0

@@ -1,0 +1,94 @@
+"""Where design evaluations run: in this process, in a spawn pool, or on Dask (a LocalCluster or a scheduler's
+address). One description for ``build`` and the search's evaluator."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from multiprocessing import get_context
+
+from ..errors import AircraftVerseError
+
+__all__ = ["Workers"]
+
+
+class Workers:
+    """Runs tasks ``fn(*args)`` and yields their results as they finish; a context manager.
+
+    ``scheduler`` is ``local`` (this process when ``workers`` is 1, else a pool of ``workers`` spawned
+    processes: OpenCascade deadlocks after fork), ``processes`` (a Dask LocalCluster of ``workers``
+    single-threaded processes) or a Dask scheduler address ``tcp://HOST:PORT``. The pool or the Dask
+    client starts at the first call that needs it and serves every later call until :meth:`close`.
+    """
+
+    def __init__(self, workers: int = 1, scheduler: str = "local"):
+        self.workers = max(1, int(workers))
+        self.scheduler = scheduler
+        self._pool = None
+        self._client = None
+        self._cluster = None
+
+    def __enter__(self) -> "Workers":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator:
+        """``fn(*args)`` for each ``args`` of ``tasks``, in the order they finish (in order when run here)."""
+        if self.scheduler != "local":
+            yield from self._dask(fn, tasks)
+        elif self.workers == 1:
+            for args in tasks:
+                yield fn(*args)
+        else:
+            yield from self._local(fn, tasks)
+
+    def _local(self, fn, tasks) -> Iterator:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
+        it = iter(tasks)
+        pending = set()
+        for args in it:   # at most two tasks per worker in flight: later ones are submitted as these finish
+            pending.add(self._pool.submit(fn, *args))
+            if len(pending) >= 2 * self.workers:
+                break
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                nxt = next(it, None)
+                if nxt is not None:
+                    pending.add(self._pool.submit(fn, *nxt))
+                yield fut.result()
+
+    def _dask(self, fn, tasks) -> Iterator:
+        try:
+            from dask.distributed import Client, LocalCluster, as_completed
+        except ImportError as err:  # pragma: no cover
+            raise AircraftVerseError("the Dask scheduler needs `pip install 'dask[distributed]'`") from err
+        if self._client is None:
+            if self.scheduler == "processes":
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, silence_logs=40)
+                self._client = Client(self._cluster)
+            else:
+                try:
+                    self._client = Client(self.scheduler, timeout=30)
+                except OSError as err:
+                    raise AircraftVerseError(f"cannot reach the Dask scheduler at {self.scheduler}: {err}") from None
+        futures = [self._client.submit(fn, *args, pure=False) for args in tasks]
+        for fut in as_completed(futures):
+            yield fut.result()
+            fut.release()
+
+    def close(self) -> None:
+        """Shut the pool or the Dask client (and its LocalCluster) down."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
