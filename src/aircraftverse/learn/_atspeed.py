@@ -15,7 +15,7 @@ import numpy as np
 
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 
-__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "prefetch", "rotor_tables"]
+__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "inflow_bracket", "prefetch", "rotor_tables"]
 
 #: the tables' axial inflow speeds [m/s] (the trims' forward speeds reach 50 m/s)
 V_AXIAL_GRID_M_S = np.linspace(0.0, 50.0, 11)
@@ -41,13 +41,21 @@ class RotorTable:
     def electric_at(self, v_axial_m_s: float, thrust_N: float) -> tuple[float, float]:
         """(motor current [A], electrical power [W]) giving ``thrust_N`` at one axial inflow (the thrust clipped
         into the table)."""
-        v = min(max(float(v_axial_m_s), 0.0), float(V_AXIAL_GRID_M_S[-1]))
-        k = min(int(np.searchsorted(V_AXIAL_GRID_M_S, v, side="right")) - 1, len(V_AXIAL_GRID_M_S) - 2)
-        w = (v - V_AXIAL_GRID_M_S[k]) / (V_AXIAL_GRID_M_S[k + 1] - V_AXIAL_GRID_M_S[k])
+        k, w = inflow_bracket(float(v_axial_m_s))
+        k, w = int(k), float(w)
         thrust = (1.0 - w) * self.thrust_N[k] + w * self.thrust_N[k + 1]
         current = (1.0 - w) * self.current_A[k] + w * self.current_A[k + 1]
         power = (1.0 - w) * self.power_W[k] + w * self.power_W[k + 1]
         return float(np.interp(thrust_N, thrust, current)), float(np.interp(thrust_N, thrust, power))
+
+
+def inflow_bracket(v_axial_m_s):
+    """(k, w): the tables' inflow row below each axial inflow and its weight towards row k + 1 (the inflow
+    clipped into 0-50 m/s); any shape."""
+    g = V_AXIAL_GRID_M_S
+    v = np.clip(v_axial_m_s, 0.0, g[-1])
+    k = np.minimum(np.searchsorted(g, v, side="right") - 1, len(g) - 2)
+    return k, (v - g[k]) / (g[k + 1] - g[k])
 
 
 #: tables computed so far, by (catalog, motor, propeller, voltage); cleared when it would pass 4,096

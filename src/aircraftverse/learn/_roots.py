@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics._kernels import AVAILABLE
-from ._atspeed import V_AXIAL_GRID_M_S
+from ._atspeed import inflow_bracket
 
 if AVAILABLE:  # pragma: no cover - depends on the environment
     import numba as _nb
@@ -42,10 +42,8 @@ class TrimRoots:
 
 def _torque_curves(tables, v_axial) -> tuple[np.ndarray, np.ndarray]:
     """Each rotor's (thrust [N], torque [N m]) along the throttle at each row's axial inflow: (G, n, J) each."""
-    g = V_AXIAL_GRID_M_S
-    v = np.clip(v_axial, 0.0, g[-1])
-    k = np.minimum(np.searchsorted(g, v, side="right") - 1, len(g) - 2)
-    w = ((v - g[k]) / (g[k + 1] - g[k]))[..., None]
+    k, w = inflow_bracket(v_axial)
+    w = w[..., None]
     thrust = np.stack([tb.thrust_N[k[:, i]] * (1.0 - w[:, i]) + tb.thrust_N[k[:, i] + 1] * w[:, i]
                        for i, tb in enumerate(tables)], axis=1)
     torque = np.stack([tb.torque_Nm[k[:, i]] * (1.0 - w[:, i]) + tb.torque_Nm[k[:, i] + 1] * w[:, i]

@@ -1191,7 +1191,9 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
                   np.concatenate([np.zeros(n_level)] + [np.full(n_m * n_r, roll) for roll in rolls]))
     margins = np.nan_to_num(margin_lps(coarse.a, coarse.r, coarse.tol, coarse.caps, 2.0))
     level = margins[:n_level].reshape(n_s, n_p)
-    best, top = coarse.take(np.arange(n_s) * n_p + np.argmax(level, axis=1)), level.max(axis=1)
+    chosen = np.arange(n_s) * n_p + np.argmax(level, axis=1)     # the level rows ``best`` starts from
+    best, top = coarse.take(chosen), level.max(axis=1)
+    refined = np.zeros(n_s, dtype=bool)
     if rolls:
         # the rolled blocks give features of their own; the level ones keep the level grid (a rolled row's
         # least-power estimates would mislead the range and speed regressors: 5-fold R² of the range
@@ -1219,11 +1221,13 @@ def _trim_margins(f, weight, arms, axes, spin, t_cap, q_per_t, statics, tables, 
         better = np.flatnonzero(m_fine.max(axis=1) > top[near])
         if len(better):
             best = best.replace(near[better], fine.take(better * n_o + np.argmax(m_fine[better], axis=1)))
+            refined[near[better]] = True
             top[near] = np.maximum(top[near], m_fine.max(axis=1))
     energy = PROPULSION.usable_capacity_fraction * f["battery_capacity_Ah"] * 3600.0
     _trim_readout(out, best, top, fdm_tol, energy, statics, tables)
-    # the root solves: each speed's best LP and every level-grid pitch near a trim
-    near_rows = np.flatnonzero((margins[:n_level] >= _ROOT_FROM_MARGIN) & (np.repeat(speeds, n_p) > 0))
+    # the root solves: each speed's best LP and every other level-grid pitch near a trim
+    near_rows = np.setdiff1d(np.flatnonzero((margins[:n_level] >= _ROOT_FROM_MARGIN) & (np.repeat(speeds, n_p) > 0)),
+                             chosen[~refined])
     _trim_root_readout(out, best.concat(coarse.take(near_rows)), np.r_[top, margins[near_rows]], fdm_tol, energy,
                        axes, spin, q_per_t, tables)
     return out
