@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "aircraftverse"
-LAYERS = {"errors": 0, "_io": 0, "_progress": 0, "catalog": 1, "design": 2, "geometry": 3, "physics": 4,
+LAYERS = {"errors": 0, "_io": 0, "_progress": 0, "_linalg": 0, "catalog": 1, "design": 2, "geometry": 3, "physics": 4,
           "pipeline": 5, "learn": 6, "optimize": 7, "viewer": 7, "cli": 8}
 TOP = {"__init__", "__main__"}
 

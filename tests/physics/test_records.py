@@ -68,7 +68,8 @@ def test_model_imports_nothing_of_namelist():
 
     tree = ast.parse(inspect.getsource(model))
     modules = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert modules <= {"__future__", "dataclasses", "typing", "constants"}, modules
+    # _linalg: the package's fixed-order arithmetic, below every stage (tests/test_layers.py)
+    assert modules <= {"__future__", "dataclasses", "typing", "constants", "_linalg"}, modules
 
 
 def test_per3_search_knows_no_shared_folder(monkeypatch, tmp_path):

@@ -13,6 +13,7 @@ from collections import OrderedDict
 
 import numpy as np
 
+from .._linalg import norm
 from ..errors import GeometryBuildError
 from . import partshape as ps
 from .assembly import Assembly, Part
@@ -36,7 +37,7 @@ def _axis_loc(bd, axis, origin=(0.0, 0.0, 0.0)):
     axis = np.asarray(axis, float)
     ref = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = np.cross(ref, axis)
-    x /= np.linalg.norm(x)
+    x /= norm(x)
     return bd.Location(bd.Plane(origin=tuple(origin), x_dir=tuple(x), z_dir=tuple(axis)))
 
 

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._linalg import matmul, norm
 from .assembly import Assembly, Part
 
 RHO = 1.225
@@ -98,7 +99,7 @@ _NO_POINTS = np.zeros((0, 3))
 def _cylinder_points(c0, axis, d, length):
     ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
     u = np.cross(axis, ref)
-    u /= np.linalg.norm(u)
+    u /= norm(u)
     v = np.cross(axis, u)
     t = np.linspace(0.0, 2 * np.pi, CYL_SECTIONS, endpoint=False)
     ring = 0.5 * d * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
@@ -107,9 +108,9 @@ def _cylinder_points(c0, axis, d, length):
 
 def _box_prim(name, frame, center_local, size, counts=True):
     rot = np.column_stack([frame.x, frame.y, frame.z])
-    c = frame.origin + rot @ np.asarray(center_local, float)
+    c = frame.origin + matmul(rot, center_local)
     corners = np.array([[sx, sy, sz] for sx in (-0.5, 0.5) for sy in (-0.5, 0.5) for sz in (-0.5, 0.5)])
-    pts = c + (corners * size) @ rot.T
+    pts = c + matmul(corners * size, rot.T)
     return _Prim(name, "box", c, rot, np.asarray(size, float), pts, counts)
 
 
@@ -122,7 +123,7 @@ def _primitive(p: Part, silhouettes: bool = True) -> _Prim | None:
                      _cylinder_points(f.origin, f.z, d["od"], length) if silhouettes else _NO_POINTS)
     if p.kind == "motor":
         t = np.asarray(p.info["thrust_axis"], float)
-        t = t / np.linalg.norm(t)
+        t = t / norm(t)
         length = 1.5 * d["length"]
         dia = d["can_diameter"]
         start = f.origin - 0.025 * d["length"] * t
@@ -147,9 +148,9 @@ def _primitive(p: Part, silhouettes: bool = True) -> _Prim | None:
         rot = np.column_stack([f.x, f.y, f.z])
         loc = np.array([[0, -thick / 2, 0], [c1, -thick / 2, 0], [0, -thick / 2, span], [c2, -thick / 2, span]])
         loc = np.vstack([loc, loc + [0, thick, 0]])
-        pts = f.origin + loc @ rot.T
+        pts = f.origin + matmul(loc, rot.T)
         cm = 0.5 * (c1 + c2)
-        c = f.origin + rot @ np.array([cm / 2, 0.0, span / 2])
+        c = f.origin + matmul(rot, [cm / 2, 0.0, span / 2])
         return _Prim(p.name, "box", c, rot, np.array([cm, thick, span]), pts, counts=False)
     return None
 
@@ -190,8 +191,8 @@ def _box_dims(pr: _Prim, w: np.ndarray) -> tuple[np.ndarray, float, float, float
     facets whose normals point most along +/− that axis (first facet in trimesh order on ties); the front
     face is the facet whose normal points most along +x.
     """
-    normals = np.round(_BOX_FACETS @ (w @ pr.rot).T, 8)  # facet normals in the wind frame
-    origins = (pr.center + (_BOX_FACETS * pr.size / 2) @ pr.rot.T) @ w.T
+    normals = np.round(matmul(_BOX_FACETS, matmul(w, pr.rot).T), 8)  # facet normals in the wind frame
+    origins = matmul(pr.center + matmul(_BOX_FACETS * pr.size / 2, pr.rot.T), w.T)
     out = []
     for ax in (1, 2, 0):
         ext = origins[np.argmax(normals[:, ax]), ax] - origins[np.argmin(normals[:, ax]), ax]
@@ -225,7 +226,7 @@ def _box_cda(pr: _Prim, w: np.ndarray) -> float:
 def _capsule_cda(pr: _Prim, w: np.ndarray) -> float:
     length, dia = pr.size[0] * 1e-3, pr.size[1] * 1e-3
     chord = ell_len = length + dia
-    a = w @ pr.rot[:, 0]
+    a = matmul(w, pr.rot[:, 0])
     if a[0] < 0:
         a = -a
     a[np.abs(a) < 1e-5] = 0.0
@@ -254,7 +255,7 @@ def _capsule_cda(pr: _Prim, w: np.ndarray) -> float:
 def _free_cda(pr: _Prim, w: np.ndarray) -> float:
     """Free-stream Cd·A [m²] of one primitive in the wind frame ``w`` (rows: wind axes in CAD coordinates)."""
     if pr.kind == "cyl":
-        return _cylinder_cda(pr.size[0], pr.size[1], w @ pr.rot[:, 2])
+        return _cylinder_cda(pr.size[0], pr.size[1], matmul(w, pr.rot[:, 2]))
     if pr.kind == "box":
         return _box_cda(pr, w)
     return _capsule_cda(pr, w)
@@ -323,7 +324,7 @@ def _clip(subject, clip):
 
 
 def _silhouette(pr: _Prim, w: np.ndarray) -> list:
-    pts = pr.points @ w.T
+    pts = matmul(pr.points, w.T)
     if pr.kind == "capsule":
         t = np.linspace(0.0, 2 * np.pi, CAPSULE_SECTIONS, endpoint=False)
         ring = pr.sphere_r * np.column_stack([np.cos(t), np.sin(t)])
@@ -332,7 +333,7 @@ def _silhouette(pr: _Prim, w: np.ndarray) -> list:
 
 
 def _streamwise_extent(pr: _Prim, w: np.ndarray) -> tuple[float, float]:
-    s = pr.points @ w[0]
+    s = matmul(pr.points, w[0])
     r = pr.sphere_r
     return float(s.min() - r), float(s.max() + r)
 
@@ -353,7 +354,7 @@ def _shield_factors(prims: list[_Prim], w: np.ndarray) -> np.ndarray:
     box = [(min(x for x, _ in p), min(y for _, y in p), max(x for x, _ in p), max(y for _, y in p)) if p
            else (0.0, 0.0, 0.0, 0.0) for p in polys]
     ext = [_streamwise_extent(pr, w) for pr in prims]  # (rear, front)
-    cen = (np.array([pr.center for pr in prims]) @ w.T).tolist()
+    cen = matmul(np.array([pr.center for pr in prims]), w.T).tolist()
     order = sorted(range(n), key=lambda i: -ext[i][1])
     factor = np.ones(n)
     for k, qi in enumerate(order):

@@ -13,18 +13,10 @@ from functools import cached_property
 
 import numpy as np
 
+from .._linalg import dot, matmul, unit
+
 UP = np.array([0.0, 0.0, -1.0])
 """Physical up in the CAD frame (z points down)."""
-
-
-def unit(v) -> np.ndarray:
-    """``v / |v|`` as a float array."""
-    v = np.asarray(v, dtype=float)
-    flat = v.ravel()
-    n = math.sqrt(flat.dot(flat))  # np.linalg.norm's own arithmetic (the same bits) without its overhead
-    if n == 0.0:
-        raise ValueError("cannot normalise a zero vector")
-    return v / n
 
 
 def cross3(a, b) -> np.ndarray:
@@ -36,8 +28,8 @@ def cross3(a, b) -> np.ndarray:
 def rot(axis, angle_deg: float) -> np.ndarray:
     """Right-handed rotation matrix by ``angle_deg`` [deg] about the unit vector ``axis`` (Rodrigues)."""
     k = unit(axis)
-    t = np.radians(angle_deg)
-    c, s = np.cos(t), np.sin(t)
+    t = math.radians(angle_deg)
+    c, s = math.cos(t), math.sin(t)
     kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return c * np.eye(3) + s * kx + (1.0 - c) * np.outer(k, k)
 
@@ -55,7 +47,7 @@ class Frame:
         """Build a frame, re-orthonormalising ``x`` against ``z``."""
         z = unit(z)
         x = np.asarray(x, dtype=float)
-        x = unit(x - np.dot(x, z) * z)
+        x = unit(x - dot(x, z) * z)
         return cls(np.asarray(origin, dtype=float).copy(), z, x)
 
     @classmethod
@@ -79,7 +71,7 @@ class Frame:
 
     def to_global(self, pts) -> np.ndarray:
         """Map local points (n, 3) [mm] to CAD coordinates."""
-        return np.asarray(pts, dtype=float) @ self.matrix.T + self.origin
+        return matmul(pts, self.matrix.T) + self.origin
 
     def homogeneous(self) -> np.ndarray:
         """(4, 4) float transform local → CAD."""

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._linalg import dot
 from .assembly import Assembly
 from .shapes import assembly_manifolds, manifold_arrays
 
@@ -117,7 +118,7 @@ def mesh_mass_properties(vertices: np.ndarray, faces: np.ndarray):
     izz = sq[0] + sq[1]
     inertia = np.array([[ixx, -xy, -zx], [-xy, iyy, -yz], [-zx, -yz, izz]])
     # shift to the centroid (parallel axis)
-    inertia = inertia - vol * (np.dot(com, com) * np.eye(3) - np.outer(com, com))
+    inertia = inertia - vol * (dot(com, com) * np.eye(3) - np.outer(com, com))
     return vol, com, inertia
 
 
@@ -156,7 +157,7 @@ def combine(parts: list[PartMass]) -> MassProperties:
     inertia = np.zeros((3, 3))
     for p in parts:
         r = p.center_m - cg
-        inertia += p.inertia_kg_m2 + p.mass_kg * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
+        inertia += p.inertia_kg_m2 + p.mass_kg * (dot(r, r) * np.eye(3) - np.outer(r, r))
     return MassProperties(float(mass), cg, inertia, parts)
 
 

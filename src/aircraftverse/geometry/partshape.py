@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._linalg import matmul
 from . import constants as K
 from .assembly import Part
 from .placement import _connector_angle
@@ -211,7 +212,7 @@ def wing_sections(part: Part, n: int = WING_CHORD_POINTS) -> tuple[np.ndarray, n
 
 
 def _local_thrust(part: Part, ndigits: int | None) -> tuple[float, float, float]:
-    t = part.frame.matrix.T @ part.info["thrust_axis"]
+    t = matmul(part.frame.matrix.T, part.info["thrust_axis"])
     if ndigits is not None:
         t = np.round(t, ndigits) + 0.0  # as in shape_key; no -0.0
     return tuple(float(v) for v in t)

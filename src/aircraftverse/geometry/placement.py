@@ -16,6 +16,7 @@ import numpy as np
 from ..catalog import Catalog
 from ..design.compile import compile_netlist
 from ..design.netlist import Netlist
+from .._linalg import matmul
 from ..errors import GeometryBuildError
 from . import constants as K
 from .assembly import Assembly, Part, Propulsor, WingInfo
@@ -159,7 +160,7 @@ class _Walker:
         self.emit(inst, "tube", Frame.make(p, d, x), {"length": length, "od": mm(tube.od_m), "id": mm(tube.id_m)},
                   mounted_on=parent, end_rot=end_rot)
         e = p + length * d
-        x_end = rot(d, -end_rot) @ x
+        x_end = matmul(rot(d, -end_rot), x)
         nxt = self.port(inst, "EndConnection")
         if nxt is not None:
             self.follow(nxt[0], nxt[1], e, d, x_end, inst)
@@ -175,7 +176,7 @@ class _Walker:
         axis = x
 
         def direction(j: int) -> np.ndarray:
-            return rot(axis, _connector_angle(j, a_sp) - phi_in) @ (-d)
+            return matmul(rot(axis, _connector_angle(j, a_sp) - phi_in), -d)
 
         zdir = direction(2) if n == 2 else direction(3)
         self.emit(inst, "hub", Frame.make(centre, zdir, cross3(axis, zdir)),
@@ -252,7 +253,7 @@ class _Walker:
         naca = nl.property(inst, "NACA_Profile", "0012").zfill(4)
         thick = _float(nl, inst, "THICKNESS", float(naca[2:]))
         taper_offset = _float(nl, inst, "TAPER_OFFSET", 0.0)
-        xw = rot(d, -tr) @ (-x)
+        xw = matmul(rot(d, -tr), -x)
         if c.choice == "Wing_horiz_hole":
             zw = -d
             origin = e + span * d - 0.25 * (c1 + c2) / 2.0 * xw

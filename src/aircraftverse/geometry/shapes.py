@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import manifold3d as mf
 import numpy as np
 
+from .._linalg import dot, matmul, norm
 from ..errors import GeometryBuildError
 from . import partshape as ps
 from .assembly import Assembly, Part
@@ -46,13 +47,13 @@ def _to_axis(m, axis):
     axis = np.asarray(axis, float)
     z = np.array([0.0, 0.0, 1.0])
     v = np.cross(z, axis)
-    s, c = np.linalg.norm(v), float(np.dot(z, axis))
+    s, c = norm(v), dot(z, axis)
     if s < 1e-12:
         r = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
     else:
         k = v / s
         kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        r = np.eye(3) + s * kx + (1 - c) * (kx @ kx)
+        r = np.eye(3) + s * kx + (1 - c) * matmul(kx, kx)
     return m.transform(np.hstack([r, np.zeros((3, 1))]))
 
 

@@ -35,6 +35,7 @@ from typing import Optional
 
 import numpy as np
 
+from .._linalg import solve_least_squares, unit
 from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
@@ -79,7 +80,7 @@ def fit_drag_areas(trims, mass_kg: float, *, rho: float = DEFAULT_SETTINGS.air_d
     u4 = (v * np.cos(th)) ** 4
     w4 = (v * np.sin(th)) ** 4
     a = (0.5 * rho) ** 2 * np.stack([u4, w4], axis=1)
-    sol, *_ = np.linalg.lstsq(a, t[rows, 6] ** 2, rcond=None)
+    sol = solve_least_squares(a, t[rows, 6] ** 2)
     x, z = np.sqrt(np.clip(sol, 0.0, None))
     return np.array([x, x, z])
 
@@ -195,7 +196,7 @@ def _propellers(asm, catalog) -> list:
             Propeller(
                 name=pu.propeller,
                 position_m=np.asarray(pu.position_mm, dtype=float) * MM,
-                axis=axis / np.linalg.norm(axis),
+                axis=unit(axis),
                 spin=1 if pu.direction >= 0 else -1,
                 diameter_m=d_m,
                 table=prec.table,

@@ -28,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._linalg import inv3, matmul
 from . import _kernels
 from .aero import body_drag, wing_coefficients
 from .constants import DEG
@@ -230,7 +231,7 @@ def model_arrays(model, rotors: RotorSet) -> ModelArrays:
     mass = float(model.mass_kg)
     cg = model.cg_m
     inertia = model.inertia_kg_m2
-    inertia_inv = np.linalg.inv(inertia)
+    inertia_inv = inv3(inertia)
     n_ch = model.n_controls
     batt_voltage = np.array([b.voltage_V for b in model.batteries])
     r_cross_n = np.cross(rs.position - cg, rs.axis)
@@ -255,8 +256,8 @@ def model_arrays(model, rotors: RotorSet) -> ModelArrays:
         rotor_voltage_V=f(batt_voltage[rs.battery]), esc_efficiency=float(model.esc_efficiency),
         j_axes=f(rs.j_axes), omega_axes=f(rs.w_axes), ct_table=f(rs.ct), cp_table=f(rs.cp), nj=int(rs.nj),
         nw=int(rs.nw),
-        jac_thrust=f(np.concatenate([rs.axis / mass, r_cross_n @ inv_t], axis=1)),
-        jac_torque=f(np.concatenate([np.zeros_like(rs.axis), -(rs.spin[:, None] * rs.axis) @ inv_t], axis=1)),
+        jac_thrust=f(np.concatenate([rs.axis / mass, matmul(r_cross_n, inv_t)], axis=1)),
+        jac_torque=f(np.concatenate([np.zeros_like(rs.axis), matmul(-(rs.spin[:, None] * rs.axis), inv_t)], axis=1)),
         h_axis=f((rs.rotor_inertia * rs.spin)[:, None] * rs.axis),
         rotor_channels=rotor_channels, rotor_batteries=rotor_batteries,
         mass_kg=mass, inertia_kg_m2=f(inertia), inertia_inv=f(inertia_inv), gravity_m_s2=float(s.gravity),
@@ -352,13 +353,13 @@ def numpy_loads(a: ModelArrays, rs: RotorSet, uc, theta, phi, speed, yaw_rate, *
     v_b, om = fr.v_body, fr.rates
     # rotors
     uc_p = uc[:, rs.channel]
-    v_ax = v_b @ a.axis.T                                # (B, Np)
+    v_ax = matmul(v_b, a.axis.T)                               # (B, Np)
     op = motor_operating_point(rs, uc_p, v_ax, a.rotor_voltage_V, a.esc_efficiency, omega_guess=omega_guess,
                                iterations=newton_iterations)
-    force = op.thrust_N @ a.axis
-    moment = op.thrust_N @ a.r_cross_axis_m - (a.spin * op.torque_Nm) @ a.axis
+    force = matmul(op.thrust_N, a.axis)
+    moment = matmul(op.thrust_N, a.r_cross_axis_m) - matmul(a.spin * op.torque_Nm, a.axis)
     if fr.rotating:
-        h_rotor = (a.rotor_inertia_kg_m2 * a.spin * op.omega_rad_s) @ a.axis  # (B, 3) rotor momentum
+        h_rotor = matmul(a.rotor_inertia_kg_m2 * a.spin * op.omega_rad_s, a.axis)  # (B, 3) rotor momentum
         moment -= _cross(om, h_rotor)
     # body drag
     if fr.rotating:
@@ -384,8 +385,8 @@ def numpy_loads(a: ModelArrays, rs: RotorSet, uc, theta, phi, speed, yaw_rate, *
     lin = g_b + force / a.mass_kg
     if fr.rotating:
         lin = lin + np.stack([rr * v - q * w, p * w - rr * u, q * u - p * v], axis=-1)
-        moment = moment - _cross(om, om @ a.inertia_kg_m2.T)
-    ang = moment @ a.inertia_inv.T
+        moment = moment - _cross(om, matmul(om, a.inertia_kg_m2.T))
+    ang = matmul(moment, a.inertia_inv.T)
     return NumpyLoads(fr, uc_p, op, f_body, wings, np.concatenate([lin, ang], axis=-1))
 
 
@@ -407,8 +408,8 @@ def _flight_state(a: ModelArrays, ld: NumpyLoads) -> FlightState:
         acc=ld.acc, v_body_m_s=ld.frame.v_body, rates_rad_s=ld.frame.rates, omega_rad_s=op.omega_rad_s,
         motor_thrust_N=op.thrust_N, motor_current_A=op.current_A, motor_voltage_V=op.voltage_V,
         motor_power_W=op.power_W,
-        shaft_power_W=op.shaft_power_W, battery_current_A=(op.current_A / a.esc_efficiency) @ a.rotor_batteries,
-        total_power_W=op.power_W.sum(axis=1), thrust_vec_N=op.thrust_N @ a.axis, lift_vec_N=lift_vec,
+        shaft_power_W=op.shaft_power_W, battery_current_A=matmul(op.current_A / a.esc_efficiency, a.rotor_batteries),
+        total_power_W=op.power_W.sum(axis=1), thrust_vec_N=matmul(op.thrust_N, a.axis), lift_vec_N=lift_vec,
         drag_vec_N=drag_vec, wing_alpha_rad=alpha, wing_lift_N=wl, wing_drag_N=wd,
     )
 

@@ -23,6 +23,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from .._linalg import det3
+from .._linalg import norm as vector_norm
 from .constants import DEFAULT_SETTINGS, RPM_TO_RAD_S, FDMSettings
 
 __all__ = ["Motor", "Propeller", "Wing", "Battery", "AircraftModel", "inertia_tensor", "wing_induced_drag_factor"]
@@ -38,7 +40,7 @@ def _vec3(value, name: str) -> np.ndarray:
 
 def _unit3(value, name: str) -> np.ndarray:
     arr = _vec3(value, name)
-    norm = float(np.linalg.norm(arr))
+    norm = vector_norm(arr)
     if not abs(norm - 1.0) < 1e-3:
         raise ValueError(f"{name} must be a unit vector (|n| = 1 within 1e-3), got {value!r} with |n| = {norm:.6g}")
     return arr
@@ -367,7 +369,7 @@ class AircraftModel:
             raise ValueError(f"AircraftModel.inertia_kg_m2 must be a finite (3, 3) tensor, got shape {inertia.shape!r}")
         if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * max(1.0, np.abs(inertia).max())):
             raise ValueError("AircraftModel.inertia_kg_m2 must be symmetric")
-        if abs(np.linalg.det(inertia)) <= 0:
+        if abs(det3(inertia)) <= 0:
             raise ValueError("AircraftModel.inertia_kg_m2 must be invertible")
         inertia.setflags(write=False)
         setter(self, "inertia_kg_m2", inertia)
