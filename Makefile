@@ -3,15 +3,16 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PYTHON ?= python3
 
-.PHONY: setup run test lint bench catalog clean
+.PHONY: setup run test lint bench catalog lock clean
 
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+# requirements.lock: the exact versions the output hashes were recorded with (tools/lock.py; `make lock` renews it)
+$(VENV)/.installed: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q torch==2.13.0  # first and pinned: the CPU wheel (see pyproject's learn extra)
-	$(PY) -m pip install -q -e '.[all,dev]'
+	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) -e '.[all,dev]'
 	touch $@
 
 run: setup
@@ -29,6 +30,17 @@ bench: setup
 # Rebuild the committed catalog files from ../shared/data (needs ../shared).
 catalog: setup
 	$(PY) tools/build_catalog.py
+
+# Renew requirements.lock: the newest versions pyproject.toml allows, resolved in a scratch venv; then `make test`
+# (re-record the output hashes in the same commit if the new versions changed output bytes).
+lock:
+	rm -rf .venv-lock
+	$(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install -q --upgrade pip
+	.venv-lock/bin/python -m pip install -q torch==2.13.0
+	.venv-lock/bin/python -m pip install -q -e '.[all,dev]'
+	.venv-lock/bin/python tools/lock.py write
+	rm -rf .venv-lock
 
 clean:
 	rm -rf $(VENV) demo_out dataset .pytest_cache

@@ -19,6 +19,7 @@ from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord, Status, is_failed
+from .provenance import Environment, resume_note
 from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, store_record
 from .workers import Workers
 
@@ -178,6 +179,16 @@ def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
                                  f"({err.strerror or err}); nothing was built") from None
 
 
+def recorded_environment(root: Path) -> Environment | None:
+    """The environment of the dataset's last run, from its ``build.json`` (None without one)."""
+    import json
+
+    try:
+        return Environment.from_dict(json.loads((root / BUILD_INFO).read_text(encoding="utf-8")).get("environment"))
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
 def _check_same_spec(root: Path, spec: BuildSpec) -> None:
     """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow)."""
     import json
@@ -269,8 +280,18 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
                                  "empty folder",
                                  file=str(root))
     _check_same_spec(root, spec)
+    env = Environment.current()
+    note = resume_note(recorded_environment(root), env) if resume else None
+    if note and not quiet:
+        print(note, file=sys.stderr, flush=True)
     root.mkdir(parents=True, exist_ok=True)
     clean_temporaries(root)
+    if not (root / BUILD_INFO).is_file():  # the spec and environment of a run cut short before its end
+        import json
+
+        from .._io import write_atomic
+
+        write_atomic(root / BUILD_INFO, json.dumps({"spec": spec.to_dict(), "environment": env.to_dict()}, indent=1))
     if screen is not None:
         import json
 

@@ -11,6 +11,7 @@ from pathlib import Path
 from .. import __version__
 from .._io import write_atomic
 from .index import OUTPUT_KEYS, SPLIT_FRACTIONS, index_rows, write_index, write_splits
+from .provenance import Environment
 from .record import failed_mask, status_kinds
 from .store import BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, INDEX
 from .stats import PAPER_PROPELLER_COUNTS, PAPER_WING_COUNTS, summary_figure, summary_table
@@ -20,6 +21,24 @@ FIGURE = f"{FIGURES_DIR}/summary.png"
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _earlier_environments(path: Path) -> list[dict]:
+    """The environments recorded in an earlier ``build.json`` (the earlier runs' first, the last run's last)."""
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    if not isinstance(old, dict):
+        return []
+    envs = [e for e in old.get("earlier_environments", []) if isinstance(e, dict)]
+    if isinstance(old.get("environment"), dict):
+        envs.append(old["environment"])
+    out = []
+    for e in envs:
+        if not out or out[-1] != e:
+            out.append(e)
+    return out
 
 
 def finalize_dataset(root, spec, result=None) -> dict:
@@ -33,7 +52,13 @@ def finalize_dataset(root, spec, result=None) -> dict:
     df = pd.DataFrame(rows)
     if not df.empty:
         summary_figure(df, root / FIGURE)
-    info = {"spec": spec.to_dict(), "aircraftverse_version": __version__}
+    env = Environment.current()
+    info = {"spec": spec.to_dict(), "aircraftverse_version": __version__, "environment": env.to_dict()}
+    earlier = _earlier_environments(root / BUILD_INFO)
+    if earlier and earlier[-1] != info["environment"]:
+        info["earlier_environments"] = earlier
+    elif earlier[:-1]:
+        info["earlier_environments"] = earlier[:-1]
     if result is not None:
         info["last_run"] = {"built": result.built, "failed": result.failed, "skipped": result.skipped,
                             "wall_s": round(result.wall_s, 3)}
@@ -64,6 +89,10 @@ def datacard(df, spec, info) -> str:
     failures = df[failed_mask(df["status"])]["status"].value_counts().to_dict() if n else {}
     s = spec
     shares = "/".join(str(int(SPLIT_FRACTIONS[part] * 100)) for part in ("train", "val", "test"))
+    env = Environment.from_dict(info.get("environment"))
+    env_text = env.summary() if env is not None else "an unrecorded environment."
+    earlier = [e for e in map(Environment.from_dict, info.get("earlier_environments", [])) if e is not None]
+    earlier_text = (f" Earlier runs of this build: {' '.join(e.summary() for e in earlier)}" if earlier else "")
     text = f"""# Data card: aircraftverse dataset
 
 Generated {date.today().isoformat()} by aircraftverse {info['aircraftverse_version']} (an open
@@ -112,6 +141,10 @@ Designs are drawn by the probabilistic grammar generator (design k depends only 
 compiled to a netlist, placed and meshed without CAD licences (OpenCascade/manifold3d), and flown
 through an open flight-dynamics model reproducing the SwRI FDM's trim procedure. No people or
 personal data are involved.
+
+Computed with {env_text}{earlier_text} The chain's arithmetic does not depend on the BLAS kernel the
+CPU selects, and over-actuated designs report a canonical trim, so the same versions
+(`requirements.lock`) give the same files on any x86-64 machine (see the project's docs/pipeline.md).
 
 ## Preprocessing
 
