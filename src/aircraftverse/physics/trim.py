@@ -351,7 +351,15 @@ def _first_round(problem: TrimProblem, speeds, inc: Incumbent, seeds) -> None:
 
 
 def _continuation_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
-    """Every open speed starts from the nearest converged speed(s), while that helps."""
+    """Every open speed starts from the nearest converged speed on each side, while that helps.
+
+    A start that failed is not repeated: when a round adds no trim, each open speed within
+    ``restart_window_m_s`` of a converged one tries the next-nearest converged speed on that side
+    instead (the nearest trim can lie on a branch from which the next speed is out of reach, while
+    a trim two speeds away is not: which one the first rounds found can depend on the last bits).
+    """
+    window = problem.solver.restart_window_m_s
+    tried: set[tuple[int, int]] = set()
     for _ in range(8):
         conv = inc.converged()
         open_idx = np.flatnonzero(~conv)
@@ -360,15 +368,20 @@ def _continuation_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
         conv_idx = np.flatnonzero(conv)
         rows, y0 = [], []
         for i in open_idx:
-            below = conv_idx[conv_idx < i]
+            below = conv_idx[conv_idx < i][::-1]
             above = conv_idx[conv_idx > i]
-            for j in ((below[-1],) if below.size else ()) + ((above[0],) if above.size else ()):
-                rows.append(i)
-                y0.append(inc.y[j])
-        before = conv.sum()
-        _run_starts(problem, speeds, inc, np.array(rows), np.array(y0), problem.solver.later_iterations)
-        if inc.converged().sum() == before:
+            for side in (below, above):
+                for n, j in enumerate(side.tolist()):
+                    if n and abs(speeds[i] - speeds[j]) > window:
+                        break
+                    if (i, j) not in tried:
+                        tried.add((i, j))
+                        rows.append(i)
+                        y0.append(inc.y[j])
+                        break
+        if not rows:
             return
+        _run_starts(problem, speeds, inc, np.array(rows), np.array(y0), problem.solver.later_iterations)
 
 
 def _restart_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:

@@ -143,8 +143,8 @@ through an open flight-dynamics model reproducing the SwRI FDM's trim procedure.
 personal data are involved.
 
 Computed with {env_text}{earlier_text} The chain's arithmetic does not depend on the BLAS kernel the
-CPU selects, and over-actuated designs report a canonical trim, so the same versions
-(`requirements.lock`) give the same files on any x86-64 machine (see the project's docs/pipeline.md).
+CPU selects, so the same versions (`requirements.lock`) give the same files on other x86-64 machines; on a
+CPU without FMA, glibc's libm changes the last digits of some numbers (the project's docs/pipeline.md).
 
 ## Preprocessing
 
