@@ -122,3 +122,22 @@ def test_deprecated_from_namelist_still_works():
         warnings.simplefilter("error")
         new = model_from_namelist_file(inp)
     assert old.mass_kg == new.mass_kg and len(old.propellers) == len(new.propellers)
+
+
+def test_the_sweep_function_survives_an_import_of_its_submodule():
+    """``from aircraftverse.physics import sweep`` runs the sweep even when the submodule was imported first
+    (the import system then binds the module under that name; the physics stage failed on every design)."""
+    import subprocess
+    import sys
+
+    code = ("import aircraftverse.physics.sweep as m\nfrom aircraftverse.physics.sweep import TrimPoint\n"
+            "from aircraftverse.physics import sweep\n"
+            "assert callable(sweep) and callable(m.sweep)\n"
+            "from aircraftverse.catalog import Catalog\nfrom aircraftverse.design import Generator\n"
+            "from aircraftverse.pipeline import EvaluateOptions, evaluate\n"
+            "cat = Catalog.load()\n"
+            "rec = evaluate(Generator(catalog=cat).design(7, 4), cat, EvaluateOptions(points=100, turns=False,"
+            " artifacts=('output.json',)), k=4, seed=7)\n"
+            "assert rec.is_ok, rec.error\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr

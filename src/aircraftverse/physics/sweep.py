@@ -15,6 +15,8 @@ From it:
 from __future__ import annotations
 
 import math
+import sys
+import types
 from dataclasses import dataclass, field
 from typing import NamedTuple, Optional
 
@@ -455,3 +457,20 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
             timings[f"turn_{k + 1}"] = time.perf_counter() - t0
     return FlightReport(model_name=model.name, mass_kg=model.mass_kg, passes=passes, interferences=interferences,
                         timings_s=timings)
+
+
+class _SweepModule(types.ModuleType):
+    """This module's type: calling the module calls :func:`sweep`.
+
+    The package loads its submodules on first use, and the import system binds a loaded submodule as the
+    package attribute of its name: after ``import aircraftverse.physics.sweep`` (or any ``from
+    aircraftverse.physics.sweep import ...``), ``from aircraftverse.physics import sweep`` gives this module,
+    not the function, and the pipeline's physics stage failed on every design with "'module' object is not
+    callable". Either object now runs the sweep.
+    """
+
+    def __call__(self, *args, **kwargs) -> FlightReport:
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _SweepModule
