@@ -2,19 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import sys
 from importlib import metadata
-from pathlib import Path
 
 import pytest
+from tooling import load_tool
 
-ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("lock_tool", ROOT / "tools" / "lock.py")
-lock = importlib.util.module_from_spec(_spec)
-sys.modules["lock_tool"] = lock
-_spec.loader.exec_module(lock)
+lock = load_tool("lock")
 
 
 def test_the_lock_pins_every_dependency_of_the_project():

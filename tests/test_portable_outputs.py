@@ -16,22 +16,16 @@ No hashes recorded on another machine are needed: every variant is compared with
 from __future__ import annotations
 
 import base64
-import importlib.util
-import sys
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import pytest
+from tooling import load_tool
 
 pytest.importorskip("build123d")
 pytest.importorskip("numba")
 pytest.importorskip("threadpoolctl")
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "portable_outputs.py"
-_spec = importlib.util.spec_from_file_location("portable_outputs", TOOL)
-po = importlib.util.module_from_spec(_spec)
-sys.modules["portable_outputs"] = po
-_spec.loader.exec_module(po)
+po = load_tool("portable_outputs")
 
 BLAS = ("blas:Prescott", "blas:Sandybridge", "blas:Haswell", "blas:SkylakeX", "numpy:baseline")
 #: the numbers of every file but the STEP assembly; OpenCascade's B-spline fits of the curved parts amplify a

@@ -23,8 +23,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .._linalg import det3
-from .._linalg import norm as vector_norm
+from .._linalg import det3, norm as vector_norm
 from .constants import DEFAULT_SETTINGS, RPM_TO_RAD_S, FDMSettings
 
 __all__ = ["Motor", "Propeller", "Wing", "Battery", "AircraftModel", "inertia_tensor", "wing_induced_drag_factor"]

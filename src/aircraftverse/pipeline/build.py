@@ -20,7 +20,7 @@ from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord, Status, is_failed
 from .provenance import Environment, resume_note
-from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, store_record
+from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, read_build_info, store_record
 from .workers import Workers
 
 _WORKER_STATE: dict = {}
@@ -179,27 +179,13 @@ def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
                                  f"({err.strerror or err}); nothing was built") from None
 
 
-def recorded_environment(root: Path) -> Environment | None:
-    """The environment of the dataset's last run, from its ``build.json`` (None without one)."""
-    import json
-
-    try:
-        return Environment.from_dict(json.loads((root / BUILD_INFO).read_text(encoding="utf-8")).get("environment"))
-    except (OSError, ValueError, AttributeError):
-        return None
-
-
-def _check_same_spec(root: Path, spec: BuildSpec) -> None:
-    """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow)."""
-    import json
-
+def _check_same_spec(root: Path, spec: BuildSpec, info: dict) -> None:
+    """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow);
+    ``info`` is the dataset's ``build.json`` (:func:`~.store.read_build_info`)."""
+    old = info.get("spec")
+    if not isinstance(old, dict):
+        return
     path = root / BUILD_INFO
-    if not path.is_file():
-        return
-    try:
-        old = json.loads(path.read_text(encoding="utf-8")).get("spec", {})
-    except (OSError, ValueError, AttributeError):
-        return
     new = spec.to_dict()
     diff = sorted(k for k in new if k != "n" and k in old and old[k] != new[k])
     if diff:
@@ -279,14 +265,15 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an "
                                  "empty folder",
                                  file=str(root))
-    _check_same_spec(root, spec)
+    info = read_build_info(root)
+    _check_same_spec(root, spec, info)
     env = Environment.current()
-    note = resume_note(recorded_environment(root), env) if resume else None
+    note = resume_note(Environment.from_dict(info.get("environment")), env) if resume else None
     if note and not quiet:
         print(note, file=sys.stderr, flush=True)
     root.mkdir(parents=True, exist_ok=True)
     clean_temporaries(root)
-    if not (root / BUILD_INFO).is_file():  # the spec and environment of a run cut short before its end
+    if not info:  # the spec and environment of a run cut short before its end
         import json
 
         from .._io import write_atomic
@@ -340,5 +327,5 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     if finalize:
         from .finalize import finalize_dataset
 
-        finalize_dataset(root, spec, result)
+        finalize_dataset(root, spec, result, environment=env)
     return result

@@ -13,7 +13,7 @@ from .._io import write_atomic
 from .index import OUTPUT_KEYS, SPLIT_FRACTIONS, index_rows, write_index, write_splits
 from .provenance import Environment
 from .record import failed_mask, status_kinds
-from .store import BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, INDEX
+from .store import BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, INDEX, read_build_info
 from .stats import PAPER_PROPELLER_COUNTS, PAPER_WING_COUNTS, summary_figure, summary_table
 
 FIGURE = f"{FIGURES_DIR}/summary.png"
@@ -23,26 +23,21 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _earlier_environments(path: Path) -> list[dict]:
-    """The environments recorded in an earlier ``build.json`` (the earlier runs' first, the last run's last)."""
-    try:
-        old = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return []
-    if not isinstance(old, dict):
-        return []
+def _earlier_environments(old: dict, current: dict) -> list[dict]:
+    """The environments of an earlier ``build.json`` that differ from the one that follows them (oldest first),
+    without those at the end that are ``current``."""
     envs = [e for e in old.get("earlier_environments", []) if isinstance(e, dict)]
     if isinstance(old.get("environment"), dict):
         envs.append(old["environment"])
-    out = []
-    for e in envs:
-        if not out or out[-1] != e:
-            out.append(e)
+    out = [e for i, e in enumerate(envs) if i == 0 or e != envs[i - 1]]
+    while out and out[-1] == current:
+        out.pop()
     return out
 
 
-def finalize_dataset(root, spec, result=None) -> dict:
-    """Write ``index.parquet``, ``splits.json``, ``DATACARD.md``, ``croissant.json``, the figure and ``build.json``."""
+def finalize_dataset(root, spec, result=None, environment: Environment | None = None) -> dict:
+    """Write ``index.parquet``, ``splits.json``, ``DATACARD.md``, ``croissant.json``, the figure and ``build.json``
+    (``environment``: the run's, default this process's)."""
     import pandas as pd
 
     root = Path(root)
@@ -52,13 +47,11 @@ def finalize_dataset(root, spec, result=None) -> dict:
     df = pd.DataFrame(rows)
     if not df.empty:
         summary_figure(df, root / FIGURE)
-    env = Environment.current()
-    info = {"spec": spec.to_dict(), "aircraftverse_version": __version__, "environment": env.to_dict()}
-    earlier = _earlier_environments(root / BUILD_INFO)
-    if earlier and earlier[-1] != info["environment"]:
+    env = (environment or Environment.current()).to_dict()
+    info = {"spec": spec.to_dict(), "aircraftverse_version": __version__, "environment": env}
+    earlier = _earlier_environments(read_build_info(root), env)
+    if earlier:
         info["earlier_environments"] = earlier
-    elif earlier[:-1]:
-        info["earlier_environments"] = earlier[:-1]
     if result is not None:
         info["last_run"] = {"built": result.built, "failed": result.failed, "skipped": result.skipped,
                             "wall_s": round(result.wall_s, 3)}

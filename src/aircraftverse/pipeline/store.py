@@ -24,6 +24,15 @@ DATASET_ENTRIES = (RECORDS_DIR, INDEX, SPLITS, DATACARD, CROISSANT, FIGURES_DIR,
 """Every entry a dataset folder holds besides its design folders."""
 
 
+def read_build_info(root) -> dict:
+    """A dataset's ``build.json`` as a dict; {} when it is missing, unreadable or not a JSON object."""
+    try:
+        info = json.loads((Path(root) / BUILD_INFO).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return info if isinstance(info, dict) else {}
+
+
 def design_folder_name(k: int) -> str:
     """Folder name of design ``k`` (``design_<k>``, as in AircraftVerse)."""
     return f"design_{k}"
