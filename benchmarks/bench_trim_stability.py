@@ -49,26 +49,31 @@ def perturbed(model, rng, eps: float = EPS):
                    drag_areas_m2=f(model.drag_areas_m2), drag_center_m=centre, propellers=props)
 
 
+def flight_model(seed: int, k: int):
+    """The flight model of generated design k of ``seed``, built as the pipeline builds it."""
+    from aircraftverse.catalog import Catalog
+    from aircraftverse.design import Generator, compile_netlist
+    from aircraftverse.geometry.stage import build_geometry
+    from aircraftverse.physics.designs import model_from_assembly
+
+    catalog = Catalog.load()
+    netlist = compile_netlist(Generator(catalog=catalog).design(seed, k), catalog)
+    geo = build_geometry(netlist, catalog, n_points=0, seed=0)
+    d = geo.drag
+    return model_from_assembly(geo.assembly, netlist, catalog, mass_kg=geo.mass.mass_kg, cg_m=geo.mass.cg_m,
+                               inertia_kg_m2=geo.mass.inertia_kg_m2,
+                               drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m)
+
+
 def _measure(job) -> dict:
     seed, k = job
     import numpy as np
 
-    from aircraftverse.catalog import Catalog
-    from aircraftverse.design import Generator, compile_netlist
-    from aircraftverse.geometry.stage import build_geometry
     from aircraftverse.physics import sweep
-    from aircraftverse.physics.designs import model_from_assembly
 
-    catalog = Catalog.load()
-    tree = Generator(catalog=catalog).design(seed, k)
     out = {"k": k}
     try:
-        netlist = compile_netlist(tree, catalog)
-        geo = build_geometry(netlist, catalog, n_points=0, seed=0)
-        d = geo.drag
-        model = model_from_assembly(geo.assembly, netlist, catalog, mass_kg=geo.mass.mass_kg, cg_m=geo.mass.cg_m,
-                                    inertia_kg_m2=geo.mass.inertia_kg_m2,
-                                    drag_areas_m2=(d.X_fuseuu, d.Y_fusevv, d.Z_fuseww), drag_center_m=d.center_m)
+        model = flight_model(seed, k)
     except Exception as err:  # a design the chain cannot build is no data point here
         out["error"] = f"{type(err).__name__}: {err}"
         return out

@@ -17,7 +17,7 @@ ROUNDING = 5e-4
 
 @pytest.mark.parametrize("name", ["design_2", "design_10", "design_12"])
 def test_reference_hover_lies_in_our_trim_family(name):
-    """design_10 (−7 %) and design_12 (+3 %) hover at other members of a wide family than ours;
+    """design_10 (−9 %) and design_12 (+4 %) hover at other members of a wide family than ours;
     design_2's family is narrow (70.7–71.4 A) and still holds the reference's 71.38 A."""
     dm = design_model(need(DESIGNS / name))
     model, ref = dm.model, dm.reference.trims[0]

@@ -181,6 +181,25 @@ class FastSolverSettings(NamedTuple):
         Iterations of the minimax round [-].
     minimax_trust
         Initial trust region of the minimax round's steps (halved on a rejected step) [-, rad].
+    canonical_weight, canonical_damping
+        The canonical round's projection steps (:mod:`._canonical`): Levenberg–Marquardt damping
+        μ = ``canonical_damping``·|c|·max diag(JᵀJ), at least 1/``canonical_weight`` [-].
+    canonical_margin
+        The current hinge of the projection starts at this fraction of the motor-current limit
+        min(I_max, P_max/V_batt) [-].
+    canonical_trust, canonical_iterations, canonical_give_up
+        Largest step (max-norm; quartered after a step that does not lower |c|), the step limit
+        of one projection, and the step after which a projection that is still no trim stops
+        [-, rad].
+    canonical_step, canonical_residual
+        A projection has converged when its step (max-norm) is below ``canonical_step`` or every
+        constraint residual is below ``canonical_residual`` [-, rad | m/s^2, rad/s^2].
+    canonical_chain_acc
+        The next speed of a pass starts from a canonical trim only if its accelerations are within
+        this (on the trim manifold, not a least-squares point of saturated controls) [m/s^2 | rad/s^2].
+    canonical_off
+        A control channel the projection leaves at or below this is set to 0 (a motor at uc = 0 is
+        off; at any uc > 0 it draws its idle current) [-].
     """
 
     surface_weight: float = 2e-2
@@ -215,6 +234,16 @@ class FastSolverSettings(NamedTuple):
     minimax_acc: float = 0.1
     minimax_iterations: int = 6
     minimax_trust: float = 0.05
+    canonical_weight: float = 1e8
+    canonical_damping: float = 0.03
+    canonical_margin: float = 0.999
+    canonical_trust: float = 0.2
+    canonical_iterations: int = 400
+    canonical_give_up: int = 100
+    canonical_step: float = 1e-13
+    canonical_residual: float = 1e-8
+    canonical_off: float = 1e-6
+    canonical_chain_acc: float = 1e-6
 
 
 #: The fast solver's constants (one record for the rounds, the compiled kernel and the oracle).

@@ -11,7 +11,8 @@ that is not made to the other shows up as a disagreement beyond rounding.
   bounded Levenberg–Marquardt, batched over all starts at once;
 * :class:`NumpyTrimProblem` — a :class:`~aircraftverse.physics.trim.TrimProblem` that uses all of
   the above, so that a whole pass or sweep runs on the oracle:
-  ``sweep(model, problem_type=NumpyTrimProblem)``.
+  ``sweep(model, problem_type=NumpyTrimProblem)`` (its last round, the canonical projection of
+  :mod:`._canonical`, runs compiled in both).
 
 All of them read the same records as the kernel: the aircraft's
 :class:`~aircraftverse.physics.dynamics.ModelArrays`, the pass's

@@ -443,9 +443,10 @@ def sweep(model, *, turns: bool = False, solver="fast", radii=None, speeds=None,
     if turns:
         hover = [p for p in straight.points if p.speed_m_s == 0]
         moving = speeds[speeds > 0]
-        # the straight trims (φ = 0) of the same speeds are extra starts of the turning passes:
-        # a gentle turn is close to straight flight (design_2 trims its turns only from there)
-        by_speed = {p.speed_m_s: p for p in straight.points}
+        # the valid straight trims (φ = 0) of the same speeds are extra starts of the turning
+        # passes: a gentle turn is close to straight flight (design_2 trims its turns only from
+        # there); an invalid one (not trimmed, or over a limit) is no canonical start
+        by_speed = {p.speed_m_s: p for p in straight.points if p.is_valid}
         seeds = np.array([np.r_[by_speed[v].controls, math.radians(by_speed[v].pitch_deg), 0.0] if v in by_speed
                           else np.full(model.n_controls + 2, np.nan) for v in moving.tolist()])
         for k, r in enumerate(radii):

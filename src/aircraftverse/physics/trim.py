@@ -36,7 +36,15 @@ Two solvers:
   a motor over min(I_max, P_max/V_batt) is moved, by a hinge residual, to a member of its
   family within the limits where there is one (and from there to its neighbours). (A pure
   minimum-power trim uses the wing flaps of the SwRI example as lift devices and needs 5–10 %
-  less power than the original between 20 and 30 m/s; see docs/physics.md.)
+  less power than the original between 20 and 30 m/s; see docs/physics.md.) Last, the
+  **canonical round** (:mod:`._canonical`): which member of a trim family the rounds end at can
+  depend on the last bits of the inputs (where a start stopped, which candidate's cost was lower
+  by a rounding error), so every trim is replaced by the projection onto the trim manifold of a
+  start that does not depend on them — uc = 0.5 at the pitch with the thrust up for the first
+  trimmed speed of the straight pass, the straight trim of the same speed for a turn, and then
+  the canonical trim of the speed before — with damped minimum-norm steps that converge onto the
+  manifold (a 1e-12 perturbation of the inputs moves the labels by ~1e-10). Where that fails
+  (not a trim, or over a limit the rounds' trim kept), the rounds' trim is projected instead.
 * ``"reference"``: the original procedure — Nelder–Mead (reflection 1, contraction 0.5,
   expansion 2, ≤ 2000 iterations, stop when 2|f_hi − f_lo|/(|f_hi| + |f_lo| + 1) ≤ 1e-10) with up
   to 7 passes from scratch at each speed (uc = 0.5, θ = 0, steps +0.1; uc = 0.3, steps +0.4;
@@ -58,12 +66,13 @@ from typing import Literal, NamedTuple, Optional
 
 import numpy as np
 
-from . import _kernels
+from . import _canonical, _kernels
 from ._kernels import TrimArrays
 from .constants import FAST_SOLVER, FastSolverSettings
 from .dynamics import FlightState, dynamics_of
 
-__all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "Incumbent",
+__all__ = ["TrimProblem", "TrimSolution", "Residuals", "Score", "ResidualJacobian", "LMResult", "ProjectionResult",
+           "Incumbent",
            "fast_pass", "solve_pass", "solve_problem", "SolverName"]
 
 logger = logging.getLogger(__name__)
@@ -126,6 +135,15 @@ class ResidualJacobian:
     jt: np.ndarray                  #: (B, n, M) Jacobian, transposed
     acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
     omega_rad_s: np.ndarray         #: (B, Np)
+
+
+@dataclass(frozen=True)
+class ProjectionResult:
+    """Where the canonical round's projection ended, per start (:meth:`TrimProblem.project`)."""
+
+    y: np.ndarray                   #: (B, n) [-, rad]
+    acc: np.ndarray                 #: (B, 6) [m/s^2, rad/s^2]
+    converged: np.ndarray           #: (B,) the steps fell below ``canonical_step``
 
 
 @dataclass(frozen=True)
@@ -270,6 +288,24 @@ class TrimProblem:
                                                 self.yaw_rate(speeds), max_iter=max_iter, limit_weight=limit_weight)
         self.evaluations += evals
         return LMResult(y, acc, cost)
+
+    def project(self, y0, speeds) -> ProjectionResult:
+        """Every row of y0 (B, n) projected onto the trim manifold at ``speeds`` (B,) as the
+        canonical round does (:mod:`._canonical`; compiled kernel)."""
+        speeds = np.asarray(speeds, dtype=float)
+        y, acc, conv, evals = _canonical.project_batch(self.dyn.kernel_arrays, self.arrays, self.solver, y0, speeds,
+                                                       self.yaw_rate(speeds))
+        self.evaluations += evals
+        return ProjectionResult(y, acc, conv)
+
+    def limits_ok(self, y, speeds) -> np.ndarray:
+        """(B,) bool: every motor current within min(I_max, P_max/V_batt) and every wing load within
+        its maximum at solutions y (the warning rules of fdm-spec §1.8 besides convergence)."""
+        out = self.state(y, speeds)
+        ok = np.all(out.motor_current_A <= self.current_limit_A, axis=1)
+        if self.dyn.n_wings:
+            ok &= np.all(out.wing_load_N <= self.dyn.wing_max_load_N, axis=1)
+        return ok
 
 
 # ---------------------------------------------------------------------- fast solver
@@ -529,6 +565,35 @@ def _limit_round(problem: TrimProblem, speeds, inc: Incumbent) -> None:
         rows, y0 = np.array(nxt), np.array(starts)
 
 
+def _canonical_round(problem: TrimProblem, speeds, inc: Incumbent, seeds=None) -> None:
+    """Every trim to the canonical member of its trim family: the projection (:mod:`._canonical`)
+    of a start that does not depend on the rounds before (which member they end at can depend on
+    the last bits of the inputs; this choice does not).
+
+    Speeds in ascending order, each trimmed speed projected from the canonical trim of the speed
+    before it in the pass; the first speed of a run of trimmed speeds from the pass's own start
+    (the straight trim of that speed given as a seed, else uc = 0.5 at the pitch with the thrust
+    up). A projection is kept when it converged to a trim as free of limit warnings as the
+    rounds' one; otherwise that speed is projected from the rounds' trim instead (and the next
+    speed continues from there), and failing that the rounds' trim stays.
+    """
+    conv = inc.converged()
+    if not conv.any():
+        return
+    limits_before = problem.limits_ok(inc.y, speeds)
+    root = problem.start(1, 0.5, problem.theta_hover_rad)[0]
+    y, acc, how, evals = _canonical.canonical_chain(problem.dyn.kernel_arrays, problem.arrays, problem.solver, inc.y,
+                                                    conv, limits_before, seeds, root, speeds,
+                                                    problem.yaw_rate(speeds))
+    problem.evaluations += evals
+    moved = np.flatnonzero(how > 0)
+    # the kernel checked the motor currents; the wing loads are checked here
+    moved = moved[problem.limits_ok(y[moved], speeds[moved]) | ~limits_before[moved]]
+    if moved.size:
+        sc = problem.score(y[moved], speeds[moved])
+        inc.replace(moved, y[moved], sc.acc, sc.cost)
+
+
 def fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     """The fast solver on one pass: the rounds of the module docstring, in order.
 
@@ -549,6 +614,7 @@ def fast_pass(problem: TrimProblem, speeds, seeds=None) -> TrimSolution:
     _smoothing_round(problem, speeds, inc)
     _minimax_round(problem, speeds, inc)
     _limit_round(problem, speeds, inc)
+    _canonical_round(problem, speeds, inc, seeds)
     return TrimSolution(speeds, inc.y, inc.acc, inc.cost, inc.converged(), problem.evaluations)
 
 
