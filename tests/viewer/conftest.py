@@ -88,7 +88,7 @@ def viewer_client(root, **kwargs):
     from aircraftverse.viewer.app import create_app
 
     raise_errors = kwargs.pop("raise_server_exceptions", True)
-    return TestClient(create_app(root, **kwargs), raise_server_exceptions=raise_errors)
+    return TestClient(create_app(root, **kwargs), raise_server_exceptions=raise_errors, base_url="http://127.0.0.1")
 
 
 @pytest.fixture(scope="session")

@@ -30,6 +30,21 @@ def raw_get(base: str, path: str) -> tuple[int, bytes]:
         conn.close()
 
 
+def raw_request(base: str, path: str, headers: dict) -> tuple[int, bytes, dict]:
+    """GET ``path`` with exactly these headers (a Host header of one's own included)."""
+    parts = urlsplit(base)
+    conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=10)
+    try:
+        conn.putrequest("GET", path, skip_host=True, skip_accept_encoding=True)
+        for key, value in headers.items():
+            conn.putheader(key, value)
+        conn.endheaders()
+        response = conn.getresponse()
+        return response.status, response.read(), {k.lower(): v for k, v in response.getheaders()}
+    finally:
+        conn.close()
+
+
 TRAVERSALS = [
     "/files/design_1/../../../../../../etc/passwd",
     "/files/design_1/..%2F..%2F..%2F..%2F..%2Fetc%2Fpasswd",
@@ -177,3 +192,105 @@ def test_serve_user_errors_are_one_line(built_dataset, tmp_path, capsys, argv, w
         assert main(["serve", *args]) == 2
     err = capsys.readouterr().err
     assert words in err and len(err.strip().splitlines()) == 1, err
+
+
+# ---------------------------------------------------------------- issue #27: links out of DIR, Host, paths
+
+#: an output.json value that only the outside design holds
+OUTSIDE_MASS = 4242.4242
+
+
+@pytest.fixture(scope="module")
+def linked_original(built_dataset, tmp_path_factory) -> Path:
+    """An original-layout folder with links: a design folder and a file that leave it, a link to /etc, and a
+    file link that stays inside."""
+    import json
+    import shutil
+
+    base = tmp_path_factory.mktemp("linked")
+    outside_design = base / "elsewhere" / "design_77"
+    shutil.copytree(built_dataset / "design_1", outside_design)
+    out = json.loads((outside_design / "output.json").read_text())
+    out["Mass"] = OUTSIDE_MASS
+    (outside_design / "output.json").write_text(json.dumps(out))
+    (base / "elsewhere" / "x.json").write_text(json.dumps(out))
+    root = base / "aircraftverse"
+    for k in (1, 2, 3):
+        shutil.copytree(built_dataset / f"design_{k}", root / f"design_{k}")
+    (root / "design_50").symlink_to(outside_design, target_is_directory=True)   # a folder link out of DIR
+    (root / "design_2" / "output.json").unlink()
+    (root / "design_2" / "output.json").symlink_to(base / "elsewhere" / "x.json")  # a file link out of DIR
+    (root / "design_3" / "output.json").unlink()
+    (root / "design_3" / "output.json").symlink_to("../design_1/output.json")     # a link that stays inside
+    (root / "design_60").symlink_to("/etc", target_is_directory=True)
+    (root / "design_61").symlink_to("/", target_is_directory=True)
+    return root
+
+
+def test_links_out_of_dir_are_not_read_by_the_scan(linked_original, make_client):
+    """The original layout's startup scan follows no link out of DIR: neither a linked design folder nor a
+    linked file shows up in the list, the design page or the dataset plots (links to /etc and / are no
+    designs); a link that stays inside is read."""
+    import json
+
+    with make_client(linked_original, predictions=False) as c:
+        rows = {r["name"]: r for r in c.get("/api/designs?limit=100").json()["rows"]}
+        folders = {r["folder"] for r in rows.values()}
+        assert folders == {"design_1", "design_2", "design_3"}, folders
+        text = json.dumps(rows) + c.get("/api/stats").text
+        for name in rows:
+            text += c.get(f"/api/designs/{name}").text
+        assert str(OUTSIDE_MASS) not in text
+        by_folder = {r["folder"]: r for r in rows.values()}
+        assert by_folder["design_2"]["Mass"] is None                           # its output.json leaves DIR
+        assert by_folder["design_3"]["Mass"] == by_folder["design_1"]["Mass"]  # the inside link is read
+        for name in ("design_50", "design_60", "design_61"):
+            assert c.get(f"/api/designs/{name}").status_code == 404
+
+
+@pytest.mark.parametrize("host, status", [("evil.example", 400), ("evil.example:8050", 400), ("127.0.0.1.nip.io", 400),
+                                          ("127.0.0.1", 200), ("localhost", 200), ("[::1]", 200), ("LOCALHOST", 200)])
+def test_only_the_servers_own_host_names_are_answered(live_url, host, status):
+    """DNS rebinding: a request whose Host header names another host gets 400 (no data, no redirect)."""
+    port = urlsplit(live_url).port
+    name = host if ":" in host and not host.startswith("[") else f"{host}:{port}"
+    for path in ("/api/designs?limit=1", "/dataset/", "/"):
+        got, body, headers = raw_request(live_url, path, {"Host": name})
+        assert (got == 400) == (status == 400), (host, path, got)
+        if status == 400:
+            assert b"design" not in body and "location" not in headers, (host, path)
+
+
+def test_allowed_hosts_follow_the_bound_address():
+    import socket
+
+    from aircraftverse.viewer.server import allowed_hosts
+
+    assert allowed_hosts() == ["127.0.0.1", "localhost", "[::1]"]
+    assert "10.1.2.3" in allowed_hosts("10.1.2.3") and "[fe80::1]" in allowed_hosts("fe80::1")
+    assert "proxy.example" in allowed_hosts("127.0.0.1", ["Proxy.Example"])
+    wildcard = allowed_hosts("0.0.0.0")
+    assert socket.gethostname().lower() in wildcard and "0.0.0.0" not in wildcard
+
+
+def test_pages_show_no_absolute_paths(built_dataset, tmp_path, make_client):
+    """Messages about damaged files (the predictions card included) name files relative to DIR."""
+    import shutil
+
+    root = tmp_path / "dataset"
+    shutil.copytree(built_dataset, root)
+    (root / "design_3" / "design_tree.json").write_text('{"name": "x", "hub": ')    # damaged
+    (root / "design_4" / "output.json").write_bytes(b"\xff\xfe{")                   # not UTF-8
+    with make_client(root, predictions=True) as c:
+        names = [r["name"] for r in c.get("/api/designs?limit=100").json()["rows"]]
+        text = "".join(c.get(f"/api/designs/{n}{suffix}").text for n in names for suffix in ("", "/predictions"))
+    assert str(root) not in text and str(root.resolve()) not in text
+    assert "damaged" in text
+
+
+def test_without_root():
+    from aircraftverse.viewer.files import without_root
+
+    root = Path("/data/av")
+    assert without_root("cannot read /data/av/design_3/output.json", root) == "cannot read design_3/output.json"
+    assert without_root("not a dataset folder: /data/av", root) == "not a dataset folder: ."

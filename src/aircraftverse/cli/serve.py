@@ -11,11 +11,11 @@ from ._options import positive_int
 def _cmd_serve(args) -> int:
     try:
         from ..viewer.app import create_app
-        from ..viewer.server import bind, is_loopback, run, url_of
+        from ..viewer.server import allowed_hosts, bind, is_loopback, run, url_of
     except ImportError as err:
         raise AircraftVerseError(f"the viewer needs the viewer extra ({err.name} is not installed): "
                                  "pip install 'aircraftverse[viewer]'") from None
-    app = create_app(args.dir, predictions=not args.no_predictions)
+    app = create_app(args.dir, predictions=not args.no_predictions, hosts=allowed_hosts(args.host, args.allow_host))
     state = app.state.viewer
     try:
         sock = bind(args.host, args.port)
@@ -48,6 +48,11 @@ def register(sub) -> None:
                         "makes the dataset readable from the network and prints a warning)")
     p.add_argument("--port", type=positive_int(65535, minimum=0), default=DEFAULT_PORT,
                    help=f"port (default {DEFAULT_PORT}; 0 picks a free one)")
+    p.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                   help="also answer requests for this host name (repeatable; e.g. the name a proxy or other "
+                        "machines use). By default only the loopback names, --host itself and, on 0.0.0.0 or "
+                        "::, this machine's names are answered: a request for any other host gets 400, so that "
+                        "a web page elsewhere cannot read the dataset through DNS rebinding")
     p.add_argument("--no-predictions", action="store_true",
                    help="do not show the surrogate models' predictions on design pages")
     p.add_argument("--log-level", default="warning", choices=("critical", "error", "warning", "info", "debug"),

@@ -81,11 +81,16 @@ class Dataset:
     >>> ds["design_3"].trims[0]                       # doctest: +SKIP
     """
 
-    def __init__(self, root):
+    def __init__(self, root, *, confined: bool = False):
         self.root = Path(root)
         if not self.root.is_dir():
             raise AircraftVerseError("not a dataset folder", file=str(self.root))
-        self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)),
+        #: only what resolves inside ``root`` is read: design folders and files that are links out of
+        #: it are left out (the viewer's setting: nothing outside the served folder may be shown)
+        self.confined = confined
+        inside = self.root.resolve()
+        self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)
+                               and (not confined or _resolves_inside(p, inside))),
                               key=lambda p: int(_FOLDER.match(p.name).group(1)))
         self.is_native = (self.root / INDEX).exists()
         if not self.folders and not self.is_native:
@@ -116,32 +121,52 @@ class Dataset:
             except Exception as err:  # pyarrow raises several types for a damaged file
                 raise AircraftVerseError(f"cannot read the index ({type(err).__name__}: {_first_line(err)}); "
                                          "rebuild it with `aircraftverse build --resume`", file=str(path)) from None
-        return pd.DataFrame([scan_folder(p) for p in self.folders])
+        return pd.DataFrame([scan_folder(p, self.root.resolve() if self.confined else None) for p in self.folders])
 
 
 def _first_line(err: Exception) -> str:
     return (str(err).strip().splitlines() or [""])[0][:200]
 
 
-def scan_folder(folder: Path) -> dict:
-    """An index row read from a design folder's files (for datasets without ``index.parquet``)."""
+def _resolves_inside(path: Path, root: Path) -> bool:
+    """Whether ``path`` (symlinks followed) lies inside the resolved folder ``root``."""
+    try:
+        return path.resolve(strict=True).is_relative_to(root)
+    except (OSError, RuntimeError):  # absent, or a symlink loop
+        return False
+
+
+def scan_folder(folder: Path, root: Path | None = None) -> dict:
+    """An index row read from a design folder's files (for datasets without ``index.parquet``).
+
+    With ``root`` (resolved), a file that resolves outside it is read as absent.
+    """
     folder = Path(folder)
     row: dict = {"folder": folder.name, "k": int(_FOLDER.match(folder.name).group(1))}
+
+    def read_text(name: str) -> str:
+        path = folder / name
+        if root is not None and not _resolves_inside(path, root):
+            raise FileNotFoundError(name)
+        return path.read_text()
+
     try:
-        tree = json.loads((folder / TREE).read_text())
+        tree = json.loads(read_text(TREE))
         row["id"] = tree.get("name")
         row["hub_type"] = tree.get("hub", {}).get("node_type")
         row["n_batteries"] = 2 if "Dual" in tree.get("fuselageWithComponents", {}).get("node_type", "") else 1
     except (OSError, ValueError):
         row["id"] = folder.name
     try:
-        low = json.loads((folder / LOW_LEVEL).read_text())
+        low = json.loads(read_text(LOW_LEVEL))
         types = [c["component_type"] for c in low["components"]]
         row.update(n_propellers=types.count("Propeller"), n_wings=types.count("Wing"), n_components=len(types))
     except (OSError, ValueError, KeyError):
         pass
-    out_path = folder / "output.json"
-    out = json.loads(out_path.read_text()) if out_path.exists() else {}
+    try:
+        out = json.loads(read_text("output.json"))
+    except FileNotFoundError:
+        out = {}
     for key in OUTPUT_KEYS:
         row[key] = float(out[key]) if key in out else None
     row["status"] = STATUS_OK if out else STATUS_MISSING_OUTPUT

@@ -131,20 +131,30 @@ def _thumbnail(path: str, stamp: int) -> str:
     return thumbnail_svg(read_points(Path(path)))
 
 
-def create_app(root, *, predictions: bool = True) -> FastAPI:
+def create_app(root, *, predictions: bool = True, hosts=None) -> FastAPI:
     """The viewer app over a dataset folder (this project's layout or the original AircraftVerse one).
+
+    ``hosts``: the Host header names it answers (default the loopback names; see
+    :func:`~aircraftverse.viewer.server.allowed_hosts`); a request naming another host gets 400, so
+    that a web page on another origin cannot read the dataset through DNS rebinding. Nothing outside
+    ``root`` is read: design folders and files that are links out of it are left out.
 
     Raises
     ------
     AircraftVerseError
         When ``root`` is not a dataset folder or its index cannot be read.
     """
+    from starlette.middleware.trustedhost import TrustedHostMiddleware
+
+    from .server import allowed_hosts
+
     root = Path(root).resolve()
-    dataset = Dataset(root)
+    dataset = Dataset(root, confined=True)
     state = ViewerState(root, dataset, DesignTable.from_index(dataset.index), Predictor(predictions))
     assets = static_assets()
     app = FastAPI(title="AircraftVerse viewer", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.viewer = state
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=list(hosts or allowed_hosts()), www_redirect=False)
     _add_handlers(app)
     _add_pages(app, state, assets)
     _add_api(app, state)
@@ -227,7 +237,7 @@ def _add_api(app: FastAPI, state: ViewerState) -> None:
     def design_predictions(name: str):
         row = state.table.row(state.position(name))
         folder = design_file(state.root, row.folder, "design_tree.json")
-        return _json(state.predictor.predict(folder.parent if folder else None, row))
+        return _json(state.predictor.predict(folder.parent if folder else None, row, state.root))
 
     @app.get("/api/stats")
     def stats():

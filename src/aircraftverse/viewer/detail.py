@@ -12,7 +12,7 @@ import numpy as np
 from ..physics.outputs import OUTPUT_KEYS, OUTPUT_UNITS, TRIMS_COLUMNS, TRIMS_UNITS
 from ..pipeline.record import DESIGN_FILES
 from .columns import DesignRow
-from .files import FileEntry, check_file, design_file
+from .files import FileEntry, check_file, design_file, without_root
 
 
 @dataclass(frozen=True)
@@ -104,15 +104,18 @@ def read_detail(root: Path, row: DesignRow) -> DesignDetail:
         try:
             output = read_metrics(_existing(root, row.folder, "output.json"))
         except (OSError, ValueError, TypeError) as err:
-            state["output.json"] = FileEntry("output.json", "damaged", state["output.json"].size, str(err)[:160])
+            state["output.json"] = FileEntry("output.json", "damaged", state["output.json"].size,
+                                              without_root(str(err), root)[:160])
     if state["trims.npy"].status == "ok":
         try:
             trims = read_trims(_existing(root, row.folder, "trims.npy"))
         except (OSError, ValueError, TypeError) as err:
-            state["trims.npy"] = FileEntry("trims.npy", "damaged", state["trims.npy"].size, str(err)[:160])
+            state["trims.npy"] = FileEntry("trims.npy", "damaged", state["trims.npy"].size,
+                                            without_root(str(err), root)[:160])
     if state["design_tree.json"].status == "ok":
         try:
             tree = json.loads(_existing(root, row.folder, "design_tree.json").read_bytes())
         except (OSError, ValueError) as err:
-            state["design_tree.json"] = FileEntry("design_tree.json", "damaged", None, str(err)[:160])
+            state["design_tree.json"] = FileEntry("design_tree.json", "damaged", None,
+                                                  without_root(str(err), root)[:160])
     return DesignDetail(row, [state[name] for name in DESIGN_FILES], output, trims, tree)

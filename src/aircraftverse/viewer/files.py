@@ -33,6 +33,11 @@ class FileEntry:
     reason: str = ""
 
 
+def without_root(message: str, root: Path) -> str:
+    """An error message with the dataset folder's absolute path taken out (pages show paths relative to it)."""
+    return message.replace(f"{root}/", "").replace(str(root), ".")
+
+
 def confined(root: Path, *parts: str) -> Path | None:
     """``root/parts...`` resolved (symlinks followed) if it stays inside ``root``, else None.
 
@@ -127,7 +132,8 @@ def check_file(root: Path, folder: str | None, name: str, *, deep: bool = True) 
         size = path.stat().st_size
         problem = _CHECKS[name](path) if deep else ""
     except (OSError, ValueError, UnicodeDecodeError) as err:
-        return FileEntry(name, "damaged", reason=f"cannot be read ({type(err).__name__}: {str(err)[:120]})")
+        return FileEntry(name, "damaged", reason=f"cannot be read ({type(err).__name__}: "
+                                                 f"{without_root(str(err), root)[:120]})")
     if problem:
         return FileEntry(name, "damaged", size, problem)
     return FileEntry(name, "ok", size)

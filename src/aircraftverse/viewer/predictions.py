@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .columns import DesignRow
+from .files import without_root
 
 
 @dataclass(frozen=True)
@@ -66,8 +67,9 @@ class Predictor:
                     self._problem = f"the surrogate models cannot be loaded ({type(err).__name__})"
         return self._models
 
-    def predict(self, folder: Path | None, row: DesignRow) -> Predictions:
-        """Predictions for the design in ``folder`` (None: its tree is missing) next to its evaluated values."""
+    def predict(self, folder: Path | None, row: DesignRow, root: Path) -> Predictions:
+        """Predictions for the design in ``folder`` (None: its tree is missing) next to its evaluated values;
+        messages name files relative to the dataset folder ``root``."""
         models = self._load()
         if models is None:
             return Predictions(False, self._problem)
@@ -78,7 +80,8 @@ class Predictor:
         try:
             frame = predict_designs([folder], models)
         except Exception as err:  # missing or damaged design files: no prediction, page keeps working
-            return Predictions(False, f"no prediction for this design ({type(err).__name__}: {str(err)[:120]})")
+            return Predictions(False, f"no prediction for this design ({type(err).__name__}: "
+                                      f"{without_root(str(err), root)[:120]})")
         values = []
         for column, label, unit, evaluated in _TARGETS:
             v = float(frame[column].iloc[0])

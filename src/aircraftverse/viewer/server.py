@@ -8,6 +8,8 @@ import threading
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8050
+#: the Host header names of this machine's loopback addresses
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 
 
 def is_loopback(host: str) -> bool:
@@ -18,6 +20,31 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host.strip("[]")).is_loopback
     except ValueError:
         return False
+
+
+def _host_name(host: str) -> str:
+    """``host`` as it appears in a Host header (IPv6 literals in brackets), lower case."""
+    host = host.strip().lower()
+    if ":" in host and not host.startswith("["):
+        host = f"[{host}]"
+    return host
+
+
+def allowed_hosts(host: str = DEFAULT_HOST, extra=()) -> list[str]:
+    """The Host header names the server answers (any other is refused: DNS rebinding).
+
+    The loopback names, ``host`` itself, and ``extra``; on a wildcard address (0.0.0.0, ::) also
+    this machine's host name, its fully qualified name and their addresses.
+    """
+    names = list(LOOPBACK_NAMES) + [_host_name(host)] + [_host_name(h) for h in extra]
+    if host.strip("[]") in ("0.0.0.0", "::", ""):
+        for name in {socket.gethostname(), socket.getfqdn()}:
+            names.append(_host_name(name))
+            try:
+                names += [_host_name(info[4][0]) for info in socket.getaddrinfo(name, None)]
+            except OSError:  # a name without addresses
+                pass
+    return list(dict.fromkeys(n for n in names if n and n not in ("0.0.0.0", "[::]")))
 
 
 def bind(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> socket.socket:
