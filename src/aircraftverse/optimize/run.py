@@ -232,6 +232,22 @@ def optimize(spec: OptimizeSpec, root, *, workers: int = 1, scheduler: str = "lo
         Designs that get all eight files: the best ``keep`` (one objective, default 1) or up to
         ``keep`` of the Pareto set (default 20).
     """
+    from ..pipeline.lock import writer_lock
+
+    if workers < 1:
+        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
+    if keep is not None and keep < 1:
+        raise AircraftVerseError(f"--keep must be at least 1, got {keep}")
+    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
+        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
+    with writer_lock(Path(root), "optimize") as root:  # one run per folder: a second is refused
+        return _optimize_into(root, spec, workers=workers, scheduler=scheduler, resume=resume, quiet=quiet,
+                              keep=keep)
+
+
+def _optimize_into(root: Path, spec: OptimizeSpec, *, workers: int, scheduler: str, resume: bool, quiet: bool,
+                   keep: int | None) -> OptimizeResult:
+    """The body of :func:`optimize`, with the folder locked and the options checked."""
     from ..catalog import Catalog
     from ..pipeline.build import check_scheduler
     from ..pipeline.store import clean_temporaries
@@ -240,13 +256,6 @@ def optimize(spec: OptimizeSpec, root, *, workers: int = 1, scheduler: str = "lo
     from .operators import Variation
     from .search import Progress, SearchRun
 
-    if workers < 1:
-        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
-    if keep is not None and keep < 1:
-        raise AircraftVerseError(f"--keep must be at least 1, got {keep}")
-    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
-        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
-    root = Path(root)
     info = check_run_folder(root, resume)
     if info is not None:
         _check_same_spec(info, spec, root)

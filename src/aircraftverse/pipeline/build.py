@@ -19,6 +19,7 @@ from .._progress import ProgressBar
 from ..errors import AircraftVerseError
 from .evaluate import DEFAULT_POINTS, EvaluateOptions, evaluate
 from .record import DESIGN_FILES, DesignRecord, Status, is_failed
+from .lock import writer_lock
 from .provenance import Environment, resume_note
 from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, read_build_info, store_record
 from .workers import Workers
@@ -259,7 +260,14 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
         raise AircraftVerseError(str(err)) from None
     if scheduler.startswith("tcp://"):
         check_scheduler(scheduler)
-    root = Path(root)
+    with writer_lock(Path(root), "build") as root:  # one build per folder: a second is refused
+        return _build_into(root, spec, workers=workers, scheduler=scheduler, resume=resume, quiet=quiet,
+                           finalize=finalize, screen=screen)
+
+
+def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, resume: bool, quiet: bool,
+                finalize: bool, screen) -> BuildResult:
+    """The body of :func:`build`, with the folder locked and the options checked."""
     done = finished_designs(root) if root.is_dir() else {}
     if done and not resume:
         raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an "
