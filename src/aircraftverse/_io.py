@@ -112,14 +112,42 @@ def npy_bytes(array) -> bytes:
     return buf.getvalue()
 
 
+#: who writes the files of this process: "aircraftverse" and, run from the command line, the command
+#: ("aircraftverse render"); pictures and tables carry it, so that a command replaces a file only when
+#: it is provably its own earlier output (:func:`writer_mark`, :func:`set_writer`)
+_WRITER = ["aircraftverse"]
+
+
+def set_writer(command: str | None) -> None:
+    """Name the command that writes this process's files (``None``: the library)."""
+    _WRITER[0] = "aircraftverse" if not command else f"aircraftverse {command}"
+
+
+def writer_mark() -> str:
+    """The mark the files written now carry, e.g. ``aircraftverse render``."""
+    return _WRITER[0]
+
+
+def _figure_metadata(fmt: str) -> dict:
+    mark = writer_mark()
+    if fmt == "png":
+        return {"metadata": {"Software": mark}}
+    if fmt in ("svg", "pdf"):
+        return {"metadata": {"Creator": mark}}
+    if fmt in ("jpeg", "jpg"):
+        return {"pil_kwargs": {"comment": mark.encode()}}
+    return {}
+
+
 def figure_bytes(fig, fmt: str = "png", dpi: int | None = 90) -> bytes:
-    """The bytes of a matplotlib figure in a format (``png``, ``jpeg``, ``svg``, ``pdf``); the figure is closed."""
+    """The bytes of a matplotlib figure in a format (``png``, ``jpeg``, ``svg``, ``pdf``), marked with
+    :func:`writer_mark` (PNG text chunk, SVG/PDF creator, JPEG comment); the figure is closed."""
     import io
 
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, **({} if dpi is None else {"dpi": dpi}))
+    fig.savefig(buf, format=fmt, **({} if dpi is None else {"dpi": dpi}), **_figure_metadata(fmt))
     plt.close(fig)
     return buf.getvalue()
 

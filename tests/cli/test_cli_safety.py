@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from aircraftverse.cli import main
+from aircraftverse.errors import AircraftVerseError
 
 pytest.importorskip("build123d")  # cad/render/fly/evaluate need the cad and physics extras
 
@@ -142,8 +143,6 @@ def _prepare(kind: str, where: Path, out_name: str) -> Path:
 @pytest.mark.parametrize("name", COMMAND_NAMES)
 def test_bad_output_is_refused_and_nothing_is_lost(name, bad, design, designs, dataset, tmp_path, capsys):
     argv, out_kind = next((a, k) for n, a, k in _commands(design, designs, dataset) if n == name)
-    if name == "convert-file" and bad == "regular_file":
-        pytest.skip("a convert output file that is JSON is its own earlier output; covered below")
     out_name = FILE_NAMES.get(name, "pic.png") if out_kind == "file" else "out"
     target = _prepare(bad, tmp_path / "work", out_name)
     argv = [target if a == "OUT" else tmp_path / "work" / "fresh" if a == "FRESH" else a for a in argv]
@@ -182,6 +181,90 @@ def test_rerun_into_own_output_works(name, design, designs, dataset, tmp_path, c
         rc, _, err = run(argv, capsys)
         assert rc == 0, err
     assert target.exists()
+
+
+def _foreign_file(kind: str, path: Path) -> None:
+    """A file of the user's of this type that aircraftverse did not write (a PIL image, a pandas table)."""
+    if kind in ("png", "jpg"):
+        from PIL import Image
+
+        Image.new("RGB", (8, 8), (200, 30, 30)).save(path, format="PNG" if kind == "png" else "JPEG")
+    elif kind == "parquet":
+        import pandas as pd
+
+        pd.DataFrame({"design": [f"user_{i}" for i in range(200)], "value": range(200)}).to_parquet(path)
+    else:
+        path.write_text('{"my": "notes"}')
+
+
+@pytest.mark.parametrize("name, kind, out_name", [
+    ("render", "png", "photo.png"), ("render", "jpg", "photo.jpg"), ("stats", "png", "shot.png"),
+    ("fly-plot", "png", "plot.png"), ("predict", "parquet", "user.parquet"), ("convert-file", "json", "mine.json")])
+def test_a_file_of_the_same_type_is_not_the_commands_own(name, kind, out_name, design, designs, dataset, tmp_path,
+                                                        capsys):
+    """Issue #26: a file is replaced only when it is provably this command's earlier output (its writer mark or,
+    for JSON, the kind of design file it writes), not when it merely has the same format."""
+    argv = next(a for n, a, _ in _commands(design, designs, dataset) if n == name)
+    target = tmp_path / out_name
+    _foreign_file(kind, target)
+    precious = target.read_bytes()
+    rc, _, err = run([target if a == "OUT" else tmp_path / "fresh" if a == "FRESH" else a for a in argv], capsys)
+    assert_user_error(rc, err, contains="--force")
+    assert target.read_bytes() == precious
+
+
+def test_another_commands_picture_is_not_renders_own(design, dataset, tmp_path, capsys):
+    target = tmp_path / "fig.png"
+    assert run(["stats", dataset, "--figure", target], capsys)[0] == 0
+    stats_png = target.read_bytes()
+    rc, _, err = run(["render", design, "--out", target], capsys)
+    assert_user_error(rc, err, contains="--force")
+    assert target.read_bytes() == stats_png
+    assert run(["stats", dataset, "--figure", target], capsys)[0] == 0  # its own: replaced
+
+
+def test_predict_replaces_its_own_parquet(design, tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    target = tmp_path / "p.parquet"
+    for _ in range(2):
+        rc, _, err = run(["predict", design, "--out", target, "-q"], capsys)
+        assert rc == 0, err
+    assert pq.read_metadata(target).metadata[b"aircraftverse"] == b"aircraftverse predict"
+
+
+@pytest.mark.parametrize("force", [[], ["--force"]])
+def test_convert_never_writes_over_its_input(design, tmp_path, force, capsys):
+    """`convert tree2seq X.json X.json` used to destroy its input; now refused, --force or not."""
+    src = tmp_path / "tree.json"
+    shutil.copy(design / "design_tree.json", src)
+    before = src.read_bytes()
+    for out in (src, tmp_path / "." / "tree.json"):
+        rc, _, err = run(["convert", "tree2seq", src, out] + force, capsys)
+        assert_user_error(rc, err, contains="is the input file")
+        assert src.read_bytes() == before
+
+
+@pytest.mark.parametrize("fmt", ["png", "svg", "pdf", "jpeg"])
+def test_pictures_carry_the_writers_mark(fmt, tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from aircraftverse._io import figure_bytes, set_writer
+    from aircraftverse.cli._output import check_file
+
+    path = tmp_path / f"x.{fmt}"
+    set_writer("stats")
+    try:
+        path.write_bytes(figure_bytes(plt.figure(), fmt))
+        check_file(path, fmt)                         # its own: accepted
+        set_writer("render")
+        with pytest.raises(AircraftVerseError, match="--force"):
+            check_file(path, fmt)                     # another command's: refused
+    finally:
+        set_writer(None)
 
 
 def test_evaluate_keeps_every_file_of_an_earlier_own_output(design, tmp_path, capsys):

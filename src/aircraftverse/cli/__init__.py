@@ -54,6 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_USER_ERROR
+    from .._io import set_writer
+
+    set_writer(args.command)  # what this command writes carries its name (see _output.check_file)
     try:
         return int(args.func(args) or 0)
     except AircraftVerseError as err:
@@ -69,6 +72,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    finally:
+        set_writer(None)
 
 
 def _one_line(text: str) -> str:

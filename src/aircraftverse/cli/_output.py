@@ -3,8 +3,12 @@
 Every command that writes calls :func:`check_folder` or :func:`check_file` on each output path
 before it reads its input, so that a bad path fails at once and leaves nothing behind. A folder
 may hold only what the command itself writes (its earlier output) unless ``--force`` is given,
-and then only the command's own files in it are replaced; a file is replaced only when it looks
-like the command's earlier output (same format) or with ``--force``.
+and then only the command's own files in it are replaced. A file is replaced only when it is
+provably the command's earlier output — pictures and Parquet tables carry the writing command's
+mark (:func:`aircraftverse._io.writer_mark`: a PNG text chunk, the SVG/PDF creator, a JPEG comment,
+Parquet key-value metadata), JSON design files must parse as the kind the command writes — or with
+``--force``; an output path that is one of the command's inputs is refused even then
+(:func:`check_not_input`).
 """
 
 from __future__ import annotations
@@ -71,7 +75,43 @@ def check_folder(path, own: Collection[str] | Callable[[Path], bool], *, force: 
     return path
 
 
+#: the Parquet key-value metadata key of the writer mark
+PARQUET_MARK_KEY = b"aircraftverse"
+
+
+def _has_writer_mark(path: Path, kind: str) -> bool:
+    """Whether a picture or Parquet file carries this command's writer mark."""
+    from .._io import writer_mark
+
+    mark = writer_mark().encode()
+    if kind == "parquet":
+        try:
+            import pyarrow.parquet as pq
+
+            meta = pq.read_metadata(path).metadata or {}
+        except Exception:  # not a Parquet file pyarrow can read
+            return False
+        return meta.get(PARQUET_MARK_KEY) == mark
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as f:
+            head = f.read(8192)
+            f.seek(max(0, size - 8192))
+            tail = f.read()
+    except OSError:
+        return False
+    if kind == "png":
+        return b"tEXtSoftware\x00" + mark in head
+    return mark in head or mark in tail
+
+
 def _looks_like(path: Path, kind: str) -> bool:
+    if kind in ("png", "jpg", "jpeg", "svg", "pdf", "parquet"):
+        return _looks_like_format(path, kind) and _has_writer_mark(path, kind)
+    return _looks_like_format(path, kind)
+
+
+def _looks_like_format(path: Path, kind: str) -> bool:
     if kind == "json":
         try:
             json.loads(path.read_text(encoding="utf-8"))
@@ -97,14 +137,30 @@ def _looks_like(path: Path, kind: str) -> bool:
     return bool(signature) and head.startswith(signature)
 
 
-def check_file(path, kind: str, *, force: bool = False, option: str = "--out") -> Path:
+def check_not_input(path, inputs, option: str = "--out") -> None:
+    """Refuse an output path that is one of the command's input files (even with ``--force``)."""
+    path = Path(path)
+    for item in inputs:
+        item = Path(item)
+        try:
+            same = path.exists() and item.exists() and path.samefile(item)
+        except OSError:
+            same = False
+        if same or path.absolute() == item.absolute():
+            raise AircraftVerseError(f"{option}: is the input file {item}; nothing was changed. Write the output "
+                                     "to another name", file=str(path))
+
+
+def check_file(path, kind: str, *, force: bool = False, option: str = "--out", own=None) -> Path:
     """Check an output file path: absent (creatable), or an earlier output of the same ``kind``
-    (``png``, ``jpg``, ``svg``, ``pdf``, ``json``, ``npy``, ``npz``, ``csv``, ``parquet``); else refused
-    unless ``force``. A folder at ``path`` is always refused."""
+    (``png``, ``jpg``, ``svg``, ``pdf``, ``json``, ``npy``, ``npz``, ``csv``, ``parquet``; pictures and
+    Parquet files must carry this command's writer mark) or one that ``own(path)`` accepts; else
+    refused unless ``force``. A folder at ``path`` is always refused."""
     path = Path(path)
     if path.is_dir():
         raise AircraftVerseError(f"{option}: is a folder, expected a file name", file=str(path))
-    if path.exists() and not force and not _looks_like(path, kind.lstrip(".")):
+    is_own = own if own is not None else (lambda p: _looks_like(p, kind.lstrip(".")))
+    if path.exists() and not force and not is_own(path):
         raise AircraftVerseError(
             f"{option}: file exists and is not a {kind} file written by this command; nothing was changed. "
             "Choose another name, or add --force to replace it", file=str(path))

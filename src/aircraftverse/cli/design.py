@@ -14,7 +14,7 @@ from ..design import (
     validate,
 )
 from .._io import write_atomic
-from ._output import check_file, check_folder
+from ._output import check_file, check_folder, check_not_input
 from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, design_paths, natural_key, read_tree
 
 CONVERSIONS = {
@@ -73,6 +73,24 @@ def _design_folders(root: Path, input_name: str) -> list[Path]:
     return sorted((p for p in root.iterdir() if (p / input_name).is_file()), key=natural_key)
 
 
+def _is_design_json(output_name: str):
+    """A predicate: the file is a design document of the kind ``output_name`` names (what convert writes)."""
+    import json
+
+    def own(path: Path) -> bool:
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return False
+        if output_name in (SEQ, SEQ_BF):
+            return isinstance(doc, list) and bool(doc) and isinstance(doc[0], dict) and "generator_version" in doc[0]
+        if output_name == TREE:
+            return isinstance(doc, dict) and {"generator_version", "hub"} <= doc.keys()
+        return isinstance(doc, dict) and {"components", "connections"} <= doc.keys()
+
+    return own
+
+
 def _cmd_convert(args) -> int:
     from ..catalog import Catalog
 
@@ -83,8 +101,10 @@ def _cmd_convert(args) -> int:
         output_name = SEQ_BF if args.kind == "tree2seq" else output_name
     if not src.exists():
         raise AircraftVerseError("no such file or folder", file=str(src))
+    own = _is_design_json(output_name)
     if not src.is_dir():
-        targets = [(src, check_file(dst, "json", force=args.force, option="OUT"))]
+        check_not_input(dst, [src], option="OUT")
+        targets = [(src, check_file(dst, "json", force=args.force, option="OUT", own=own))]
     else:
         folders = _design_folders(src, input_name)
         if not folders:
@@ -96,8 +116,9 @@ def _cmd_convert(args) -> int:
             names = {f.name for f in folders}
             check_folder(dst, lambda p: p.is_dir() and p.name in names, force=args.force, option="OUT")
             targets = [(f / input_name, dst / f.name / output_name) for f in folders]
-        for _, out in targets:
-            check_file(out, "json", force=args.force, option="OUT")
+        for inp, out in targets:
+            check_not_input(out, [inp], option="OUT")
+            check_file(out, "json", force=args.force, option="OUT", own=own)
     catalog = Catalog.load()
     if not src.is_dir() or targets[0][0].parent == src:  # one design: its error is the command's
         _convert_one(args.kind, *targets[0], args.bf, catalog)

@@ -83,8 +83,16 @@ def _cmd_predict(args) -> int:
     else:
         import io
 
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        from .._io import writer_mark
+        from ._output import PARQUET_MARK_KEY
+
+        table = pa.Table.from_pandas(frame, preserve_index=False)
+        table = table.replace_schema_metadata({**(table.schema.metadata or {}), PARQUET_MARK_KEY: writer_mark()})
         buf = io.BytesIO()
-        frame.to_parquet(buf, index=False)
+        pq.write_table(table, buf)
         write_atomic(out, buf.getvalue())
     if not args.quiet:
         print(frame.to_string(index=False, max_rows=20, float_format=lambda v: f"{v:.4g}"))
