@@ -28,8 +28,9 @@ def _one_error_line(err: str) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("argv", [["build", "-n", "2", "--workers", "1", "-q"],
-                                  ["optimize", "--objective", "hover_time", "--method", "random", "--budget", "4", "--workers", "1"]])
+@pytest.mark.parametrize("argv", [
+    ["build", "-n", "2", "--workers", "1", "-q"],
+    ["optimize", "--objective", "hover_time", "--method", "random", "--budget", "4", "--workers", "1"]])
 def test_a_second_writer_is_refused(argv, tmp_path, capsys):
     out = tmp_path / "run"
     with writer_lock(out, "build"):
