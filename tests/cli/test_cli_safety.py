@@ -152,6 +152,16 @@ def test_bad_output_is_refused_and_nothing_is_lost(name, bad, design, designs, d
     assert snapshot(tmp_path) == before
 
 
+@pytest.mark.parametrize("name", ["generate", "demo", "build"])
+def test_commands_without_force_do_not_suggest_it(name, design, designs, dataset, tmp_path, capsys):
+    """Issue #26: generate, demo and build have no --force; their refusal must not suggest one."""
+    argv = next(a for n, a, _ in _commands(design, designs, dataset) if n == name)
+    target = _prepare("user_folder", tmp_path / "work", "out")
+    rc, _, err = run([target if a == "OUT" else a for a in argv], capsys)
+    assert_user_error(rc, err)
+    assert "--force" not in err
+
+
 def test_convert_refuses_a_non_json_file(design, tmp_path, capsys):
     target = tmp_path / "seq.json"
     target.write_bytes(PRECIOUS)

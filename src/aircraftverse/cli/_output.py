@@ -52,12 +52,13 @@ def _is_temporary(name: str) -> bool:
     return name.startswith(".") and (".tmp" in name or ".old-" in name)
 
 
-def check_folder(path, own: Collection[str] | Callable[[Path], bool], *, force: bool = False,
+def check_folder(path, own: Collection[str] | Callable[[Path], bool], *, force: bool | None = None,
                  option: str = "--out") -> Path:
     """Check an output folder: absent (creatable), empty, or holding only what this command writes.
 
     ``own`` is the set of names the command writes (or a predicate on an entry). Anything else in
     an existing folder is refused unless ``force``; a path that is a file is always refused.
+    ``force`` None: the command has no ``--force`` (its message does not suggest one).
     """
     path = Path(path)
     if path.exists() or path.is_symlink():
@@ -67,10 +68,10 @@ def check_folder(path, own: Collection[str] | Callable[[Path], bool], *, force: 
         foreign = sorted(p.name for p in path.iterdir() if not _is_temporary(p.name) and not is_own(p))
         if foreign and not force:
             shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
-            raise AircraftVerseError(
-                f"{option}: folder holds files this command did not write ({shown}); nothing was changed. "
-                "Choose a new or empty folder, or add --force to replace only this command's files",
-                file=str(path))
+            hint = ("Choose a new or empty folder" if force is None else
+                    "Choose a new or empty folder, or add --force to replace only this command's files")
+            raise AircraftVerseError(f"{option}: folder holds files this command did not write ({shown}); nothing "
+                                     f"was changed. {hint}", file=str(path))
     check_creatable(path, option)
     return path
 
