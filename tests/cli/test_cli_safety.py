@@ -470,3 +470,20 @@ def test_help_and_version(capsys):
         for action in parser._actions:
             if action.dest != "help":
                 assert action.help, f"{name}: {action.dest} has no help"
+
+
+def test_a_reader_that_stops_early_is_no_error():
+    """`aircraftverse catalog motors | head -1` printed `error: Broken pipe` (issue #26). The reader's end of
+    the pipe is closed before the command writes, so the first write fails (no race with the pipe buffer)."""
+    import os
+    import subprocess
+    import sys
+
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "aircraftverse", "catalog", "motors"], stdout=write_end,
+                              stderr=subprocess.PIPE, timeout=120)
+    finally:
+        os.close(write_end)
+    assert proc.stderr.decode() == "" and proc.returncode == 141, (proc.returncode, proc.stderr[-300:])

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -17,6 +18,8 @@ from .. import __version__
 from ..errors import AircraftVerseError
 
 EXIT_USER_ERROR = 2
+#: the reader of the output went away (128 + SIGPIPE, as a shell reports a process ended by it)
+EXIT_BROKEN_PIPE = 141
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -65,6 +68,10 @@ def main(argv: list[str] | None = None) -> int:
             err.with_file(design)
         print(f"error: {_one_line(str(err))}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except BrokenPipeError:  # the reader of our output stopped (`... | head -1`): not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush must not fail again
+        return EXIT_BROKEN_PIPE
     except OSError as err:  # a path of the user's that cannot be read or written
         where = f"{err.filename}: " if err.filename else ""
         print(f"error: {where}{err.strerror or err}", file=sys.stderr)
