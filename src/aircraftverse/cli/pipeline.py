@@ -67,11 +67,14 @@ def parse_artifacts(text: str | None) -> tuple[str, ...]:
     file names / short names, comma-separated (``--artifacts=-step,-stl`` leaves those out of all eight)."""
     from ..pipeline.record import DESIGN_FILES
 
-    if not text or text.strip() == "all":
+    if text is None or text.strip() == "all":
         return DESIGN_FILES
     if text.strip() == "learning":  # what the surrogates read: no Geom.stp, no cadfile.stl
         return tuple(n for n in DESIGN_FILES if n not in ("Geom.stp", "cadfile.stl"))
     items = [t.strip() for t in text.replace(" ", ",").split(",") if t.strip()]
+    if not items:  # '' or ',,,' used to mean all eight: say what is expected instead
+        raise AircraftVerseError(f"--artifacts: names no file ({text!r}); give all, learning or a comma-separated "
+                                 f"list of {', '.join(ARTIFACT_ALIASES)}")
     names = []
     for item in items:
         name = ARTIFACT_ALIASES.get(item.lstrip("-"), item.lstrip("-"))
