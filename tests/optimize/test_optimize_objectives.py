@@ -158,3 +158,17 @@ def test_every_metric_is_found_by_name_and_output_keys_are_metrics():
     m = _metrics(Hover_Time=5.0)
     for metric in METRICS.values():
         metric.value(m)  # every extractor works on a record
+
+
+@pytest.mark.parametrize("constraints", [["5<=mass<=1"], ["mass<=-1"], ["mass<0"], ["interferences==0.5"],
+                                         ["mass>=5", "mass<=1"], ["hover_time>10", "hover_time<10"]])
+def test_constraints_no_design_can_meet_are_refused_before_any_work(constraints):
+    """Issue #26: these used to spend the whole budget before 'no feasible design'."""
+    with pytest.raises(AircraftVerseError, match="no design can meet"):
+        SearchProblem.parse(["hover_time"], constraints)
+
+
+@pytest.mark.parametrize("constraints", [["mass<=8"], ["interferences==0"], ["mass>0"], ["4<=mass<=4"],
+                                         ["interferences<1"], ["hover"]])
+def test_constraints_some_design_can_meet_are_accepted(constraints):
+    SearchProblem.parse(["hover_time"], constraints)

@@ -359,6 +359,31 @@ def _int_range(constraints, metric_name: str, lo: int, hi: int, what: str) -> tu
     return lo, hi
 
 
+def _check_satisfiable(constraints) -> None:
+    """Refuse constraints no design can meet, before any work: an empty range of a numeric metric (every
+    metric here is ≥ 0), or no whole number in the range of an integer one."""
+    by_metric: dict[str, list[Constraint]] = {}
+    for c in constraints:
+        if c.metric.kind != "category":
+            by_metric.setdefault(c.metric.name, []).append(c)
+    for name, group in by_metric.items():
+        lo, lo_open, hi, hi_open = 0.0, False, math.inf, False
+        for c in group:
+            b = float(c.bound)
+            if c.op in (">=", ">", "==") and (b > lo or (b == lo and c.op == ">")):
+                lo, lo_open = b, c.op == ">"
+            if c.op in ("<=", "<", "==") and (b < hi or (b == hi and c.op == "<")):
+                hi, hi_open = b, c.op == "<"
+        empty = lo > hi or (lo == hi and (lo_open or hi_open))
+        if not empty and group[0].metric.kind == "integer":
+            first = math.floor(lo) + 1 if lo_open or lo != math.floor(lo) else lo
+            empty = first > hi or (first == hi and hi_open)
+        if empty:
+            kind = "a whole number " if group[0].metric.kind == "integer" else ""
+            raise AircraftVerseError(f"--constraint: no design can meet {', '.join(c.label for c in group)}: "
+                                     f"the range they leave for {name} ({kind}≥ 0) is empty; nothing was searched")
+
+
 @dataclass(frozen=True)
 class SearchProblem:
     """The objectives and constraints of one search, scoring evaluated designs.
@@ -390,6 +415,7 @@ class SearchProblem:
         cons = tuple(c for t in constraints for c in parse_constraint(t))
         problem = cls(objs, cons)
         problem.limits()  # an impossible set of structural constraints fails here
+        _check_satisfiable(cons)  # and any other that no design can meet
         return problem
 
     @property
