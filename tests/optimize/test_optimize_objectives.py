@@ -172,3 +172,15 @@ def test_constraints_no_design_can_meet_are_refused_before_any_work(constraints)
                                          ["interferences<1"], ["hover"]])
 def test_constraints_some_design_can_meet_are_accepted(constraints):
     SearchProblem.parse(["hover_time"], constraints)
+
+
+def test_progress_says_none_feasible_before_the_first_feasible_design():
+    """Issue #26: the progress line printed 'best so far: hover_time nan' before any feasible design."""
+    from aircraftverse.optimize.history import History
+    from aircraftverse.optimize.search import Progress
+
+    problem = SearchProblem.parse(["hover_time"])
+    progress = Progress(10, problem, quiet=True)
+    text = progress.best_text(History(problem))
+    progress.close()
+    assert text == "none feasible yet" and "nan" not in text

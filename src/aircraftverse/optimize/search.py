@@ -21,6 +21,8 @@ the rest: the history is the uninterrupted run's.
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -221,7 +223,10 @@ class Progress:
         return f"{done}/{total} evaluations, {elapsed_s:.0f} s, best so far: {self._best}"
 
     def best_text(self, history: History) -> str:
-        """The best-so-far values (and the front size of a Pareto search) as short text."""
+        """The best-so-far values (and the front size of a Pareto search) as short text ("none feasible yet"
+        before the first feasible design)."""
+        if all(math.isnan(b) for b in history.best):
+            return "none feasible yet"
         parts = [f"{o.name} {b:.4g}" for o, b in zip(self.problem.objectives, history.best)]
         if self.problem.is_multi:
             parts.append(f"front {history.front_size}")
