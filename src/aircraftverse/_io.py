@@ -178,3 +178,5 @@ def parse_json_text(text: str, file: str | None = None):
         ) from None
     except RecursionError:
         raise AircraftVerseError("JSON nested too deeply", file=file) from None
+    except ValueError as err:  # e.g. an integer of more than 4,300 digits (Python's conversion limit)
+        raise AircraftVerseError(f"malformed JSON: {str(err).split(';')[0]}", file=file) from None

@@ -79,6 +79,11 @@ def bad_designs(tmp_path_factory, design):
     (root / "huge_arm").mkdir()
     (root / "huge_arm" / "design_tree.json").write_text(huge)
     out["huge_arm"] = root / "huge_arm"
+    digits = re.sub(r'("armLength":\s*)[^,}\s]+', lambda m: m.group(1) + "1" * 5000, text, count=1)
+    assert "1" * 5000 in digits
+    (root / "long_integer").mkdir()  # more than Python's 4,300-digit conversion limit
+    (root / "long_integer" / "design_tree.json").write_text(digits)
+    out["long_integer"] = root / "long_integer"
     net = json.loads((design / "design_low_level.json").read_text())
     for p in net["parameters"]:
         if p["parameter_name"] in ("FUSELAGE_LENGTH", "FUSELAGE_HORZ_DIAMETER", "FUSELAGE_VERT_DIAMETER"):
@@ -314,7 +319,7 @@ DESIGN_COMMANDS = {
     "convert": ["convert", "tree2lowlevel", "IN", "OUT.json"],
     "validate": ["validate", "IN"],
 }
-BAD_INPUTS = ["missing", "empty_folder", "malformed", "huge_arm", "tiny_fuselage", "huge_netlist"]
+BAD_INPUTS = ["missing", "empty_folder", "malformed", "huge_arm", "long_integer", "tiny_fuselage", "huge_netlist"]
 
 
 @pytest.mark.parametrize("bad", BAD_INPUTS)
@@ -494,3 +499,17 @@ def test_a_reader_that_stops_early_is_no_error():
     finally:
         os.close(write_end)
     assert proc.stderr.decode() == "" and proc.returncode == 141, (proc.returncode, proc.stderr[-300:])
+
+
+
+@pytest.mark.parametrize("damage", [b'{"Mass": 1.0,', b"", "{}".encode("utf-16"), b"[1, 2]",
+                                    b'{"Mass": ' + b"1" * 5000 + b"}"])
+@pytest.mark.parametrize("command", [["stats", "ROOT"], ["serve", "ROOT", "--port", "0"]])
+def test_a_damaged_output_json_in_an_original_layout_folder_is_one_line(damage, command, dataset, tmp_path, capsys):
+    """Issue #26: one damaged output.json in an original-layout dataset was a traceback."""
+    root = tmp_path / "original"
+    shutil.copytree(dataset / "design_1", root / "design_1")
+    shutil.copytree(dataset / "design_1", root / "design_2")
+    (root / "design_2" / "output.json").write_bytes(damage)
+    rc, _, err = run([root if a == "ROOT" else a for a in command], capsys)
+    assert_user_error(rc, err, contains="design_2/output.json")

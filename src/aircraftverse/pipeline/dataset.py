@@ -167,6 +167,12 @@ def scan_folder(folder: Path, root: Path | None = None) -> dict:
         out = json.loads(read_text("output.json"))
     except FileNotFoundError:
         out = {}
+    except (OSError, ValueError) as err:  # truncated, empty, not UTF-8, an integer past Python's limit
+        raise AircraftVerseError(f"damaged output.json ({type(err).__name__}: {_first_line(err)[:120]}); repair or "
+                                 "remove it", file=str(folder / "output.json")) from None
+    if not isinstance(out, dict):
+        raise AircraftVerseError(f"output.json holds a JSON {type(out).__name__}, expected an object",
+                                 file=str(folder / "output.json"))
     for key in OUTPUT_KEYS:
         row[key] = float(out[key]) if key in out else None
     row["status"] = STATUS_OK if out else STATUS_MISSING_OUTPUT
