@@ -513,3 +513,18 @@ def test_a_damaged_output_json_in_an_original_layout_folder_is_one_line(damage, 
     (root / "design_2" / "output.json").write_bytes(damage)
     rc, _, err = run([root if a == "ROOT" else a for a in command], capsys)
     assert_user_error(rc, err, contains="design_2/output.json")
+
+
+def test_convert_of_a_folder_is_all_or_nothing(designs, tmp_path, capsys):
+    """Issue #26: one bad design among several wrote the others and printed two lines; now nothing and one."""
+    root = tmp_path / "in"
+    shutil.copytree(designs, root)
+    (root / "design_2" / "design_tree.json").write_text('{"name": "x", "hub": ')
+    out = tmp_path / "out"
+    rc, _, err = run(["convert", "tree2lowlevel", root, out], capsys)
+    assert_user_error(rc, err, contains="design_2")
+    assert "nothing was written" in err and not out.exists()
+    (root / "design_2" / "design_tree.json").write_text((designs / "design_2" / "design_tree.json").read_text())
+    rc, _, err = run(["convert", "tree2lowlevel", root, out], capsys)
+    assert rc == 0, err
+    assert sorted(p.name for p in out.iterdir()) == ["design_1", "design_2"]

@@ -49,7 +49,8 @@ def _cmd_validate(args) -> int:
     return status
 
 
-def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) -> None:
+def _converted(kind: str, src: Path, breadth_first: bool, catalog) -> str:
+    """The converted text of one design file (nothing written)."""
     tree = read_tree(src, breadth_first if kind == "seq2tree" else False)
     try:
         check(tree, catalog)
@@ -64,7 +65,7 @@ def _convert_one(kind: str, src: Path, dst: Path, breadth_first: bool, catalog) 
             text = compile_netlist(tree, catalog).dumps()
         except AircraftVerseError as err:
             raise err.with_file(src)
-    write_atomic(dst, text)
+    return text
 
 
 def _design_folders(root: Path, input_name: str) -> list[Path]:
@@ -120,18 +121,25 @@ def _cmd_convert(args) -> int:
             check_not_input(out, [inp], option="OUT")
             check_file(out, "json", force=args.force, option="OUT", own=own)
     catalog = Catalog.load()
-    if not src.is_dir() or targets[0][0].parent == src:  # one design: its error is the command's
-        _convert_one(args.kind, *targets[0], args.bf, catalog)
-        return 0
-    failed = 0
-    for inp, out in targets:
+    # all or nothing: every design is converted before anything is written; the first bad one is the
+    # command's one-line error (with how many others are bad)
+    texts, errors = [], []
+    for inp, _ in targets:
         try:
-            _convert_one(args.kind, inp, out, args.bf, catalog)
+            texts.append(_converted(args.kind, inp, args.bf, catalog))
         except AircraftVerseError as err:
-            print(f"error: {err}", file=sys.stderr)
-            failed += 1
-    print(f"converted {len(targets) - failed} of {len(targets)} designs", file=sys.stderr)
-    return 2 if failed else 0
+            errors.append(err)
+    if errors:
+        if len(targets) > 1:
+            others = f" ({len(errors) - 1} other designs are bad too)" if len(errors) > 1 else ""
+            errors[0].message += f"; nothing was written{others}"
+            errors[0].args = (str(errors[0]),)
+        raise errors[0]
+    for (_, out), text in zip(targets, texts):
+        write_atomic(out, text)
+    if len(targets) > 1:
+        print(f"converted {len(targets)} designs", file=sys.stderr)
+    return 0
 
 
 def register(sub) -> None:
