@@ -528,3 +528,14 @@ def test_convert_of_a_folder_is_all_or_nothing(designs, tmp_path, capsys):
     rc, _, err = run(["convert", "tree2lowlevel", root, out], capsys)
     assert rc == 0, err
     assert sorted(p.name for p in out.iterdir()) == ["design_1", "design_2"]
+
+
+def test_fly_says_its_metrics_are_the_straight_passes(design, tmp_path, capsys):
+    """Issue #26: fly (turns off) and evaluate (turns on) print different Max_Speed / Max_Distance for one
+    design; fly now says why."""
+    rc, out, err = run(["fly", design, "--out", tmp_path / "f"], capsys)
+    assert rc == 0, err
+    assert "straight flight only" in out and "--turns" in out
+    rc, out, err = run(["fly", design, "--out", tmp_path / "g", "--turns"], capsys)
+    assert rc == 0, err
+    assert "straight flight only" not in out

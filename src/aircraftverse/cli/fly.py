@@ -118,8 +118,11 @@ def run(args) -> int:
             print(report.table_text(k))
             print()
         o = report.output_json()
+        # without --turns the metrics are the straight pass's; evaluate and build run the turns, and
+        # the last turn's metrics win there (fdm-spec §1.11), so they can differ for one design
+        which = "" if args.turns else " (straight flight only; evaluate and build add the turns: --turns)"
         print(f"Hover_Time {o['Hover_Time']:.2f} s, Max_Speed {o['Max_Speed']:g} m/s, "
-              f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s, Interferences "
+              f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s{which}, Interferences "
               f"{o['Interferences']}; wrote {out}/trims.npy, output.json, flight.json")
     for v in args.family or ():
         from ..physics.family import trim_ranges
