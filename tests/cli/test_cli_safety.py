@@ -539,3 +539,11 @@ def test_fly_says_its_metrics_are_the_straight_passes(design, tmp_path, capsys):
     rc, out, err = run(["fly", design, "--out", tmp_path / "g", "--turns"], capsys)
     assert rc == 0, err
     assert "straight flight only" not in out
+
+
+@pytest.mark.parametrize("hub, words", [("4sym", "did you mean 4_Sym?"), ("XYZ", "16 hub types")])
+def test_an_unknown_hub_type_is_a_short_hint(hub, words, tmp_path, capsys):
+    """Issue #26: the one-line error listed every hub type; now a suggestion, or a count and where the list is."""
+    rc, _, err = run(["generate", "-n", "1", "--hubs", hub, "--out", tmp_path / "g"], capsys)
+    assert_user_error(rc, err, contains=words)
+    assert len(err) < 200

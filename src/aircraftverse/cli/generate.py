@@ -32,10 +32,16 @@ def hub_name(text: str) -> str:
 
     name = text if text.startswith("ConnectedHub") else f"ConnectedHub{text}"
     if name not in HUB_TYPES:
-        raise AircraftVerseError(
-            f"unknown hub type {text!r} in --hubs; expected one of: "
-            + ", ".join(h.removeprefix("ConnectedHub") for h in HUB_TYPES)
-        )
+        import difflib
+
+        short = [h.removeprefix("ConnectedHub") for h in HUB_TYPES]
+        by_case = [h for h in short if h.lower() == text.removeprefix("ConnectedHub").lower()]
+        lower = {h.lower(): h for h in short}
+        close = by_case or [lower[c] for c in difflib.get_close_matches(text.removeprefix("ConnectedHub").lower(),
+                                                                          list(lower), n=3, cutoff=0.7)]
+        hint = f"did you mean {' or '.join(close)}?" if close else f"expected one of the {len(short)} hub types, " \
+               f"e.g. {', '.join(short[:4])} (aircraftverse generate --help lists them)"
+        raise AircraftVerseError(f"unknown hub type {text!r} in --hubs; {hint}")
     return name
 
 
@@ -152,8 +158,11 @@ def register(subparsers) -> None:
     p.add_argument("--max-props", type=int, default=None, help="most propellers (default 16)")
     p.add_argument("--min-wings", type=int, default=None, help="fewest wings (default 0)")
     p.add_argument("--max-wings", type=int, default=None, help="most wings (default 12)")
+    from ..design.nodes import HUB_TYPES
+
     p.add_argument("--hubs", nargs="+", metavar="HUB",
-                   help="restrict the hub types, e.g. 4_Sym 6_Sym (default: the 10 generated types)")
+                   help="restrict the hub types, e.g. 4_Sym 6_Sym (default: the 10 generated types; all: "
+                        + ", ".join(h.removeprefix("ConnectedHub") for h in HUB_TYPES) + ")")
     p.add_argument("--no-sizing", action="store_true",
                    help="keep the raw generator's fuselage instead of the dataset's battery-driven sizing")
     p.add_argument("--mark-sized-name", action="store_true", help="append _s/_dw to names as the dataset does")
