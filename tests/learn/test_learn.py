@@ -124,9 +124,14 @@ def test_train_predict_benchmark_commands(small_dataset, tmp_path, capsys):
                  "--models", "trivial", "gbm", "ours", "--tasks", "hover", "mass", "-q"]) == 0
     assert (bench / "results.jsonl").read_text().splitlines() == lines
     (bench / "benchmark.md").unlink()
+    capsys.readouterr()
     assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick",
                  "--report-only"]) == 0
     assert "| gbm |" in (bench / "benchmark.md").read_text()
+    # the closing line counts what the report counts (issue #26: it said "10 results" for 4 cells)
+    report = json.loads((bench / "benchmark.json").read_text())
+    cells = len(report.get("training", [])) + len(report.get("learning_curves", []))
+    assert f"{cells} trained cells ({len(report['results'])} metric values)" in capsys.readouterr().out
     assert (bench / "results.jsonl").read_text().splitlines() == lines
 
 

@@ -117,7 +117,7 @@ def _cmd_benchmark(args) -> int:
         from ..learn.benchmark import rewrite_report
 
         report = rewrite_report(out, Path(args.data), profile, seed=args.seed, command=_command(args))
-        print(f"{len(report['results'])} results on {report['n_designs']} designs -> {out}/benchmark.md")
+        print(_benchmark_line(report, out))
         return 0
     models = tuple(args.models or MODEL_NAMES)
     for m in models:
@@ -129,8 +129,15 @@ def _cmd_benchmark(args) -> int:
     say = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
     report = run_benchmark(data, out, profile, models=models, tasks=tasks, seed=args.seed, resume=not args.restart,
                            progress=say, command=command, save_models=args.save_models)
-    print(f"{len(report['results'])} results on {report['n_designs']} designs -> {out}/benchmark.md")
+    print(_benchmark_line(report, out))
     return 0
+
+
+def _benchmark_line(report: dict, out: Path) -> str:
+    """The closing line: trained cells as the report counts them, and the metric values they gave."""
+    cells = len(report.get("training", [])) + len(report.get("learning_curves", []))
+    return (f"{cells} trained cells ({len(report['results'])} metric values) on {report['n_designs']} designs "
+            f"-> {out}/benchmark.md")
 
 
 def register(sub) -> None:
