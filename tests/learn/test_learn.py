@@ -237,3 +237,29 @@ def test_inputs_cache_is_identical_and_follows_the_files(small_dataset, tmp_path
     changed = load_learning_set(copy, limit=20)
     assert len(list((copy / CACHE_DIR).glob("inputs-*.npz"))) == 1
     assert changed.inputs.sequences[0] == entries
+
+
+@pytest.mark.parametrize("damage, words", [
+    (b'{"task": "mass", "model": "gbm"}\n{"task": "ma\n{"task": "hover", "model": "gbm"}\n', "line 2"),
+    (b"[]\n", "line 1"),
+    (b'{"task": "mass", "model": "gbm", "value": NaN}\n{"task": "hover", "model": "gbm"}\n', "line 1"),
+    (b"\xff\xfe\x00binary", "not UTF-8"),
+])
+def test_a_damaged_results_file_is_one_clear_error(damage, words, tmp_path):
+    """Issue #26: a damaged results.jsonl under benchmark --report-only was a traceback."""
+    from aircraftverse.errors import AircraftVerseError
+    from aircraftverse.learn.benchmark import RESULTS, _result_rows
+
+    path = tmp_path / RESULTS
+    path.write_bytes(damage)
+    with pytest.raises(AircraftVerseError, match=words) as err:
+        _result_rows(path)
+    assert RESULTS in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_results_line_cut_by_an_interruption_is_skipped(tmp_path):
+    from aircraftverse.learn.benchmark import RESULTS, _result_rows
+
+    path = tmp_path / RESULTS
+    path.write_bytes(b'{"task": "mass", "model": "gbm"}\n{"task": "hov')
+    assert [r["task"] for r in _result_rows(path)] == ["mass"]

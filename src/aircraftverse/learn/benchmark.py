@@ -55,14 +55,41 @@ def plan(models=MODEL_NAMES, tasks=BENCHMARK_TASKS) -> list[Run]:
     return [Run(t, m) for m in models for t in tasks if applies_to(m, TASKS[t])]
 
 
+def _no_constant(name: str):
+    raise ValueError(f"{name} is no number")
+
+
+def _result_rows(path: Path) -> list[dict]:
+    """The rows of ``results.jsonl``; a last line cut by an interruption is skipped, any other damage (binary,
+    a line that is not a JSON object with task and model, NaN) is one :class:`AircraftVerseError`."""
+    def bad(what: str, where: str = ""):
+        return AircraftVerseError(f"damaged {RESULTS}: {what}; repair it or rerun without --report-only",
+                                  file=str(path), path=where or None)
+
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError:
+        raise bad("not UTF-8 text") from None
+    rows = []
+    for i, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line, parse_constant=_no_constant)
+        except ValueError as err:
+            if i == len(lines):
+                continue  # the line an interruption cut short
+            raise bad(str(err).split(":")[0], f"line {i}") from None
+        if not isinstance(row, dict) or not isinstance(row.get("task"), str) or not isinstance(row.get("model"), str):
+            raise bad("expected a JSON object with task and model", f"line {i}")
+        rows.append(row)
+    return rows
+
+
 def _load_results(path: Path, key: dict) -> dict:
     done = {}
     if path.is_file():
-        for line in path.read_text(encoding="utf-8").splitlines():
-            try:
-                row = json.loads(line)
-            except ValueError:
-                continue  # a line cut by an interruption
+        for row in _result_rows(path):
             if all(row.get(k) == v for k, v in key.items()):
                 done[(row["task"], row["model"], row.get("train_size"))] = row
     return done
@@ -149,8 +176,10 @@ def rewrite_report(out, dataset_root, profile: Profile, *, seed: int = 0, comman
                    learning_curve_model: str = "ours") -> dict:
     """Write the report files from ``results.jsonl`` alone (no training, no data loading)."""
     out, dataset_root = Path(out), Path(dataset_root).resolve()
-    rows = [json.loads(line) for line in (out / RESULTS).read_text(encoding="utf-8").splitlines() if line.strip()]
-    rows = [r for r in rows if r.get("dataset") == str(dataset_root) and r.get("profile") == profile.name]
+    if not (out / RESULTS).is_file():
+        raise AircraftVerseError(f"no {RESULTS} here: run the benchmark first (without --report-only)", file=str(out))
+    rows = [r for r in _result_rows(out / RESULTS)
+            if r.get("dataset") == str(dataset_root) and r.get("profile") == profile.name]
     if not rows:
         raise AircraftVerseError(f"no results of this dataset and profile {profile.name!r} in {out / RESULTS}")
     n = rows[-1]["n_designs"]
