@@ -263,3 +263,18 @@ def test_a_results_line_cut_by_an_interruption_is_skipped(tmp_path):
     path = tmp_path / RESULTS
     path.write_bytes(b'{"task": "mass", "model": "gbm"}\n{"task": "hov')
     assert [r["task"] for r in _result_rows(path)] == ["mass"]
+
+
+def test_the_benchmark_key_follows_the_labels(small_dataset):
+    """A dataset rebuilt in the same folder with other labels (issue #25's canonical trims) must be benchmarked
+    again, not read back from results.jsonl: the cells are keyed by a digest of the labels and split."""
+    import dataclasses
+
+    from aircraftverse.learn.benchmark import labels_digest
+    from aircraftverse.learn.data import load_learning_set
+
+    data = load_learning_set(small_dataset, quiet=True)
+    assert labels_digest(data) == labels_digest(load_learning_set(small_dataset, quiet=True))
+    outputs = {k: v.copy() for k, v in data.outputs.items()}
+    outputs["Hover_Time"][0] += 1e-9
+    assert labels_digest(dataclasses.replace(data, outputs=outputs)) != labels_digest(data)

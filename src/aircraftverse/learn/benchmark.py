@@ -106,6 +106,19 @@ def _clean(metrics: dict) -> dict:
     return {k: (None if v is None or not np.isfinite(v) else round(float(v), 6)) for k, v in metrics.items()}
 
 
+def labels_digest(data: LearningSet) -> str:
+    """A short hash of a learning set's labels and split: a resumed benchmark reuses a cell only when the labels
+    it was trained on are these (a dataset rebuilt in the same folder with other labels is benchmarked again)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in sorted(data.outputs):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(data.outputs[name], dtype=np.float64).tobytes())
+    h.update(np.asarray(data.split).astype(str).tobytes())
+    return h.hexdigest()[:16]
+
+
 def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAMES, tasks=BENCHMARK_TASKS,
                   seed: int = 0, resume: bool = True, learning_curve_model: str = "ours", progress=None,
                   command: str = "", save_models=None) -> dict:
@@ -114,7 +127,8 @@ def run_benchmark(data: LearningSet, out, profile: Profile, *, models=MODEL_NAME
     ``save_models`` (a folder) keeps the checkpoint of every trained cell as ``<folder>/<model>/<task>/``.
     """
     out = Path(out)
-    key = {"dataset": str(Path(data.root).resolve()), "profile": profile.name, "seed": seed, "n_designs": len(data)}
+    key = {"dataset": str(Path(data.root).resolve()), "profile": profile.name, "seed": seed, "n_designs": len(data),
+           "labels": labels_digest(data)}
     results_path = out / RESULTS
     done = _load_results(results_path, key) if resume else {}
     if not resume and results_path.exists():
@@ -183,7 +197,9 @@ def rewrite_report(out, dataset_root, profile: Profile, *, seed: int = 0, comman
     if not rows:
         raise AircraftVerseError(f"no results of this dataset and profile {profile.name!r} in {out / RESULTS}")
     n = rows[-1]["n_designs"]
-    key = {"dataset": str(dataset_root), "profile": profile.name, "seed": seed, "n_designs": n}
+    labels = rows[-1].get("labels")  # the report of the newest run's labels
+    rows = [r for r in rows if r.get("labels") == labels]
+    key = {"dataset": str(dataset_root), "profile": profile.name, "seed": seed, "n_designs": n, "labels": labels}
     done = {(r["task"], r["model"], r.get("train_size")): r for r in rows if r.get("seed") == seed}
 
     class _Root:
