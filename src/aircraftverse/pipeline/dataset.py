@@ -90,7 +90,7 @@ class Dataset:
         self.confined = confined
         inside = self.root.resolve()
         self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)
-                               and (not confined or _resolves_inside(p, inside))),
+                               and (not confined or resolves_inside(p, inside))),
                               key=lambda p: int(_FOLDER.match(p.name).group(1)))
         self.is_native = (self.root / INDEX).exists()
         if not self.folders and not self.is_native:
@@ -128,8 +128,8 @@ def _first_line(err: Exception) -> str:
     return (str(err).strip().splitlines() or [""])[0][:200]
 
 
-def _resolves_inside(path: Path, root: Path) -> bool:
-    """Whether ``path`` (symlinks followed) lies inside the resolved folder ``root``."""
+def resolves_inside(path: Path, root: Path) -> bool:
+    """Whether ``path`` exists and (symlinks followed) lies inside the resolved folder ``root``."""
     try:
         return path.resolve(strict=True).is_relative_to(root)
     except (OSError, RuntimeError):  # absent, or a symlink loop
@@ -146,7 +146,7 @@ def scan_folder(folder: Path, root: Path | None = None) -> dict:
 
     def read_text(name: str) -> str:
         path = folder / name
-        if root is not None and not _resolves_inside(path, root):
+        if root is not None and not resolves_inside(path, root):
             raise FileNotFoundError(name)
         return path.read_text()
 

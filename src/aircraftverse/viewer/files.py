@@ -10,6 +10,7 @@ from typing import Literal
 import numpy as np
 
 from ..design.load import DESIGN_FOLDER
+from ..pipeline.dataset import resolves_inside
 from ..pipeline.record import DESIGN_FILES
 
 FileStatus = Literal["ok", "missing", "damaged"]
@@ -47,11 +48,8 @@ def confined(root: Path, *parts: str) -> Path | None:
     for part in parts:
         if not part or part in (".", "..") or "/" in part or "\\" in part or "\x00" in part:
             return None
-    try:
-        path = root.joinpath(*parts).resolve(strict=True)
-    except (OSError, RuntimeError):  # absent, a symlink loop, or a name the OS refuses
-        return None
-    return path if path.is_relative_to(root) else None
+    path = root.joinpath(*parts)
+    return path.resolve() if resolves_inside(path, root) else None
 
 
 def design_file(root: Path, folder: str | None, name: str) -> Path | None:
