@@ -96,6 +96,16 @@ def bad_designs(tmp_path_factory, design):
     (root / "huge_netlist").mkdir()
     (root / "huge_netlist" / "design_low_level.json").write_text(json.dumps(net))
     out["huge_netlist"] = root / "huge_netlist"
+    seq = json.loads((design / "design_seq.json").read_text())
+    arm = next(i for i, e in enumerate(seq) if "armLength" in e)
+    variants = {"seq_ends_early": seq[:arm + 2], "seq_after_end": seq + [{"node_type": "PropArm"}],
+                "seq_nan": seq[:arm] + [{"armLength": float("nan")}] + seq[arm + 1:],
+                "seq_negative_arm": seq[:arm] + [{"armLength": -5}] + seq[arm + 1:],
+                "seq_huge_arm": seq[:arm] + [{"armLength": 50000}] + seq[arm + 1:]}
+    for name, entries in variants.items():
+        (root / name).mkdir()
+        (root / name / "design_seq.json").write_text(json.dumps(entries))
+        out[name] = root / name
     return out
 
 
@@ -318,21 +328,24 @@ DESIGN_COMMANDS = {
     "evaluate": ["evaluate", "IN", "--out", "OUT"],
     "convert": ["convert", "tree2lowlevel", "IN", "OUT.json"],
     "validate": ["validate", "IN"],
+    "tokenize": ["tokenize", "IN", "--out", "OUT.npy"],
+    "predict": ["predict", "IN", "--out", "OUT.csv"],
 }
-BAD_INPUTS = ["missing", "empty_folder", "malformed", "huge_arm", "long_integer", "tiny_fuselage", "huge_netlist"]
+BAD_INPUTS = ["missing", "empty_folder", "malformed", "huge_arm", "long_integer", "tiny_fuselage", "huge_netlist",
+              "seq_ends_early", "seq_after_end", "seq_nan", "seq_negative_arm", "seq_huge_arm"]
 
 
 @pytest.mark.parametrize("bad", BAD_INPUTS)
 @pytest.mark.parametrize("name", sorted(DESIGN_COMMANDS))
 def test_bad_design_input(name, bad, bad_designs, tmp_path, capsys):
-    if name in ("evaluate", "convert", "validate") and bad in ("huge_netlist", "tiny_fuselage"):
+    if name in ("evaluate", "convert", "validate", "tokenize", "predict") and bad in ("huge_netlist", "tiny_fuselage"):
         pytest.skip("reads the tree: a folder with only a netlist is a missing-input case for it")
     src = bad_designs[bad]
     argv = [src if a == "IN" else str(tmp_path / "o") + a[3:] if a.startswith("OUT") else a
             for a in DESIGN_COMMANDS[name]]
     rc, out, err = run(argv, capsys)
-    if name == "validate" and bad == "huge_arm":
-        assert rc == 1 and "out of range" in out and not err  # problems found: listed on stdout
+    if name == "validate" and bad in ("huge_arm", "seq_nan", "seq_negative_arm", "seq_huge_arm"):
+        assert rc == 1 and ("out of range" in out or "finite" in out) and not err  # problems: listed on stdout
         return
     assert_user_error(rc, err)
     assert str(src.name) in err

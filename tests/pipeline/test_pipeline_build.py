@@ -1,4 +1,4 @@
-"""Dataset builds: local pool vs Dask give identical files; SIGKILL + resume; failures are recorded."""
+"""Dataset builds: local pool vs Dask give identical files; SIGKILL or Ctrl-C + resume; failures are recorded."""
 
 from __future__ import annotations
 
@@ -122,6 +122,96 @@ def test_sigkill_then_resume_gives_the_same_dataset(local_build, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "skipped" in r.stdout
     assert tree_hashes(killed) == tree_hashes(root)
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads the process table from /proc")
+@pytest.mark.parametrize("presses", [1, 2])
+def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
+    """Ctrl-C (once, or twice back to back) ends a pooled build at once, leaves no worker behind and only whole
+    designs; ``--resume`` then finishes the same dataset."""
+    root, _ = local_build
+    out = tmp_path / "interrupted"
+    cmd = [sys.executable, "-m", "aircraftverse", "build", "--n", str(N), "--seed", str(SPEC.seed), "--points", "1000",
+           "--no-turns", "--workers", "2", "--out", str(out), "-q"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 180
+    # wait (on events, not a guessed delay) until the pool runs: its workers exist and designs are being stored
+    while time.time() < deadline and proc.poll() is None:
+        workers = [k for k in _children(proc.pid) if "spawn_main" in Path(f"/proc/{k}/cmdline").read_text()]
+        if len(workers) >= 2 and len(list(out.glob("records/*.json"))) >= 2:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the build ended before it could be interrupted"
+    helpers = _children(proc.pid)
+    for _ in range(presses):
+        os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends: the whole foreground group gets it
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode in (130, -signal.SIGINT), err
+    assert "Traceback" not in err
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(k) for k in helpers):
+        time.sleep(0.05)
+    assert not [k for k in helpers if _alive(k)], "a worker outlived the build"
+    stored = len(list(out.glob("records/*.json")))
+    assert 0 < stored < N
+    for folder in out.glob("design_*"):
+        assert sorted(p.name for p in folder.iterdir()) in ([], sorted(DESIGN_FILES)), folder
+    r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert tree_hashes(out) == tree_hashes(root)
+
+
+def test_resume_rebuilds_damaged_designs(local_build, tmp_path, capsys):
+    """A finished design whose files no longer match its record (truncated, emptied, pickled, one file gone, an
+    extra file; or, for a record without the file list, unreadable) is built again by ``--resume``."""
+    import shutil
+
+    from aircraftverse.pipeline.store import FILES_KEY, finished_designs
+
+    root, _ = local_build
+    copy = tmp_path / "copy"
+    shutil.copytree(root, copy)
+    ok = sorted(finished_designs(copy))
+    assert len(ok) >= 6
+    a, b, c, d, e, f = (copy / f"design_{k}" for k in ok[:6])
+    (a / "output.json").write_bytes((a / "output.json").read_bytes()[:40])
+    (b / "trims.npy").write_bytes(b"")
+    np.save(c / "pointCloud.npy", np.array([{"x": 1}], dtype=object), allow_pickle=True)
+    (d / "cadfile.stl").unlink()
+    (e / "notes.txt").write_text("mine")
+    record = copy / "records" / f"{f.name}.json"  # an older build's record: no file list, checked by reading
+    meta = json.loads(record.read_text())
+    del meta[FILES_KEY]
+    record.write_text(json.dumps(meta))
+    (f / "trims.npy").write_bytes(b"\x93NUMPY garbage")
+    damaged = []
+    finished_designs(copy, on_damaged=lambda k, what: damaged.append((k, what)))
+    assert sorted(k for k, _ in damaged) == ok[:6]
+    result = build(SPEC, copy, workers=1, resume=True)
+    assert result.built == 6 and result.skipped == N - 6
+    assert "6 finished designs are damaged and are built again" in capsys.readouterr().err
+    assert tree_hashes(copy) == tree_hashes(root)
 
 
 def test_refuses_to_overwrite_without_resume(local_build):

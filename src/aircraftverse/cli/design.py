@@ -5,9 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..errors import AircraftVerseError, DesignValidationError
+from ..errors import AircraftVerseError
 from ..design import (
-    check,
     compile_netlist,
     dumps_sequence,
     dumps_tree,
@@ -15,7 +14,7 @@ from ..design import (
 )
 from .._io import write_atomic
 from ._output import check_file, check_folder, check_not_input
-from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, design_paths, natural_key, read_tree
+from ..design.load import LOW_LEVEL, SEQ, SEQ_BF, TREE, design_paths, natural_key, read_checked_tree, read_tree
 
 CONVERSIONS = {
     # name: (input file name in a design folder, output file name)
@@ -51,11 +50,7 @@ def _cmd_validate(args) -> int:
 
 def _converted(kind: str, src: Path, breadth_first: bool, catalog) -> str:
     """The converted text of one design file (nothing written)."""
-    tree = read_tree(src, breadth_first if kind == "seq2tree" else False)
-    try:
-        check(tree, catalog)
-    except DesignValidationError as err:
-        raise err.with_file(src)
+    tree = read_checked_tree(src, catalog, breadth_first if kind == "seq2tree" else False)
     if kind == "tree2seq":
         text = dumps_sequence(tree, breadth_first)
     elif kind == "seq2tree":

@@ -15,15 +15,13 @@ from ._output import check_folder, check_image
 def _cmd_evaluate(args) -> int:
     from .._io import write_folder
     from ..catalog import Catalog
-    from ..design import check
-    from ..design.load import read_tree
+    from ..design.load import read_checked_tree
     from ..pipeline.evaluate import EvaluateOptions, evaluate
     from ..pipeline.record import DESIGN_FILES
 
     out = check_folder(args.out, DESIGN_FILES, force=args.force)
     catalog = Catalog.load()
-    tree = read_tree(args.design)
-    check(tree, catalog, file=str(args.design))
+    tree = read_checked_tree(args.design, catalog)
     options = EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl)
     rec = evaluate(tree, catalog, options)
     if not rec.is_ok:

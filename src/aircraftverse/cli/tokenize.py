@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import npy_bytes, write_atomic
-from ..design.load import SEQ, TREE, natural_key
+from ..design.load import SEQ, TREE, natural_key, read_checked_tree
 from ..errors import AircraftVerseError
 from ._output import check_file
 
@@ -67,6 +67,17 @@ def _is_ours(path: Path, dim: int) -> bool:
         return False
 
 
+def _encode(tok, path: Path):
+    """The raw tokens of one design file or folder (its sequence, else its tree), validated first as every command
+    validates a design (unless unknown keys and values are to be ignored: then only numbers must be finite)."""
+    if path.is_dir():
+        path = next((path / n for n in _DESIGN_FILES if (path / n).is_file()), path)
+    tokens = tok.encode_file(path)  # first: its messages name the entry of an unknown key or value
+    if tok.unknown == "error":
+        read_checked_tree(path, tok.catalog)
+    return tokens
+
+
 def _cmd_tokenize(args) -> int:
     from ..learn.tokenizer import Tokenizer
 
@@ -75,6 +86,9 @@ def _cmd_tokenize(args) -> int:
         raise AircraftVerseError("no such file or folder", file=str(src))
     tok = Tokenizer(unknown=args.unknown)
     single = _is_design(src)
+    folders = [] if single else sorted((p for p in src.iterdir() if p.is_dir() and _is_design(p)), key=natural_key)
+    if not single and not folders:
+        raise AircraftVerseError(f"no design ({' or '.join(_DESIGN_FILES)}) or design folder found", file=str(src))
     want = ".npy" if single else ".npz"
     if out.suffix != want:
         kind = "one design" if single else "a folder of design folders"
@@ -86,17 +100,14 @@ def _cmd_tokenize(args) -> int:
             f"{tok.dim} columns); nothing was changed. Choose another name, or add --force to replace it",
             file=str(out))
     if single:
-        X = tok.encode_file(src)
+        X = _encode(tok, src)
         write_atomic(out, _npy_bytes(X))
         print(json.dumps({"out": str(out), "designs": 1, "tokens": int(X.shape[0]), "dim": tok.dim}))
         return 0
-    folders = sorted((p for p in src.iterdir() if p.is_dir() and _is_design(p)), key=natural_key)
-    if not folders:
-        raise AircraftVerseError(f"no design folder (with {' or '.join(_DESIGN_FILES)}) found", file=str(src))
     arrays, failed = {}, 0
     for folder in folders:
         try:
-            arrays[folder.name] = tok.encode_file(folder)
+            arrays[folder.name] = _encode(tok, folder)
         except AircraftVerseError as err:
             print(f"error: {err}", file=sys.stderr)
             failed += 1
@@ -123,7 +134,9 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="FILE",
                    help="output .npy (one design) or .npz (a folder of designs)")
     p.add_argument("--unknown", choices=("error", "ignore"), default="error",
-                   help="unknown keys/values: fail naming file and entry (default), or leave them zero")
+                   help="error (default): a design must pass `validate` (grammar, ranges, catalog); ignore: "
+                        "tokenize designs this catalog or grammar does not know, unknown keys and values left zero "
+                        "(numbers must still be finite)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing output file that this command did not write")
     p.set_defaults(func=_cmd_tokenize)

@@ -15,7 +15,7 @@ from .._io import read_json
 from ..errors import AircraftVerseError, NetlistError
 
 __all__ = ["TREE", "SEQ", "SEQ_BF", "LOW_LEVEL", "DESIGN_FOLDER",
-           "read_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
+           "read_tree", "read_checked_tree", "read_netlist", "read_checked_netlist", "design_paths", "natural_key"]
 
 TREE, SEQ, SEQ_BF, LOW_LEVEL = "design_tree.json", "design_seq.json", "design_seq_bf.json", "design_low_level.json"
 
@@ -86,13 +86,33 @@ def read_netlist(path):
         raise err.with_file(path)
 
 
+def tree_source(path, breadth_first: bool = False) -> Path:
+    """The file :func:`read_tree` reads for ``path`` (a design folder's tree or sequence file, else ``path``)."""
+    path = Path(path)
+    if path.is_dir():
+        for name in (TREE, SEQ_BF, SEQ) if breadth_first else (TREE, SEQ, SEQ_BF):
+            if (path / name).is_file():
+                return path / name
+    return path
+
+
+def read_checked_tree(path, catalog=None, breadth_first: bool = False):
+    """:func:`read_tree`, validated by the grammar's ranges and rules and (unless ``catalog`` is False) the
+    catalog's component names: every command that reads a design accepts and refuses the same files.
+    Problems raise :class:`~aircraftverse.errors.DesignValidationError` naming the file read."""
+    from .validate import check
+
+    tree = read_tree(path, breadth_first)
+    check(tree, catalog, file=str(tree_source(path, breadth_first)))
+    return tree
+
+
 def read_checked_netlist(path, catalog=None):
-    """:func:`read_netlist`, after validating the design: its tree (when the input has one) by the grammar's
-    ranges and rules, and the netlist's component names and parameter values; problems raise
+    """:func:`read_netlist`, after validating the design: its tree (when the input has one) by
+    :func:`read_checked_tree`, and the netlist's component names and parameter values; problems raise
     :class:`~aircraftverse.errors.DesignValidationError` naming the file."""
     from ..catalog import Catalog
     from ..errors import DesignValidationError
-    from .validate import check
 
     from .compile import compile_netlist
 
@@ -103,8 +123,7 @@ def read_checked_netlist(path, catalog=None):
         tree_file = next((path / n for n in (TREE, SEQ, SEQ_BF) if (path / n).is_file()), None)
     tree = None
     if tree_file is not None and not (tree_file.is_file() and _is_netlist(read_json(tree_file))):
-        tree = read_tree(tree_file)
-        check(tree, catalog, file=str(tree_file))
+        tree = read_checked_tree(tree_file, catalog)
     if tree is None or (path.is_dir() and (path / LOW_LEVEL).is_file()):
         netlist = read_netlist(path)
     else:  # compile the tree already read and checked (read_netlist would read it again)

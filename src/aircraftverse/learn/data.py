@@ -92,15 +92,16 @@ class DesignInputs:
         return out
 
 
-def _read_design(path: Path, tokenizer):
+def _read_design(path: Path, tokenizer, catalog=None):
     """(sequence entries, raw tokens, tree, stored netlist or None) of one design file or folder; without a
-    tokenizer no sequence is read (no entries, tokens None)."""
+    tokenizer no sequence is read (no entries, tokens None). With a ``catalog`` the design is validated as every
+    command validates one (:func:`~aircraftverse.design.load.read_checked_tree`)."""
     from .._io import read_json
-    from ..design.load import SEQ, read_tree
+    from ..design.load import SEQ, read_checked_tree, read_tree
     from .features import stored_netlist
 
     path = Path(path)
-    tree = read_tree(path)
+    tree = read_tree(path) if catalog is None else read_checked_tree(path, catalog)
     netlist = stored_netlist(path)  # None: feature_matrix compiles the tree already read
     if tokenizer is None:
         return [], None, tree, netlist
@@ -147,9 +148,11 @@ def _tokenizer(catalog):
     return _TOKENIZERS[key]
 
 
-def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None, *, tokens: bool = True) -> DesignInputs:
+def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None, *, tokens: bool = True,
+                       check: bool = False) -> DesignInputs:
     """The inputs of design folders or ``design_tree.json`` / ``design_seq.json`` files, in order; with
-    ``tokens=False`` the sequences are not read (no tokens: for models that read only the tabular features)."""
+    ``tokens=False`` the sequences are not read (no tokens: for models that read only the tabular features);
+    with ``check`` each design is validated first (grammar ranges and catalog, as ``validate``)."""
     import scipy.sparse as sp
 
     from ..catalog import Catalog
@@ -160,7 +163,7 @@ def read_design_inputs(paths, catalog=None, tokenizer=None, progress=None, *, to
     names, seqs, blocks, designs, folders = [], [], [], [], []
     for path in paths:
         path = Path(path)
-        entries, x, tree, netlist = _read_design(path, tokenizer)
+        entries, x, tree, netlist = _read_design(path, tokenizer, catalog if check else None)
         names.append(path.name if path.is_dir() else path.parent.name if path.parent.name else path.stem)
         seqs.append(entries)
         if x is not None:

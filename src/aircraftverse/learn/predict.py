@@ -90,7 +90,7 @@ def predict_designs(paths, models: dict | None = None):
 
     models = models if models is not None else load_predictors()
     paths = list(paths)
-    inputs = read_design_inputs(paths, tokens=any(m.needs_tokens for m in models.values()))
+    inputs = read_design_inputs(paths, tokens=any(m.needs_tokens for m in models.values()), check=True)
     columns = predict_inputs(inputs, models)
     frame = {"design": [str(p) for p in paths]}
     for name in COLUMNS:

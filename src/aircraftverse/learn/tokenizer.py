@@ -582,6 +582,8 @@ class Tokenizer:
             else:
                 X[row, k] = 1.0
             if _is_number(value):
+                if not math.isfinite(float(value)):  # never a valid design value, even for unknown keys
+                    raise AircraftVerseError(f"{key}: {value!r} is not a finite number", file=file, path=f"entry {i}")
                 X[row, marker] = 1.0
                 X[row, -1] = float(value)
                 continue

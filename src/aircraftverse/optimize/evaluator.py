@@ -21,7 +21,8 @@ from ..design.nodes import DesignTree
 from ..errors import AircraftVerseError
 from ..pipeline.evaluate import EvaluateOptions, evaluate
 from ..pipeline.record import DESIGN_FILES, is_failed
-from ..pipeline.store import RECORDS_DIR, design_folder_name, store_record, write_design_folder
+from ..pipeline.store import (FILES_KEY, RECORDS_DIR, design_damage, design_folder_name, rewrite_design_folder,
+                              store_record)
 from ..pipeline.workers import Workers
 from .metrics import HASH_KEY, DesignMetrics, measurements
 
@@ -125,7 +126,7 @@ def write_full_design(root, k: int, tree: DesignTree, seed: int, turns: bool = T
     rec = evaluate(tree, catalog, EvaluateOptions(turns=turns), k=k, seed=seed)
     if not rec.is_ok:
         raise AircraftVerseError(f"re-evaluating design {k} failed in stage {rec.failed_stage}: {rec.error}")
-    write_design_folder(rec, Path(root) / design_folder_name(k))
+    rewrite_design_folder(rec, Path(root))
     return json.loads(rec.files["output.json"])
 
 
@@ -145,7 +146,12 @@ def stored_records(root) -> dict[int, dict]:
         if HASH_KEY not in meta:
             continue
         failed = is_failed(meta.get("status", ""))
-        if failed or all((root / design_folder_name(k) / f).is_file() for f in SEARCH_FILES):
+        folder = root / design_folder_name(k)
+        if FILES_KEY in meta:  # a damaged design is evaluated again
+            intact = folder.is_dir() and design_damage(folder, meta) is None
+        else:
+            intact = all((folder / f).is_file() for f in SEARCH_FILES)
+        if failed or intact:
             out[k] = meta
     return out
 
@@ -185,8 +191,8 @@ class Evaluator:
     def __enter__(self) -> "Evaluator":
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, *exc) -> None:
+        self.close(abort=exc_type is not None)
 
     def run(self, candidates: list[Candidate],
             on_result: Callable[[Evaluation], None] | None = None) -> list[Evaluation]:
@@ -238,6 +244,6 @@ class Evaluator:
         yield from self._workers.map_unordered(
             evaluate_candidates, [(self._task(chunk), root, self.seed, self.options) for chunk in chunks])
 
-    def close(self) -> None:
-        """Shut the worker pool or the Dask client down."""
-        self._workers.close()
+    def close(self, abort: bool = False) -> None:
+        """Shut the worker pool or the Dask client down (``abort``: stop running evaluations at once)."""
+        self._workers.close(abort=abort)

@@ -268,7 +268,9 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
 def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, resume: bool, quiet: bool,
                 finalize: bool, screen) -> BuildResult:
     """The body of :func:`build`, with the folder locked and the options checked."""
-    done = finished_designs(root) if root.is_dir() else {}
+    damaged: list[str] = []  # a resumed build checks each finished design's files against its record
+    report = (lambda k, what: damaged.append(f"design_{k}: {what}")) if resume else None
+    done = finished_designs(root, on_damaged=report) if root.is_dir() else {}
     if done and not resume:
         raise AircraftVerseError(f"{len(done)} designs already exist; use --resume to continue or choose an "
                                  "empty folder",
@@ -279,6 +281,10 @@ def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, re
     note = resume_note(Environment.from_dict(info.get("environment")), env) if resume else None
     if note and not quiet:
         print(note, file=sys.stderr, flush=True)
+    if damaged and not quiet:
+        more = f" and {len(damaged) - 3} more" if len(damaged) > 3 else ""
+        print(f"{len(damaged)} finished designs are damaged and are built again ({'; '.join(damaged[:3])}{more})",
+              file=sys.stderr, flush=True)
     root.mkdir(parents=True, exist_ok=True)
     clean_temporaries(root)
     if not info:  # the spec and environment of a run cut short before its end

@@ -3,6 +3,8 @@ address). One description for ``build`` and the search's evaluator."""
 
 from __future__ import annotations
 
+import signal
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
@@ -10,6 +12,15 @@ from multiprocessing import get_context
 from ..errors import AircraftVerseError
 
 __all__ = ["Workers"]
+
+#: how long a stopped pool's workers get to end after SIGTERM before they are killed
+_TERMINATE_GRACE_S = 5.0
+
+
+def _leave_interrupts_to_the_parent() -> None:
+    """Pool worker initializer: Ctrl-C reaches the whole process group, but only the main process acts on it
+    (it stops the workers: :meth:`Workers.close`), so a worker is never left half-interrupted or orphaned."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class Workers:
@@ -31,8 +42,8 @@ class Workers:
     def __enter__(self) -> "Workers":
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, *exc) -> None:
+        self.close(abort=exc_type is not None)
 
     def map_unordered(self, fn: Callable, tasks: Iterable[tuple]) -> Iterator:
         """``fn(*args)`` for each ``args`` of ``tasks``, in the order they finish (in order when run here)."""
@@ -46,7 +57,8 @@ class Workers:
 
     def _local(self, fn, tasks) -> Iterator:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"),
+                                             initializer=_leave_interrupts_to_the_parent)
         it = iter(tasks)
         pending = set()
         for args in it:   # at most two tasks per worker in flight: later ones are submitted as these finish
@@ -81,10 +93,14 @@ class Workers:
             yield fut.result()
             fut.release()
 
-    def close(self) -> None:
-        """Shut the pool or the Dask client (and its LocalCluster) down."""
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool or the Dask client (and its LocalCluster) down; ``abort`` (an error or Ctrl-C ended
+        the run) stops the pool's workers at once instead of letting their tasks finish."""
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            if abort:
+                _terminate(self._pool)
+            else:
+                self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
         if self._client is not None:
             self._client.close()
@@ -92,3 +108,25 @@ class Workers:
         if self._cluster is not None:
             self._cluster.close()
             self._cluster = None
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's worker processes now and reap them (a design they were writing is dropped whole: the store
+    writes each design folder atomically). A second Ctrl-C meanwhile waits until they are gone."""
+    main = threading.current_thread() is threading.main_thread()
+    if main:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        # ProcessPoolExecutor has no public way to stop running tasks before Python 3.14's terminate_workers()
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            proc.terminate()
+        for proc in processes:
+            proc.join(_TERMINATE_GRACE_S)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+    finally:
+        if main:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
