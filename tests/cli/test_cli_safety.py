@@ -560,3 +560,37 @@ def test_an_unknown_hub_type_is_a_short_hint(hub, words, tmp_path, capsys):
     rc, _, err = run(["generate", "-n", "1", "--hubs", hub, "--out", tmp_path / "g"], capsys)
     assert_user_error(rc, err, contains=words)
     assert len(err) < 200
+
+
+@pytest.mark.parametrize("foreign", ["mine.txt", "gbm/mass/notes.txt", "photos/a.png"])
+def test_benchmark_save_models_keeps_out_of_a_users_folder(foreign, dataset, tmp_path, capsys):
+    from aircraftverse.cli.learn import _is_saved_model
+
+    keep = tmp_path / "keep"
+    (keep / "gbm" / "mass").mkdir(parents=True)
+    (keep / "gbm" / "mass" / "model.json").write_text("{}")
+    assert _is_saved_model(keep / "gbm")  # an earlier run's checkpoints are its own
+    (keep / foreign).parent.mkdir(parents=True, exist_ok=True)
+    (keep / foreign).write_bytes(PRECIOUS)
+    before = snapshot(keep)
+    rc, _, err = run(["benchmark", "--data", dataset, "--out", tmp_path / "report", "--profile", "quick",
+                      "--save-models", keep], capsys)
+    assert_user_error(rc, err, contains="--save-models")
+    assert snapshot(keep) == before and not (tmp_path / "report").exists()
+
+
+READERS = [["fly", "IN.inp", "--out", "OUT"], ["validate", "IN.json"], ["cad", "IN.json", "--out", "OUT"],
+           ["tokenize", "IN.json", "--out", "OUT.npy"], ["predict", "IN.json", "--out", "OUT.csv"]]
+
+
+@pytest.mark.parametrize("argv", READERS, ids=lambda a: a[0])
+@pytest.mark.parametrize("content", [bytes(range(256)) * 2, b"\x1b[31m\x01\x02 not a design\x07\n"],
+                         ids=["binary", "control"])
+def test_binary_input_is_never_echoed_raw(argv, content, tmp_path, capsys):
+    src = tmp_path / ("in" + Path(argv[1]).suffix)
+    src.write_bytes(content)
+    argv = [src if a.startswith("IN") else str(tmp_path / "o") + a[3:] if a.startswith("OUT") else a for a in argv]
+    rc, _, err = run(argv, capsys)
+    assert_user_error(rc, err)
+    assert all(c.isprintable() for c in err.rstrip("\n")), ascii(err)
+    assert "\ufffd" not in err

@@ -278,3 +278,27 @@ def test_the_benchmark_key_follows_the_labels(small_dataset):
     outputs = {k: v.copy() for k, v in data.outputs.items()}
     outputs["Hover_Time"][0] += 1e-9
     assert labels_digest(dataclasses.replace(data, outputs=outputs)) != labels_digest(data)
+
+
+@pytest.mark.parametrize("damage, words", [
+    ("pickled", "not a readable .npy point cloud"), ("garbage", "not a readable .npy point cloud"),
+    ("empty", "not a readable .npy point cloud"), ("shape", "expected an (N, 3) array"),
+    ("nan", "the point cloud holds non-finite coordinates"),
+])
+def test_a_damaged_point_cloud_is_one_clear_error(small_dataset, damage, words, tmp_path, capsys):
+    copy = tmp_path / "ds"
+    shutil.copytree(small_dataset, copy)
+    cloud = sorted(copy.glob("design_*/pointCloud.npy"))[0]
+    if damage == "pickled":
+        np.save(cloud, np.array([{"x": 1}], dtype=object), allow_pickle=True)
+    elif damage == "garbage":
+        cloud.write_bytes(b"\x93NUMPY\x01\x00garbage")
+    elif damage == "empty":
+        cloud.write_bytes(b"")
+    elif damage == "shape":
+        np.save(cloud, np.zeros((4, 2)))
+    else:
+        np.save(cloud, np.full((4, 3), np.nan))
+    _one_line_error(capsys, ["train", "--data", copy, "--task", "hover", "--model", "pointnet", "--profile", "quick",
+                             "--out", tmp_path / "ck"], f"{cloud}: {words}")
+    assert not (tmp_path / "ck").exists()

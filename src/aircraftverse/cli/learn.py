@@ -105,6 +105,18 @@ def _command(args) -> str:
     return f"aircraftverse benchmark --data {Path(args.data).name} --out {args.out} --profile {args.profile}"
 
 
+def _is_saved_model(entry: Path) -> bool:
+    """Whether an entry of a ``--save-models`` folder is what ``benchmark`` writes there: ``<model>/<task>/``
+    folders of checkpoint files."""
+    from ..learn.models import MODEL_NAMES
+    from ..learn.tasks import TASKS
+
+    def is_checkpoint(folder: Path) -> bool:
+        return folder.is_dir() and folder.name in TASKS and all(f.name in CHECKPOINT_FILES for f in folder.iterdir())
+
+    return entry.is_dir() and entry.name in MODEL_NAMES and all(is_checkpoint(t) for t in entry.iterdir())
+
+
 def _cmd_benchmark(args) -> int:
     from ..learn.benchmark import BENCHMARK_TASKS, run_benchmark
     from ..learn.data import load_learning_set
@@ -112,6 +124,8 @@ def _cmd_benchmark(args) -> int:
     from ..learn.tasks import get_task
 
     out = check_folder(args.out, BENCHMARK_FILES, force=args.force)
+    if args.save_models:
+        check_folder(args.save_models, _is_saved_model, force=args.force, option="--save-models")
     profile = get_profile(args.profile)
     if args.report_only:
         from ..learn.benchmark import rewrite_report

@@ -7,6 +7,7 @@ for the point-cloud models).
 
 from __future__ import annotations
 
+import pickle
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -83,13 +84,25 @@ class DesignInputs:
             if path is None or not path.is_file():
                 raise AircraftVerseError("no pointCloud.npy: the point-cloud models need it",
                                          file=str(path or self.names[i]))
-            pts = np.load(path).astype(np.float32)
-            if pts.ndim != 2 or pts.shape[1] != 3 or not len(pts):
-                raise AircraftVerseError(f"expected an (N, 3) point cloud, got shape {pts.shape}", file=str(path))
+            try:
+                pts = np.load(path, allow_pickle=False)
+            except (ValueError, OSError, EOFError, pickle.UnpicklingError) as err:  # damaged, or pickled objects
+                raise AircraftVerseError(f"not a readable .npy point cloud ({_first_line(err)})",
+                                         file=str(path)) from None
+            if pts.ndim != 2 or pts.shape[1] != 3 or not len(pts) or pts.dtype.kind not in "fiu":
+                raise AircraftVerseError(f"expected an (N, 3) array of numbers, got {pts.dtype} of shape {pts.shape}",
+                                         file=str(path))
+            pts = pts.astype(np.float32)
+            if not np.isfinite(pts).all():
+                raise AircraftVerseError("the point cloud holds non-finite coordinates", file=str(path))
             rng = np.random.default_rng([seed, i])
             pick = rng.choice(len(pts), n_points, replace=len(pts) < n_points)
             out[i] = pts[pick] / POINT_SCALE_MM
         return out
+
+
+def _first_line(err: Exception) -> str:
+    return (str(err).splitlines() or [type(err).__name__])[0][:200]
 
 
 def _read_design(path: Path, tokenizer, catalog=None):

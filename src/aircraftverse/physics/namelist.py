@@ -93,8 +93,8 @@ def parse_namelist(text: str, *, file: Optional[str] = None) -> dict:
         if not in_group:
             m = re.match(r"^[&$](\w+)\s*(.*)$", line)
             if not m:
-                raise PhysicsError(f"expected the namelist header '&aircraft_data', found {line[:40]!r}", file=file,
-                                   path=f"line {lineno}")
+                raise PhysicsError(f"expected the namelist header '&aircraft_data', found {ascii(line[:40])}",
+                                   file=file, path=f"line {lineno}")
             out["group"] = m.group(1).lower()
             in_group = True
             line = m.group(2).strip()
@@ -446,8 +446,12 @@ def model_from_namelist_file(path, *, table_loader=None, settings: FDMSettings =
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        data = path.read_bytes()
     except OSError as err:
         raise PhysicsError(f"cannot read the namelist: {err.strerror or err}", file=str(path)) from None
+    text = data.decode("utf-8", errors="replace")
+    if b"\0" in data or text.count("\ufffd") > max(8, len(text) // 100):  # a stray Latin-1 byte is fine
+        raise PhysicsError("not a text file; an SwRI namelist (*.inp) is text starting '&aircraft_data'",
+                           file=str(path))
     nl = parse_namelist(text, file=str(path))
     return model_from_namelist(nl, file=str(path), table_loader=table_loader, settings=settings)
