@@ -187,3 +187,69 @@ def test_predictions_when_the_models_are_installed(built_dataset, make_client):
     with make_client(built_dataset, predictions=False) as c:
         body = c.get("/api/designs/design_1/predictions").json()
         assert body == {"available": False, "reason": body["reason"], "values": []} and "off" in body["reason"]
+
+
+def test_original_layout_uses_the_builds_status_rule(built_dataset, original_layout, make_client):
+    """A design that trims at no speed is ``no_trim`` in both layouts (the index of the build is the reference)."""
+    built = Dataset(built_dataset).index.set_index("folder")["status"]
+    with make_client(original_layout, predictions=False) as c:
+        rows = c.get("/api/designs").json()["rows"]
+    assert {r["folder"]: r["status"] for r in rows} == {f: built[f] for f in (r["folder"] for r in rows)}
+    assert {"ok", "no_trim"} <= {r["status"] for r in rows}  # both kinds are there, or the test proves nothing
+
+
+def test_browsers_get_an_html_error_page_and_the_api_keeps_json(client):
+    for url in ("/design/no_such_design", "/no/such/route", "/compare?designs=design_1"):
+        r = client.get(url, headers={"Accept": "text/html,application/xhtml+xml"})
+        assert r.status_code in (400, 404) and r.headers["content-type"].startswith("text/html"), url
+        assert '<a href="/">' in r.text and "viewer.css" in r.text and "<script" not in r.text
+    evil = client.get("/design/<img src=x onerror=alert(1)>", headers={"Accept": "text/html"})
+    assert evil.status_code == 404 and "<img" not in evil.text and "&lt;img src=x" in evil.text
+    api = client.get("/api/designs/no_such_design", headers={"Accept": "text/html"})
+    assert api.status_code == 404 and api.json()["detail"].startswith("no design named")
+    assert client.get("/nope").json() == {"detail": "Not Found"}  # no Accept: text/html, as curl
+
+
+def test_downloads_of_the_current_list(client, built_dataset):
+    import io
+
+    import pandas as pd
+
+    query = {"sort": "Mass", "order": "desc", "status": "ok"}
+    names = _names(client, **query)
+    csv = client.get("/api/designs.csv", params={**query, "limit": 2, "offset": 1})  # the page does not matter
+    assert csv.status_code == 200 and csv.headers["content-type"].startswith("text/csv")
+    assert "attachment" in csv.headers["content-disposition"]
+    frame = pd.read_csv(io.StringIO(csv.text))
+    assert frame["name"].tolist() == names and set(frame["status"]) == {"ok"}
+    parquet = pd.read_parquet(io.BytesIO(client.get("/api/designs.parquet", params=query).content))
+    assert parquet["name"].tolist() == names and str(parquet["n_propellers"].dtype) == "Int64"
+    assert parquet["Mass"].tolist() == pytest.approx(frame["Mass"].tolist())
+    assert client.get("/api/designs.csv", params={"sort": "nope"}).status_code == 400
+
+
+def test_zip_of_selected_designs(client, built_dataset):
+    import io
+    import zipfile
+
+    names = _names(client)[:2]
+    r = client.get("/api/designs.zip", params={"designs": ",".join(names)})
+    assert r.status_code == 200 and r.headers["content-type"] == "application/zip"
+    with zipfile.ZipFile(io.BytesIO(r.content)) as zf:
+        members = sorted(zf.namelist())
+        for m in members:
+            assert zf.read(m) == (built_dataset / m).read_bytes()
+    folders = sorted({m.split("/")[0] for m in members})
+    assert folders == sorted(client.get(f"/api/designs/{n}").json()["row"]["folder"] for n in names)
+    assert len(members) == sum(len(list((built_dataset / f).iterdir())) for f in folders)
+    assert client.get("/api/designs.zip", params={"designs": "nope"}).status_code == 404
+    assert client.get("/api/designs.zip").status_code == 400
+    assert client.get("/api/designs.zip", params={"designs": ",".join(["design_1"] * 101)}).status_code == 400
+
+
+def test_compare_page(client):
+    names = _names(client)[:3]
+    r = client.get("/compare", params={"designs": ",".join(names)})
+    assert r.status_code == 200 and "compare.js" in r.text
+    assert client.get("/compare", params={"designs": "design_1,nope"}).status_code == 404
+    assert client.get("/compare", params={"designs": ",".join(names[:1])}).status_code == 400

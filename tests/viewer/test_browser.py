@@ -22,6 +22,7 @@ pytest.importorskip("selenium", reason="selenium is not installed (the dev extra
 
 from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
 from selenium.webdriver.common.by import By  # noqa: E402
+from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 
 EVIL = '<img src=x onerror="window.__pwned=1">design_"&\'<b>x'
@@ -203,3 +204,93 @@ def test_names_are_shown_as_text_never_as_markup(browser, evil_url):
     wait(browser, lambda d: data(d, "view"), what="the design page of the hostile name")
     assert browser.find_element(By.ID, "name").text == EVIL
     assert browser.execute_script("return window.__pwned === undefined && !document.querySelector('main img[src=x]')")
+
+
+def _severe(driver) -> list[str]:
+    return [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+
+
+def test_list_page_logs_no_error_and_past_the_end_shows_the_last_page(browser, browser_url):
+    browser.get_log("browser")  # drop what earlier pages logged
+    browser.get(browser_url + "?limit=25&offset=100000000")
+    wait(browser, list_ready(browser), what="the list past its end")
+    assert browser.find_element(By.ID, "count").text == "designs 1\u201312 of 12"
+    assert "offset" not in browser.current_url  # the link now says where the page starts
+    assert not _severe(browser), _severe(browser)
+
+
+def test_select_compare_download_and_the_flying_toggle(browser, browser_url, client):
+    browser.get(browser_url)
+    wait(browser, list_ready(browser), what="the designs list")
+    browser.execute_script("sessionStorage.clear()")
+    browser.get(browser_url)
+    wait(browser, list_ready(browser), what="the designs list")
+    flying = client.get("/api/designs", params={"status": "ok", "limit": 1000}).json()["total"]
+    browser.find_element(By.ID, "flying").click()
+    wait(browser, lambda d: "status=ok" in d.current_url and len(rows(d)) == flying, what="only the designs that fly")
+    csv = browser.find_element(By.ID, "csv").get_attribute("href")
+    assert "/api/designs.csv?" in csv and "status=ok" in csv
+    assert browser.find_element(By.ID, "compare").get_attribute("disabled")
+    picks = browser.find_elements(By.CSS_SELECTOR, "input.pick")[:3]
+    for box in picks:
+        box.click()
+    assert browser.find_element(By.ID, "selected").text == "3 selected"
+    assert not browser.find_element(By.ID, "compare").get_attribute("disabled")
+    chosen = [b.get_attribute("data-name") for b in picks]
+    browser.find_element(By.ID, "compare").click()
+    wait(browser, lambda d: "/compare?" in d.current_url and data(d, "loaded") == "all", what="the compare page")
+    heads = [a.text for a in browser.find_elements(By.CSS_SELECTOR, "#metrics th a")]
+    assert heads == chosen
+    mass = browser.find_elements(By.CSS_SELECTOR, "#metrics td[data-key=Mass]")
+    assert len(mass) == 3 and all(m.text for m in mass)
+    assert int(data(browser, "views")) == 3 and int(data(browser, "trims")) >= 1
+    assert "status=ok" in browser.find_element(By.ID, "back").get_attribute("href")  # the list goes along
+    browser.back()
+    wait(browser, list_ready(browser), what="the list again")
+    assert browser.find_element(By.ID, "selected").text == "3 selected"  # the selection is kept in the tab
+    browser.find_element(By.ID, "clear-selection").click()
+    assert not browser.find_elements(By.CSS_SELECTOR, "input.pick:checked")
+
+
+def test_design_page_keys_views_and_words_for_what_is_missing(browser, browser_url, client):
+    listing = client.get("/api/designs", params={"limit": 1000}).json()["rows"]
+    no_trim = next(r["name"] for r in listing if r["status"] == "no_trim")
+    browser.get(browser_url + "design/" + listing[0]["name"])
+    wait(browser, lambda d: data(d, "view") == "ready", what="the first design")
+    browser.find_element(By.CSS_SELECTOR, "#views button[data-view=top]").click()
+    wait(browser, lambda d: data(d, "camera") == "top", what="the top view")
+    eye = browser.execute_script("return document.getElementById('view3d').layout.scene.camera.eye")
+    assert eye["x"] == 0 and eye["y"] == 0 and eye["z"] > 1
+    browser.find_element(By.TAG_NAME, "body").send_keys(Keys.ARROW_RIGHT)
+    wait(browser, lambda d: d.find_element(By.ID, "name").text == listing[1]["name"], what="the next design (→)")
+    browser.find_element(By.TAG_NAME, "body").send_keys(Keys.ARROW_LEFT)
+    wait(browser, lambda d: d.find_element(By.ID, "name").text == listing[0]["name"], what="the previous design (←)")
+    browser.get(browser_url + "design/" + no_trim)
+    wait(browser, lambda d: data(d, "trims") == "0", what="a design without trims")
+    assert "no curve to show" in browser.find_element(By.ID, "trims").text
+    browser.find_element(By.ID, "show-mesh").click()
+    wait(browser, lambda d: data(d, "view") == "empty", what="both layers off")
+    assert "tick mesh or point cloud" in browser.find_element(By.ID, "view-empty").text
+
+
+def test_dataset_colour_and_box_selection(browser, browser_url, client):
+    browser.get(browser_url + "dataset?colour=Max_Speed&flying=1")
+    wait(browser, lambda d: data(d, "plots") == "6", what="the dataset plots")
+    marker = browser.execute_script("return document.getElementById('scatter-Mass-Hover_Time').data[0].marker")
+    flying = client.get("/api/designs", params={"status": "ok"}).json()["total"]
+    assert isinstance(marker["color"], list) and len(marker["color"]) == flying
+    browser.execute_script(
+        "const gd = document.getElementById('scatter-Mass-Max_Speed');"
+        "gd.emit('plotly_selected', {range: {x: [0, 1e6], y: [-1, 1e6]}, points: gd.data[0].x.map((v, i) => ({}))})")
+    link = wait(browser, lambda d: d.find_elements(By.ID, "picked-link"), what="the selection link")[0]
+    assert link.text == f"list the {flying} selected designs"
+    link.click()
+    wait(browser, list_ready(browser, "Mass_min=0"), what="the list of the selection")
+    assert len(rows(browser)) == flying
+
+
+def test_unknown_design_is_an_html_page_with_the_way_back(browser, browser_url):
+    browser.get(browser_url + "design/no_such_design")
+    assert "no design named" in browser.find_element(By.CSS_SELECTOR, ".error").text
+    browser.find_element(By.LINK_TEXT, "Back to the designs list").click()
+    wait(browser, list_ready(browser), what="the list")

@@ -87,7 +87,13 @@ def test_range_choice_and_search_filters(table):
 def test_paging(table):
     page = run_query(table, _q(sort="Max_Distance", order="desc", limit=7, offset=7))
     assert page.total == 30 and [r.k for r in page.rows] == list(range(23, 16, -1))
-    assert run_query(table, _q(offset=100)).rows == []
+    past = run_query(table, _q(offset=100, limit=7))  # past the end: the last page, saying where it starts
+    assert past.offset == 28 and [r.k for r in past.rows] == [29, 30] and past.total == 30
+    assert run_query(table, _q(offset=100, split="nothing")).rows == []
+
+
+def test_search_finds_folder_names(table):
+    assert [r.folder for r in run_query(table, _q(q="design_7")).rows] == ["design_7"]
 
 
 def test_neighbours_follow_the_list(table):

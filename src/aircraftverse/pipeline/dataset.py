@@ -12,7 +12,7 @@ from ..errors import AircraftVerseError
 from ..design.load import DESIGN_FOLDER as _FOLDER
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
-from .record import STATUS_MISSING_OUTPUT, STATUS_OK
+from .record import STATUS_MISSING_OUTPUT, STATUS_NO_TRIM, STATUS_OK
 from .store import INDEX
 
 
@@ -136,6 +136,23 @@ def resolves_inside(path: Path, root: Path) -> bool:
         return False
 
 
+def _status(out: dict, folder: Path, root: Path | None) -> str:
+    """The status a build gives (``evaluate``): ``no_trim`` when no speed trimmed (``trims.npy`` all zero; without
+    a readable one, when hover time, max speed and max distance are all zero), else ``ok``."""
+    if not out:
+        return STATUS_MISSING_OUTPUT
+    trims = folder / "trims.npy"
+    if root is None or resolves_inside(trims, root):
+        try:
+            array = np.load(trims, allow_pickle=False)
+            if array.ndim == 2 and array.size:
+                return STATUS_OK if np.any(array != 0) else STATUS_NO_TRIM
+        except (OSError, ValueError, EOFError):
+            pass
+    flies = any(float(out.get(key) or 0.0) != 0.0 for key in ("Hover_Time", "Max_Speed", "Max_Distance"))
+    return STATUS_OK if flies else STATUS_NO_TRIM
+
+
 def scan_folder(folder: Path, root: Path | None = None) -> dict:
     """An index row read from a design folder's files (for datasets without ``index.parquet``).
 
@@ -174,7 +191,11 @@ def scan_folder(folder: Path, root: Path | None = None) -> dict:
         raise AircraftVerseError(f"output.json holds a JSON {type(out).__name__}, expected an object",
                                  file=str(folder / "output.json"))
     for key in OUTPUT_KEYS:
-        row[key] = float(out[key]) if key in out else None
-    row["status"] = STATUS_OK if out else STATUS_MISSING_OUTPUT
+        try:
+            row[key] = float(out[key]) if key in out else None
+        except (TypeError, ValueError):
+            raise AircraftVerseError(f"{key} is {str(out[key])[:40]!r}, expected a number",
+                                     file=str(folder / "output.json")) from None
+    row["status"] = _status(out, folder, root)
     row["split"] = split_of(row["id"])
     return row

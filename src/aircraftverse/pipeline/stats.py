@@ -19,6 +19,10 @@ def _ok(df):
     return df[~failed_mask(df["status"])] if "status" in df else df
 
 
+def _count_label(value) -> str:
+    return str(int(value)) if isinstance(value, float) and value.is_integer() else str(value)
+
+
 def summary_table(df) -> str:
     """A readable summary of an index DataFrame: counts, statuses, distributions, metric ranges."""
     lines = [f"designs: {len(df)}"]
@@ -30,7 +34,10 @@ def summary_table(df) -> str:
                        ("n_wings", "wings per design")):
         if col in ok and ok[col].notna().any():
             counts = ok[col].value_counts().sort_index()
-            lines.append(f"{title}: " + ", ".join(f"{k}: {v}" for k, v in counts.items()))
+            missing = int(ok[col].isna().sum())
+            # counts are whole numbers even where a missing value made the column float
+            lines.append(f"{title}: " + ", ".join(f"{_count_label(k)}: {v}" for k, v in counts.items())
+                         + (f", unknown: {missing}" if missing else ""))
     shown = ("Mass", "Hover_Time", "Max_Speed", "Max_Distance", "Interferences")
     metrics = [(k, OUTPUT_UNITS[k].strip("-")) for k in shown]
     present = [(m, u) for m, u in metrics if m in ok and ok[m].notna().any()]

@@ -11,7 +11,8 @@ from functools import cached_property, lru_cache
 from pathlib import Path
 
 from fastapi import FastAPI, HTTPException, Request
-from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ..pipeline.dataset import Dataset
 from .columns import COLUMNS, ColumnKind
@@ -19,7 +20,7 @@ from .detail import read_detail
 from .files import MEDIA_TYPES, design_file
 from .parts import part_split
 from .predictions import Predictor
-from .query import QueryError, neighbours, parse_query, run_query
+from .query import QueryError, matching, neighbours, parse_query, run_query
 from .summary import dataset_summary
 from .table import DesignTable
 from .thumbs import read_points, thumbnail_svg
@@ -126,6 +127,23 @@ def _json(record, status: int = 200) -> JSONResponse:
     return JSONResponse(_clean(data), status_code=status)
 
 
+def design_zip(root: Path, rows) -> bytes:
+    """A zip archive of the design folders of ``rows`` (``<folder>/<file>``, files inside ``root`` only)."""
+    import io
+    import zipfile
+
+    from ..pipeline.record import DESIGN_FILES
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for row in rows:
+            for file in DESIGN_FILES:
+                path = design_file(root, row.folder, file)
+                if path is not None:
+                    zf.write(path, f"{row.folder}/{file}")
+    return buf.getvalue()
+
+
 @lru_cache(maxsize=4096)
 def _thumbnail(path: str, stamp: int) -> str:
     return thumbnail_svg(read_points(Path(path)))
@@ -161,8 +179,48 @@ def create_app(root, *, predictions: bool = True, hosts=None) -> FastAPI:
     return app
 
 
+#: the routes whose answers are data (JSON, files, pictures) even for a browser
+_DATA_PREFIXES = ("/api/", "/files/", "/thumbs/", "/static/")
+#: at most this many designs in one zip download, and side by side on the compare page
+MAX_SELECTED = 100
+MAX_COMPARED = 4
+
+
+def _wants_html(request: Request) -> bool:
+    """Whether an error answer should be a page: a browser asking for a page, not the API or a file."""
+    return not request.url.path.startswith(_DATA_PREFIXES) and "text/html" in request.headers.get("accept", "")
+
+
+def error_page(status: int, detail: str) -> str:
+    """An HTML error page in the viewer's layout, with the way back (the message is escaped text)."""
+    import html
+    from http import HTTPStatus
+
+    try:
+        title = f"{status} {HTTPStatus(status).phrase}"
+    except ValueError:
+        title = str(status)
+    return (
+        '<!doctype html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{html.escape(title)} · AircraftVerse viewer</title>"
+        '<link rel="icon" href="/static/favicon.svg" type="image/svg+xml">'
+        '<link rel="stylesheet" href="/static/viewer.css"></head><body>'
+        '<header class="top"><span class="brand">AircraftVerse viewer</span><a href="/">Designs</a>'
+        '<a href="/dataset">Dataset</a></header><main>'
+        f'<h1>{html.escape(title)}</h1><div class="error" role="alert">{html.escape(str(detail))}</div>'
+        '<p><a href="/">Back to the designs list</a></p></main></body></html>\n')
+
+
 def _add_handlers(app: FastAPI) -> None:
-    """Security headers on every answer; bad queries → 400; anything else → 500 with a log entry."""
+    """Security headers on every answer; HTTP errors → an HTML page for browsers, JSON for the API; bad
+    queries → 400; anything else → 500 with a log entry."""
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, err: StarletteHTTPException):
+        headers = getattr(err, "headers", None)
+        if _wants_html(request):
+            return HTMLResponse(error_page(err.status_code, err.detail), status_code=err.status_code, headers=headers)
+        return JSONResponse({"detail": err.detail}, status_code=err.status_code, headers=headers)
 
     @app.middleware("http")
     async def security_headers(request: Request, call_next):
@@ -173,6 +231,8 @@ def _add_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(QueryError)
     async def bad_query(request: Request, err: QueryError):
+        if _wants_html(request):
+            return HTMLResponse(error_page(400, str(err)), status_code=400)
         return JSONResponse({"detail": str(err)}, status_code=400)
 
     @app.exception_handler(Exception)
@@ -200,6 +260,16 @@ def _add_pages(app: FastAPI, state: ViewerState, assets: dict) -> None:
     def dataset_page():
         return page("dataset.html")
 
+    @app.get("/compare", include_in_schema=False)
+    def compare_page(designs: str = ""):
+        names = [n for n in designs.split(",") if n]
+        if not 2 <= len(names) <= MAX_COMPARED:
+            raise HTTPException(400, f"give 2 to {MAX_COMPARED} designs to compare, separated by commas "
+                                     f"(e.g. /compare?designs=design_1,design_2); got {len(names)}")
+        for n in names:
+            state.position(n)
+        return page("compare.html")
+
     @app.get("/static/{asset}", include_in_schema=False)
     def static(asset: str):
         path = assets.get(asset)
@@ -219,6 +289,40 @@ def _add_api(app: FastAPI, state: ViewerState) -> None:
     @app.get("/api/designs")
     def designs(request: Request):
         return _json(run_query(state.table, parse_query(request.query_params.multi_items())))
+
+    def listed(request: Request):
+        """The positions of every design the list's query selects (its page left out), in its order."""
+        items = [(k, v) for k, v in request.query_params.multi_items() if k not in ("limit", "offset")]
+        return matching(state.table, parse_query(items))
+
+    @app.get("/api/designs.csv")
+    def designs_csv(request: Request):
+        text = state.table.frame(listed(request)).to_csv(index=False, float_format="%.10g")
+        return Response(text, media_type="text/csv; charset=utf-8",
+                        headers={"Content-Disposition": 'attachment; filename="designs.csv"'})
+
+    @app.get("/api/designs.parquet")
+    def designs_parquet(request: Request):
+        import io
+
+        buf = io.BytesIO()
+        state.table.frame(listed(request)).to_parquet(buf, index=False)
+        return Response(buf.getvalue(), media_type="application/vnd.apache.parquet",
+                        headers={"Content-Disposition": 'attachment; filename="designs.parquet"'})
+
+    @app.get("/api/designs.zip")
+    def designs_zip(designs: str = ""):
+        rows = [state.table.row(r) for r in selected(designs)]
+        return Response(design_zip(state.root, rows), media_type="application/zip",
+                        headers={"Content-Disposition": 'attachment; filename="designs.zip"'})
+
+    def selected(text: str) -> list[int]:
+        names = [n for n in text.split(",") if n]
+        if not names:
+            raise HTTPException(400, "designs: give one or more design names, separated by commas")
+        if len(names) > MAX_SELECTED:
+            raise HTTPException(400, f"designs: at most {MAX_SELECTED} designs at once, got {len(names)}")
+        return list(dict.fromkeys(state.position(n) for n in names))
 
     @app.get("/api/designs/{name}")
     def design(name: str):

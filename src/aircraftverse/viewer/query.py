@@ -178,8 +178,11 @@ def matching(table: DesignTable, query: DesignQuery) -> np.ndarray:
 def run_query(table: DesignTable, query: DesignQuery) -> Page:
     """The page of rows the query asks for."""
     idx = matching(table, query)
-    page = idx[query.offset:query.offset + query.limit]
-    return Page(total=len(idx), offset=query.offset, limit=query.limit, rows=table.rows(page))
+    offset = query.offset
+    if offset >= len(idx) > 0:  # past the end (an old link, a shrunk filter): the last page
+        offset = (len(idx) - 1) // query.limit * query.limit
+    page = idx[offset:offset + query.limit]
+    return Page(total=len(idx), offset=offset, limit=query.limit, rows=table.rows(page))
 
 
 def neighbours(table: DesignTable, query: DesignQuery, position: int) -> Neighbours:

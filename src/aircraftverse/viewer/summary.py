@@ -38,7 +38,7 @@ class Series:
 
 @dataclass(frozen=True)
 class DatasetSummary:
-    """The dataset page: the text summary, counts, and per-design series for the scatters (with names)."""
+    """The dataset page: the text summary, counts, and per-design series (names, statuses) for the scatters."""
 
     designs: int
     shown: int
@@ -47,6 +47,7 @@ class DatasetSummary:
     scatters: list[tuple[str, str]]
     names: list[str]
     series: list[Series]
+    status: list[str | None]
 
 
 def _values(arr: np.ndarray) -> list[float | None]:
@@ -63,7 +64,8 @@ def dataset_summary(table: DesignTable, text: str) -> DatasetSummary:
         v = v[~np.isnan(v)].astype(int)
         uniq, n = np.unique(v, return_counts=True)
         counts.append(Counts(key, COLUMN_BY_KEY[key].label, uniq.tolist(), n.tolist()))
-    keys = sorted({k for pair in SCATTERS for k in pair}, key=list(COLUMN_BY_KEY).index)
+    # every numeric column: the scatters' axes and what the points can be coloured by
+    keys = [c.key for c in COLUMN_BY_KEY.values() if c.is_numeric]
     series = [Series(k, COLUMN_BY_KEY[k].label, COLUMN_BY_KEY[k].unit, _values(table.values[k][keep])) for k in keys]
     return DatasetSummary(len(table), int(keep.sum()), text, counts, [tuple(p) for p in SCATTERS],
-                          table.values["name"][keep].tolist(), series)
+                          table.values["name"][keep].tolist(), series, status[keep].tolist())

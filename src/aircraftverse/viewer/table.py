@@ -86,8 +86,8 @@ class DesignTable:
 
     @cached_property
     def lowered(self) -> list[str]:
-        """The names in lower case (for the free-text search)."""
-        return [str(v).lower() for v in self.values["name"]]
+        """Each design's name and folder in lower case (the free-text search finds either)."""
+        return [f"{name} {folder or ''}".lower() for name, folder in zip(self.values["name"], self.values["folder"])]
 
     def find(self, name: str) -> int | None:
         """Row position of a design given by its name or its folder (``design_<k>``), or None."""
@@ -106,6 +106,17 @@ class DesignTable:
     def rows(self, positions) -> list[DesignRow]:
         """Row records at the given positions."""
         return [self.row(int(r)) for r in positions]
+
+    def frame(self, positions):
+        """The rows at ``positions`` as a pandas DataFrame of the row fields (nullable integers where counts)."""
+        import pandas as pd
+
+        positions = np.asarray(positions, dtype=np.int64)
+        data = {}
+        for key in ROW_FIELDS:
+            v = self.values[key][positions]
+            data[key] = pd.array(np.where(np.isnan(v), None, v).tolist(), dtype="Int64") if key in _INT_FIELDS else v
+        return pd.DataFrame(data, columns=list(ROW_FIELDS))
 
     def choices(self, key: str) -> list:
         """The distinct values of a column, in the column's order (None left out)."""

@@ -75,6 +75,16 @@ window.AV = (function () {
     script.addEventListener("load", () => resolve(window.Plotly));
     script.addEventListener("error", () => reject(new Error("plotly.min.js could not be loaded from this server")));
   });
+  plotly.catch(() => {});  // pages without plots never wait for it: no "uncaught" error; those that do see it
 
-  return { el, getJSON, showError, clearError, fmt, designURL, fileURL, humanSize, plotConfig, plotly };
+  function axisLabel(c) { return c.label + (c.unit && c.unit !== "-" ? " [" + c.unit + "]" : ""); }
+
+  function compareURL(names, listQuery) {
+    const q = new URLSearchParams(listQuery || "");
+    q.set("designs", names.join(","));
+    return "/compare?" + q.toString();
+  }
+
+  return { el, getJSON, showError, clearError, fmt, designURL, fileURL, compareURL, humanSize, plotConfig, plotly,
+    axisLabel };
 })();

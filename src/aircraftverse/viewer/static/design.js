@@ -25,6 +25,14 @@
     }
   }
 
+  // ← / → open the previous / next design of the list (not while typing in a field)
+  document.addEventListener("keydown", (ev) => {
+    if (ev.altKey || ev.ctrlKey || ev.metaKey || ev.shiftKey) return;
+    if (ev.target && /^(INPUT|SELECT|TEXTAREA)$/.test(ev.target.tagName)) return;
+    const link = document.getElementById(ev.key === "ArrowLeft" ? "prev" : ev.key === "ArrowRight" ? "next" : "");
+    if (link && link.href) { ev.preventDefault(); location.href = link.href; }
+  });
+
   function facts(row) {
     const box = document.getElementById("facts");
     const items = [["status", row.status], ["hub type", row.hub_type], ["propellers", row.n_propellers],
@@ -91,6 +99,8 @@
     const select = document.getElementById("trim-column");
     if (!detail.trims) {
       note.append(el("span", { class: "missing", text: "trims.npy: " + missingText(fileState["trims.npy"]) }));
+      document.getElementById("trims").replaceWith(el("div", { id: "trims", class: "empty-note",
+        text: "No trims to plot: this design folder has no readable trims.npy." }));
       select.disabled = true;
       mark("trims", 0);
       return;
@@ -102,6 +112,15 @@
     const trimmed = t.trimmed.filter(Boolean).length;
     note.textContent = trimmed ? trimmed + " of " + t.trimmed.length + " speeds trimmed"
       : "no speed trimmed: every row of trims.npy is zero";
+    if (!trimmed) {  // nothing to draw: say so instead of an empty plot with a meaningless axis
+      const plot = document.getElementById("trims");
+      plot.replaceWith(el("div", { id: "trims", class: "empty-note",
+        text: "This design trims at no speed from 0 to " + t.speed_m_s[t.speed_m_s.length - 1] +
+          " m/s, so there is no curve to show." }));
+      select.disabled = true;
+      mark("trims", 0);
+      return;
+    }
     const draw = async () => {
       const Plotly = await AV.plotly;
       const c = t.columns[+select.value];
@@ -165,13 +184,47 @@
       xaxis: { visible: false }, yaxis: { visible: false }, zaxis: { visible: false } },
   };
 
+  // camera presets in the z-up frame of the traces; "fit" frames the whole aircraft (tall designs too)
+  const CAMERAS = {
+    iso: { eye: { x: 1.3, y: -1.3, z: 0.9 }, up: { x: 0, y: 0, z: 1 } },
+    top: { eye: { x: 0, y: 0, z: 2.2 }, up: { x: 1, y: 0, z: 0 } },
+    front: { eye: { x: 2.2, y: 0, z: 0 }, up: { x: 0, y: 0, z: 1 } },
+    side: { eye: { x: 0, y: -2.2, z: 0 }, up: { x: 0, y: 0, z: 1 } },
+  };
+  CAMERAS.fit = { eye: { x: 1.6, y: -1.6, z: 1.1 }, up: { x: 0, y: 0, z: 1 }, center: { x: 0, y: 0, z: 0 } };
+  layout.scene.camera = JSON.parse(JSON.stringify(CAMERAS.fit));  // far enough that tall designs are not clipped
+
+  async function setView(which) {
+    const Plotly = await AV.plotly;
+    const camera = JSON.parse(JSON.stringify(CAMERAS[which] || CAMERAS.iso));
+    layout.scene.camera = camera;
+    if (view.div.data) await Plotly.relayout(view.div, { "scene.camera": camera, "scene.aspectmode": "data" });
+    mark("camera", which);
+  }
+
   async function draw() {
     const Plotly = await AV.plotly;
     const traces = [];
     if (document.getElementById("show-mesh").checked) traces.push(...meshTraces());
     if (document.getElementById("show-points").checked && view.points) traces.push(pointsTrace());
+    const empty = document.getElementById("view-empty");
+    if (!traces.length) {  // no gridlines of an empty scene: say what is missing
+      view.div.hidden = true;
+      document.getElementById("views").hidden = true;
+      if (!empty) {
+        const none = !view.triangles && !view.points;
+        view.div.after(el("div", { id: "view-empty", class: "empty-note", text: none
+          ? "Nothing to show in 3D: this design folder has neither a readable cadfile.stl nor a pointCloud.npy."
+          : "Both layers are switched off: tick mesh or point cloud above." }));
+      }
+      mark("view", "empty");
+      return;
+    }
+    if (empty) empty.remove();
+    view.div.hidden = false;
+    document.getElementById("views").hidden = false;
     await Plotly.react(view.div, traces, layout, AV.plotConfig);
-    mark("view", traces.length ? "ready" : "empty");
+    mark("view", "ready");
   }
 
   async function loadPoints() {
@@ -187,6 +240,9 @@
 
   async function view3d() {
     const note = document.getElementById("view-note");
+    for (const button of document.querySelectorAll("#views button")) {
+      button.addEventListener("click", () => setView(button.dataset.view));
+    }
     const showPoints = document.getElementById("show-points");
     document.getElementById("show-mesh").addEventListener("change", draw);
     showPoints.addEventListener("change", async () => {

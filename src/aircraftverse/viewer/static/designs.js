@@ -10,6 +10,20 @@
   let total = 0;
   let timer = null;
   let loading = 0;
+  // the selection lives in this tab (sessionStorage), so it survives paging, filtering and the design pages
+  const selection = new Set(JSON.parse(sessionStorage.getItem("av-selection") || "[]"));
+  const MAX_COMPARED = 4;
+
+  function saveSelection() {
+    sessionStorage.setItem("av-selection", JSON.stringify([...selection]));
+    const n = selection.size;
+    document.getElementById("selected").textContent = n ? n + " selected" : "select designs with the boxes";
+    document.getElementById("compare").disabled = n < 2 || n > MAX_COMPARED;
+    document.getElementById("compare").title = n > MAX_COMPARED ? "compare 2 to " + MAX_COMPARED + " designs" : "";
+    document.getElementById("zip").disabled = n < 1;
+    document.getElementById("clear-selection").disabled = n < 1;
+    for (const box of body.querySelectorAll("input.pick")) box.checked = selection.has(box.dataset.name);
+  }
 
   function params() { return new URLSearchParams(location.search); }
 
@@ -89,6 +103,7 @@
   }
 
   function buildHeader() {
+    head.append(el("th", { class: "pick-col", text: "" }));
     head.append(el("th", { class: "thumb-col", text: "" }));
     for (const c of columns) {
       const th = el("th", { "data-key": c.key, title: "sort by " + c.label,
@@ -131,6 +146,14 @@
     const listQuery = p.toString();
     for (const row of page.rows) {
       const tr = el("tr", { "data-name": row.name });
+      const pick = el("input", { type: "checkbox", class: "pick", "data-name": row.name, title: "select",
+        "aria-label": "select " + row.name });
+      pick.checked = selection.has(row.name);
+      pick.addEventListener("change", () => {
+        if (pick.checked) selection.add(row.name); else selection.delete(row.name);
+        saveSelection();
+      });
+      tr.append(el("td", { class: "pick" }, pick));
       tr.append(el("td", { class: "thumb" }, el("img", { loading: "lazy", alt: "", width: 40, height: 40,
         src: "/thumbs/" + encodeURIComponent(row.name) + ".svg" })));
       for (const c of columns) {
@@ -145,6 +168,11 @@
       body.append(tr);
     }
     total = page.total;
+    if (page.offset !== (parseInt(p.get("offset") || "0", 10) || 0)) {  // past the end: the server gave the last page
+      const fixed = new URLSearchParams(p);
+      if (page.offset) fixed.set("offset", String(page.offset)); else fixed.delete("offset");
+      history.replaceState(null, "", "/" + (fixed.toString() ? "?" + fixed.toString() : ""));
+    }
     const first = page.total ? page.offset + 1 : 0;
     const last = Math.min(page.offset + page.rows.length, page.total);
     document.getElementById("count").textContent = page.total
@@ -158,10 +186,21 @@
     }
   }
 
+  function downloads(p) {
+    const q = new URLSearchParams(p);
+    q.delete("limit"); q.delete("offset");
+    const tail = q.toString() ? "?" + q.toString() : "";
+    document.getElementById("csv").href = "/api/designs.csv" + tail;
+    document.getElementById("parquet").href = "/api/designs.parquet" + tail;
+    const statuses = p.getAll("status");
+    document.getElementById("flying").checked = statuses.length === 1 && statuses[0] === "ok";
+  }
+
   async function load() {
     const p = params();
     toForm();
     chips();
+    downloads(p);
     const ticket = ++loading;
     try {
       const page = await AV.getJSON("/api/designs?" + p.toString());
@@ -202,6 +241,20 @@
       const p = params(); p.set("limit", limitSelect.value); p.delete("offset"); go(p);
     });
     document.getElementById("reset").addEventListener("click", () => go(new URLSearchParams()));
+    document.getElementById("flying").addEventListener("change", (ev) => {
+      const p = params();
+      p.delete("status"); p.delete("offset");
+      if (ev.target.checked) p.set("status", "ok");
+      go(p);
+    });
+    document.getElementById("compare").addEventListener("click", () => {
+      location.href = AV.compareURL([...selection], location.search.slice(1));
+    });
+    document.getElementById("zip").addEventListener("click", () => {
+      location.href = "/api/designs.zip?designs=" + encodeURIComponent([...selection].join(","));
+    });
+    document.getElementById("clear-selection").addEventListener("click", () => { selection.clear(); saveSelection(); });
+    saveSelection();
     window.addEventListener("popstate", load);
     load();
   }
