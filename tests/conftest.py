@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
+
 import pytest
 from refdata import REFERENCE, REFERENCE_DESIGNS, require_shared
+
+# the scans of original-layout folders are cached in the user's cache folder: the tests keep theirs apart
+os.environ.setdefault("AIRCRAFTVERSE_CACHE", tempfile.mkdtemp(prefix="aircraftverse-test-cache-"))
 
 
 @pytest.fixture(params=REFERENCE_DESIGNS)

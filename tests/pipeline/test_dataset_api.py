@@ -61,3 +61,39 @@ def test_build_cli_rejects_bad_options_before_any_work(tmp_path, capsys, argv, w
     err = capsys.readouterr().err
     assert words in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_the_scan_of_an_original_layout_folder_is_cached_and_follows_its_files(tmp_path, monkeypatch):
+    """A second open reads the cached scan (no design is read again); a changed file is read again; the cache
+    lives in the user's cache folder, not in the dataset."""
+    import json
+    import shutil
+
+    import pandas as pd
+
+    from aircraftverse.pipeline import dataset as D
+
+    root = tmp_path / "aircraftverse"
+    for k in (1, 2, 3):
+        shutil.copytree(require_shared(REFERENCE / f"design_{k}"), root / f"design_{k}")
+    monkeypatch.setenv("AIRCRAFTVERSE_CACHE", str(tmp_path / "cache"))
+    first = Dataset(root).index
+    cache = D.scan_cache_path(root.resolve(), False)
+    assert cache.is_file() and cache.is_relative_to(tmp_path / "cache")
+    before = sorted(p.name for p in root.rglob("*"))
+    calls = []
+    original = D.scan_folder
+    monkeypatch.setattr(D, "scan_folder", lambda folder, r=None: calls.append(folder.name) or original(folder, r))
+    again = Dataset(root).index
+    assert calls == [] and sorted(p.name for p in root.rglob("*")) == before
+    pd.testing.assert_frame_equal(again.reset_index(drop=True), first.reset_index(drop=True), check_dtype=False)
+    out = root / "design_2" / "output.json"
+    data = json.loads(out.read_text())
+    data["Mass"] = 123.0
+    out.write_text(json.dumps(data))
+    changed = Dataset(root).index
+    assert calls == ["design_2"] and changed.set_index("folder").loc["design_2", "Mass"] == 123.0
+    shutil.rmtree(root / "design_3")
+    assert sorted(Dataset(root).index["folder"]) == ["design_1", "design_2"]
+    monkeypatch.setenv("AIRCRAFTVERSE_CACHE", str(out / "not_a_folder"))  # an unwritable cache: still opens
+    assert len(Dataset(root).index) == 2

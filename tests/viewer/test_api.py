@@ -253,3 +253,21 @@ def test_compare_page(client):
     assert r.status_code == 200 and "compare.js" in r.text
     assert client.get("/compare", params={"designs": "design_1,nope"}).status_code == 404
     assert client.get("/compare", params={"designs": ",".join(names[:1])}).status_code == 400
+
+
+def test_search_by_what_a_design_is_made_of(client, built_dataset):
+    cols = {c["key"]: c for c in client.get("/api/columns").json()}
+    assert cols["motor"]["kind"] == "parts" and not cols["motor"]["listed"] and cols["motor"]["choices"]
+    motor = cols["motor"]["choices"][0]
+    from aircraftverse.viewer.components import design_parts
+
+    want = sorted(f.parent.name for f in built_dataset.glob("design_*/design_tree.json")
+                  if motor in design_parts(json.loads(f.read_text()))["motor"])
+    assert want and motor in (built_dataset / want[0] / "design_tree.json").read_text()
+    got = client.get("/api/designs", params={"motor": motor, "limit": 1000}).json()["rows"]
+    assert sorted(r["folder"] for r in got) == want and "motor" not in got[0]
+    lo = cols["arm_max_mm"]["min"]
+    shortest = client.get("/api/designs", params={"arm_max_mm_max": lo, "limit": 1000}).json()["total"]
+    assert 1 <= shortest < N_DESIGNS
+    two = client.get("/api/designs", params={"n_wings": 2, "limit": 1000}).json()["rows"]
+    assert all(r["n_wings"] == 2 for r in two)

@@ -294,3 +294,22 @@ def test_unknown_design_is_an_html_page_with_the_way_back(browser, browser_url):
     assert "no design named" in browser.find_element(By.CSS_SELECTOR, ".error").text
     browser.find_element(By.LINK_TEXT, "Back to the designs list").click()
     wait(browser, list_ready(browser), what="the list")
+
+
+def test_component_and_exact_count_filters_in_the_form(browser, browser_url, client):
+    cols = {c["key"]: c for c in client.get("/api/columns").json()}
+    motor = cols["motor"]["choices"][0]
+    expected = client.get("/api/designs", params={"motor": motor, "limit": 1000}).json()["total"]
+    browser.get(browser_url)
+    wait(browser, list_ready(browser), what="the designs list")
+    assert not browser.find_elements(By.CSS_SELECTOR, "th[data-key=motor]")  # a filter, not a column
+    browser.execute_script(
+        "const s = document.getElementById('f-motor'); s.options[0].selected = true;"
+        "s.dispatchEvent(new Event('change'))")
+    wait(browser, lambda d: "motor=" in d.current_url and len(rows(d)) == expected, what="the motor filter")
+    wings = cols["n_wings"]["choices"][-1]
+    browser.execute_script(
+        "const s = document.getElementById('f-n_wings-eq'); s.value = arguments[0];"
+        "s.dispatchEvent(new Event('change'))", str(wings))
+    wait(browser, lambda d: f"n_wings={wings}" in d.current_url and all(
+        r["n_wings"] == str(wings) for r in rows(d)), what="the exact wing count")

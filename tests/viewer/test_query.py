@@ -21,7 +21,9 @@ def _index(n: int = 30) -> pd.DataFrame:
                      "hub_type": f"ConnectedHub{2 + k % 3}_Sym", "n_propellers": 2 + k % 5, "n_wings": 2 * (k % 2),
                      "n_batteries": 1 + k % 2, "Mass": math.nan if failed else 1.0 + k / 10,
                      "Hover_Time": 0.0 if k % 3 == 0 else float(k), "Max_Distance": 10.0 * k, "Max_Speed": float(k % 7),
-                     "Interferences": float(k % 4), "split": ("train", "val", "test")[k % 3]})
+                     "Interferences": float(k % 4), "split": ("train", "val", "test")[k % 3],
+                     "motor": None if failed else [f"motor_{k % 3}", f"motor_{k % 5}"],
+                     "arm_min_mm": None if failed else 100.0 + k, "arm_max_mm": None if failed else 200.0 + k})
     return pd.DataFrame(rows)
 
 
@@ -38,8 +40,9 @@ def _q(**params):
     return parse_query(items)
 
 
-def test_every_column_is_a_row_field():
-    assert {c.key for c in COLUMNS} <= set(ROW_FIELDS)
+def test_every_listed_column_is_a_row_field():
+    assert {c.key for c in COLUMNS if c.listed} <= set(ROW_FIELDS)
+    assert not {c.key for c in COLUMNS if c.kind == "parts"} & set(ROW_FIELDS)  # component filters only
 
 
 def test_default_is_dataset_order_first_page(table):
@@ -49,7 +52,7 @@ def test_default_is_dataset_order_first_page(table):
 
 
 def test_sort_every_column_both_ways_missing_last(table):
-    for col in COLUMNS:
+    for col in (c for c in COLUMNS if c.listed):
         for order in ("asc", "desc"):
             rows = run_query(table, _q(sort=col.key, order=order, limit=1000)).rows
             values = [getattr(r, col.key) for r in rows]
@@ -150,3 +153,16 @@ def test_index_folder_must_be_a_design_folder_name():
     df.loc[1, "folder"] = "design_2/../../x"
     table = DesignTable.from_index(df)
     assert table.row(0).folder is None and table.row(1).folder is None and table.row(2).folder == "design_3"
+
+
+def test_component_filters(table):
+    """``motor=NAME`` keeps the designs having one of the names; arm lengths are ranges; neither is a column."""
+    assert table.choices("motor") == [f"motor_{i}" for i in range(5)]
+    with_4 = {r.k for r in run_query(table, _q(motor="motor_4", limit=1000)).rows}
+    assert with_4 == {k for k in range(1, 31) if k % 10 and k % 5 == 4}
+    either = {r.k for r in run_query(table, _q(motor=["motor_4", "motor_2"], limit=1000)).rows}
+    assert either == {k for k in range(1, 31) if k % 10 and (k % 5 in (2, 4) or k % 3 == 2)}
+    arms = {r.k for r in run_query(table, _q(arm_min_mm_min=110, arm_max_mm_max=220, limit=1000)).rows}
+    assert arms == {k for k in range(10, 21) if k % 10}
+    with pytest.raises(QueryError, match="sort: unknown column 'motor'"):
+        _q(sort="motor")

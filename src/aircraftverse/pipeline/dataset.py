@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 from functools import cached_property
 from pathlib import Path
 
@@ -89,9 +91,18 @@ class Dataset:
         #: it are left out (the viewer's setting: nothing outside the served folder may be shown)
         self.confined = confined
         inside = self.root.resolve()
-        self.folders = sorted((p for p in self.root.iterdir() if p.is_dir() and _FOLDER.match(p.name)
-                               and (not confined or resolves_inside(p, inside))),
-                              key=lambda p: int(_FOLDER.match(p.name).group(1)))
+        found = []
+        with os.scandir(self.root) as entries:
+            for entry in entries:
+                m = _FOLDER.match(entry.name)
+                if not m or not entry.is_dir():
+                    continue
+                path = self.root / entry.name
+                # a folder that is not a link is inside by construction; only links are resolved
+                if confined and entry.is_symlink() and not resolves_inside(path, inside):
+                    continue
+                found.append((int(m.group(1)), path))
+        self.folders = [p for _, p in sorted(found, key=lambda kp: kp[0])]
         self.is_native = (self.root / INDEX).exists()
         if not self.folders and not self.is_native:
             raise AircraftVerseError("no design_<k> folders and no index.parquet", file=str(self.root))
@@ -121,7 +132,91 @@ class Dataset:
             except Exception as err:  # pyarrow raises several types for a damaged file
                 raise AircraftVerseError(f"cannot read the index ({type(err).__name__}: {_first_line(err)}); "
                                          "rebuild it with `aircraftverse build --resume`", file=str(path)) from None
-        return pd.DataFrame([scan_folder(p, self.root.resolve() if self.confined else None) for p in self.folders])
+        return scanned_index(self.folders, self.root.resolve(), self.confined)
+
+
+#: bump when :func:`scan_folder`'s rows change, so that cached scans made by older code are not used
+SCAN_VERSION = 2
+#: the files a scan reads; a design is scanned again when one of them changes (size, mtime, inode)
+_SCANNED_FILES = (TREE, LOW_LEVEL, "output.json", "trims.npy")
+_STAMP = "_stamp"
+
+
+def cache_folder() -> Path:
+    """The user's cache folder of this project: ``$AIRCRAFTVERSE_CACHE``, else ``$XDG_CACHE_HOME/aircraftverse``,
+    else ``~/.cache/aircraftverse``. Caches of what is read from a dataset live here, never in the dataset
+    folder itself (it may be read-only, and it is the user's)."""
+    base = os.environ.get("AIRCRAFTVERSE_CACHE")
+    if base:
+        return Path(base)
+    return Path(os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")) / "aircraftverse"
+
+
+def scan_cache_path(root: Path, confined: bool, kind: str = "scans", version: int = SCAN_VERSION) -> Path:
+    """Where rows read from the design folders of ``root`` are cached (:func:`cached_folder_rows`)."""
+    key = hashlib.sha256(f"{root}\0{int(confined)}\0{version}".encode()).hexdigest()[:24]
+    return cache_folder() / kind / f"{key}.parquet"
+
+
+def _stamp(folder: Path, files) -> int:
+    """A fingerprint of some files of ``folder`` (size, mtime and inode of each; absent ones too)."""
+    parts, base = [], os.fspath(folder)
+    for name in files:
+        try:
+            st = os.stat(os.path.join(base, name))
+            parts.append(f"{st.st_size}:{st.st_mtime_ns}:{st.st_ino}")
+        except OSError:
+            parts.append("-")
+    return int.from_bytes(hashlib.blake2b("|".join(parts).encode(), digest_size=8).digest(), "little", signed=True)
+
+
+def cached_folder_rows(folders: list[Path], read, files, cache: Path):
+    """A DataFrame of ``read(folder)`` (a dict) for each design folder, reusing the rows of the cached table at
+    ``cache`` whose ``files`` have not changed since (size, mtime, inode), and caching the result; a cache that
+    cannot be read or written costs a fresh read, nothing else."""
+    import io
+
+    import pandas as pd
+
+    from .._io import write_atomic
+
+    old = None
+    try:
+        old = pd.read_parquet(cache)
+        where = {(f, int(st)): i for i, (f, st) in enumerate(zip(old["folder"].tolist(), old[_STAMP].tolist()))}
+    except Exception:  # no cache yet, or one that cannot be read: read everything
+        where = {}
+    hits, fresh = [], []  # (position in folders, row of the cache) and (position, row read now)
+    for j, folder in enumerate(folders):
+        stamp = _stamp(folder, files)
+        i = where.get((folder.name, stamp))
+        if i is None:
+            fresh.append((j, {**read(folder), "folder": folder.name, _STAMP: stamp}))
+        else:
+            hits.append((j, i))
+    parts = []
+    if hits:
+        parts.append(old.iloc[[i for _, i in hits]].set_axis([j for j, _ in hits]))
+    if fresh:
+        parts.append(pd.DataFrame([r for _, r in fresh], index=[j for j, _ in fresh]))
+    frame = (pd.concat(parts) if len(parts) > 1 else parts[0] if parts else pd.DataFrame()).sort_index()
+    frame = frame.reset_index(drop=True)
+    if fresh or len(where) != len(folders):
+        try:
+            buf = io.BytesIO()
+            frame.to_parquet(buf, index=False)
+            cache.parent.mkdir(parents=True, exist_ok=True)
+            write_atomic(cache, buf.getvalue())
+        except (OSError, ValueError):  # a read-only cache folder: reading again next time is all it costs
+            pass
+    return frame.drop(columns=[_STAMP]) if _STAMP in frame else frame
+
+
+def scanned_index(folders: list[Path], root: Path, confined: bool):
+    """The index of an original-layout folder: :func:`scan_folder` of each design, cached between opens
+    (:func:`cached_folder_rows`)."""
+    return cached_folder_rows(folders, lambda folder: scan_folder(folder, root if confined else None),
+                              _SCANNED_FILES, scan_cache_path(root, confined))
 
 
 def _first_line(err: Exception) -> str:

@@ -72,6 +72,7 @@ class ColumnInfo:
     choices: list
     min: float | None
     max: float | None
+    listed: bool = True
 
 
 @dataclass(eq=False)
@@ -93,7 +94,8 @@ class ViewerState:
             if c.is_numeric and (v == v).any():
                 lo, hi = float(min(x for x in v if x == x)), float(max(x for x in v if x == x))
             out.append(ColumnInfo(c.key, c.label, c.kind, c.unit,
-                                  self.table.choices(c.key) if c.kind in ("choice", "count") else [], lo, hi))
+                                  self.table.choices(c.key) if c.kind in ("choice", "count", "parts") else [], lo, hi,
+                                  c.listed))
         return out
 
     @cached_property
@@ -109,6 +111,20 @@ class ViewerState:
         if r is None:
             raise HTTPException(404, f"no design named {name[:80]!r} in this dataset")
         return r
+
+
+def with_components(root: Path, index, folders=()):
+    """The index with what each design is made of (:mod:`~aircraftverse.viewer.components`) joined by folder
+    (``folders``: the dataset's design folder paths, where known)."""
+    from .components import component_frame
+    from .table import _folder
+
+    names = [_folder(f) for f in (index["folder"].tolist() if "folder" in index else [])]
+    parts = component_frame(root, [f for f in names if f], {p.name: p for p in folders})
+    if not len(parts):
+        return index
+    index = index.drop(columns=[c for c in parts.columns if c != "folder" and c in index])
+    return index.merge(parts, on="folder", how="left") if "folder" in index else index
 
 
 def _clean(value):
@@ -168,7 +184,8 @@ def create_app(root, *, predictions: bool = True, hosts=None) -> FastAPI:
 
     root = Path(root).resolve()
     dataset = Dataset(root, confined=True)
-    state = ViewerState(root, dataset, DesignTable.from_index(dataset.index), Predictor(predictions))
+    state = ViewerState(root, dataset, DesignTable.from_index(with_components(root, dataset.index, dataset.folders)),
+                        Predictor(predictions))
     assets = static_assets()
     app = FastAPI(title="AircraftVerse viewer", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.viewer = state

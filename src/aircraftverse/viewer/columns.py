@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Literal
 
-ColumnKind = Literal["text", "choice", "count", "number"]
+ColumnKind = Literal["text", "choice", "count", "number", "parts"]
 
 
 @dataclass(frozen=True)
@@ -14,13 +14,16 @@ class Column:
 
     ``key`` is the index column (the AircraftVerse ``output.json`` keys stay verbatim), ``kind`` says which
     filters apply: ``text`` (free-text search), ``choice`` (``key=VALUE``), ``count`` (``key=VALUE`` and
-    ``key_min`` / ``key_max``) and ``number`` (``key_min`` / ``key_max``).
+    ``key_min`` / ``key_max``), ``number`` (``key_min`` / ``key_max``) and ``parts`` (the names of a kind of
+    component a design has, e.g. its motors: ``key=NAME`` keeps the designs that have one of the names).
+    ``listed`` columns are shown in the list; the others are filters only.
     """
 
     key: str
     label: str
     kind: ColumnKind
     unit: str = ""
+    listed: bool = True
 
     @property
     def is_numeric(self) -> bool:
@@ -42,10 +45,17 @@ COLUMNS = (
     Column("Max_Speed", "max speed", "number", "m/s"),
     Column("Interferences", "interferences", "count"),
     Column("split", "split", "choice"),
+    # what a design is made of (viewer.components, read from the trees): filters only
+    Column("motor", "motor", "parts", listed=False),
+    Column("propeller", "propeller", "parts", listed=False),
+    Column("battery", "battery", "parts", listed=False),
+    Column("wing_profile", "wing profile", "parts", listed=False),
+    Column("arm_min_mm", "shortest arm", "number", "mm", listed=False),
+    Column("arm_max_mm", "longest arm", "number", "mm", listed=False),
 )
 COLUMN_BY_KEY = {c.key: c for c in COLUMNS}
-#: the sort keys: every column plus ``k`` (the dataset order, the default)
-SORT_KEYS = ("k", *COLUMN_BY_KEY)
+#: the sort keys: every listed column, plus ``k`` (the dataset order, the default)
+SORT_KEYS = ("k", *(c.key for c in COLUMNS if c.listed))
 
 
 @dataclass(frozen=True)

@@ -117,7 +117,7 @@ def parse_query(items: Iterable[tuple[str, str]]) -> DesignQuery:
                 raise QueryError(f"{name}: given more than once")
             if value.strip():  # an empty form field means no bound
                 bounds.setdefault(key, {})[side] = _finite(name, value)
-        elif name in COLUMN_BY_KEY and COLUMN_BY_KEY[name].kind in ("choice", "count"):
+        elif name in COLUMN_BY_KEY and COLUMN_BY_KEY[name].kind in ("choice", "count", "parts"):
             col = COLUMN_BY_KEY[name]
             picked.setdefault(name, []).append(_finite(name, value) if col.kind == "count" else value)
         else:
@@ -156,7 +156,10 @@ def matching(table: DesignTable, query: DesignQuery) -> np.ndarray:
                 mask &= v <= f.high
     for f in query.choices:
         v = table.values[f.key]
-        if v.dtype == object:  # text: a set lookup (np.isin would sort a mix of str and None)
+        if COLUMN_BY_KEY[f.key].kind == "parts":  # the design has at least one of the names
+            wanted = set(f.values)
+            mask &= np.fromiter((not wanted.isdisjoint(names) for names in v), dtype=bool, count=n)
+        elif v.dtype == object:  # text: a set lookup (np.isin would sort a mix of str and None)
             wanted = set(f.values)
             mask &= np.fromiter((x in wanted for x in v), dtype=bool, count=n)
         else:

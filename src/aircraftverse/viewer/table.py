@@ -9,7 +9,7 @@ from functools import cached_property
 import numpy as np
 
 from ..design.load import DESIGN_FOLDER, natural_key
-from .columns import COLUMNS, ROW_FIELDS, DesignRow
+from .columns import COLUMN_BY_KEY, COLUMNS, ROW_FIELDS, DesignRow
 
 _INT_FIELDS = ("k", "n_propellers", "n_wings", "n_batteries", "Interferences")
 
@@ -26,6 +26,26 @@ def _number(value) -> float | None:
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) else None
+
+
+class SortKeys(dict):
+    """``{column: float64 sort key}``, each computed when a list is first sorted by that column (text columns
+    rank their distinct values in natural order, which costs time on a large dataset: not at startup)."""
+
+    def __init__(self, values: dict[str, np.ndarray]):
+        super().__init__()
+        self._values = values
+
+    def __missing__(self, key: str) -> np.ndarray:
+        if key in COLUMN_BY_KEY and COLUMN_BY_KEY[key].kind == "parts":
+            raise KeyError(key)
+        arr = self._values[key]
+        if arr.dtype == object:
+            present = sorted({v for v in arr if v is not None}, key=natural_key)
+            rank = {v: float(i) for i, v in enumerate(present)}
+            arr = np.array([rank.get(v, np.nan) for v in arr], dtype=float)
+        self[key] = arr
+        return arr
 
 
 @dataclass(eq=False)
@@ -65,18 +85,14 @@ class DesignTable:
             if col.key in values:
                 continue
             raw = _column(df, col.key, n)
+            if col.kind == "parts":  # a tuple of names per design (none where unknown)
+                values[col.key] = _tuples(raw)
+                continue
             if col.is_numeric:
                 values[col.key] = np.array([_number(v) for v in raw], dtype=float)
             else:
                 values[col.key] = np.array([_text(v) for v in raw], dtype=object)
-        sort_keys = {}
-        for key, arr in values.items():
-            if arr.dtype == object:
-                present = sorted({v for v in arr if v is not None}, key=natural_key)
-                rank = {v: float(i) for i, v in enumerate(present)}
-                sort_keys[key] = np.array([rank.get(v, np.nan) for v in arr], dtype=float)
-            else:
-                sort_keys[key] = arr
+        sort_keys = SortKeys(values)
         table = cls(values, sort_keys)
         for r, (name, folder) in enumerate(zip(names, folders)):
             table.position.setdefault(name, r)
@@ -121,10 +137,20 @@ class DesignTable:
     def choices(self, key: str) -> list:
         """The distinct values of a column, in the column's order (None left out)."""
         arr = self.values[key]
+        if COLUMN_BY_KEY[key].kind == "parts":
+            return sorted({name for names in arr for name in names}, key=natural_key)
         present = {v for v in arr.tolist() if v is not None and not (isinstance(v, float) and math.isnan(v))}
         if arr.dtype == object:
             return sorted(present, key=natural_key)
         return sorted(int(v) if float(v).is_integer() else v for v in present)
+
+
+def _tuples(raw) -> np.ndarray:
+    """A column of name lists (from a DataFrame: lists, arrays, or None) as an object array of tuples."""
+    out = np.empty(len(raw), dtype=object)
+    for i, v in enumerate(raw):
+        out[i] = tuple(str(x) for x in v) if v is not None and not isinstance(v, (float, str)) else ()
+    return out
 
 
 def _column(df, key: str, n: int) -> list:

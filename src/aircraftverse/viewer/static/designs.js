@@ -36,7 +36,7 @@
   function formKeys() {
     const keys = ["q"];
     for (const c of columns) {
-      if (c.kind === "choice") keys.push(c.key);
+      if (c.kind === "choice" || c.kind === "parts" || c.kind === "count") keys.push(c.key);
       if (c.kind === "count" || c.kind === "number") keys.push(c.key + "_min", c.key + "_max");
     }
     return keys;
@@ -50,7 +50,7 @@
     if (q) p.set("q", q);
     for (const node of form.querySelectorAll("[data-key]")) {
       if (node.tagName === "SELECT") {
-        for (const opt of node.selectedOptions) p.append(node.dataset.key, opt.value);
+        for (const opt of node.selectedOptions) if (opt.value !== "") p.append(node.dataset.key, opt.value);
       } else if (node.value.trim() !== "") {
         p.set(node.dataset.key + "_" + node.dataset.side, node.value.trim());
       }
@@ -65,6 +65,7 @@
       if (node.tagName === "SELECT") {
         const wanted = new Set(p.getAll(node.dataset.key));
         for (const opt of node.options) opt.selected = wanted.has(opt.value);
+        if (!node.multiple && !wanted.size) node.value = "";
       } else {
         node.value = p.get(node.dataset.key + "_" + node.dataset.side) || "";
       }
@@ -78,12 +79,15 @@
     for (const c of columns) {
       if (c.key === "name") continue;
       const label = c.label + (c.unit ? " [" + c.unit + "]" : "");
-      if (c.kind === "choice") {
+      if (c.kind === "choice" || c.kind === "parts") {
+        if (!c.choices.length) continue;  // e.g. no design has a wing: nothing to choose
+        const hint = c.kind === "parts" ? "designs that have any of the chosen (ctrl/shift-click for several)"
+          : "ctrl/shift-click to choose several";
         const select = el("select", { multiple: true, size: Math.min(4, Math.max(2, c.choices.length)),
-          "data-key": c.key, id: "f-" + c.key, title: "ctrl/shift-click to choose several" },
+          "data-key": c.key, id: "f-" + c.key, title: hint },
           c.choices.map((v) => el("option", { value: v, text: v })));
         select.addEventListener("change", () => go(fromForm()));
-        form.append(el("div", { class: "f" }, [el("label", { for: "f-" + c.key, text: label }), select]));
+        form.append(el("div", { class: "f" + (c.listed ? "" : " part") }, [el("label", { for: "f-" + c.key, text: label }), select]));
       } else {
         const hint = c.min === null ? "" : AV.fmt(c.min) + " … " + AV.fmt(c.max);
         const box = (side) => {
@@ -92,7 +96,14 @@
           input.addEventListener("change", () => go(fromForm()));
           return input;
         };
-        form.append(el("div", { class: "f" }, [el("label", { text: label }), el("span", {}, [box("min"), " \u2013 ", box("max")])]));
+        const parts = [box("min"), " \u2013 ", box("max")];
+        if (c.kind === "count") {  // an exact count too (wings = 2)
+          const exact = el("select", { "data-key": c.key, id: "f-" + c.key + "-eq", title: "exactly" },
+            [el("option", { value: "", text: "= any" }), ...c.choices.map((v) => el("option", { value: v, text: "= " + v }))]);
+          exact.addEventListener("change", () => go(fromForm()));
+          parts.push(" ", exact);
+        }
+        form.append(el("div", { class: "f" + (c.listed ? "" : " part") }, [el("label", { text: label }), el("span", {}, parts)]));
       }
     }
     document.getElementById("q").addEventListener("input", () => {
@@ -105,7 +116,7 @@
   function buildHeader() {
     head.append(el("th", { class: "pick-col", text: "" }));
     head.append(el("th", { class: "thumb-col", text: "" }));
-    for (const c of columns) {
+    for (const c of columns.filter((x) => x.listed)) {
       const th = el("th", { "data-key": c.key, title: "sort by " + c.label,
         text: c.label + (c.unit ? " [" + c.unit + "]" : "") });
       th.addEventListener("click", () => {
@@ -125,7 +136,7 @@
     box.textContent = "";
     const p = params();
     for (const c of columns) {
-      if (c.kind !== "count") continue;
+      if (c.kind !== "count" || p.getAll(c.key).length < 2) continue;  // one value: its select shows it
       for (const v of p.getAll(c.key)) {
         const remove = el("button", { type: "button", title: "remove", text: "\u00d7" });
         remove.addEventListener("click", () => {
@@ -156,7 +167,7 @@
       tr.append(el("td", { class: "pick" }, pick));
       tr.append(el("td", { class: "thumb" }, el("img", { loading: "lazy", alt: "", width: 40, height: 40,
         src: "/thumbs/" + encodeURIComponent(row.name) + ".svg" })));
-      for (const c of columns) {
+      for (const c of columns.filter((x) => x.listed)) {
         const value = row[c.key];
         if (c.key === "name") {
           tr.append(el("td", { class: "name", title: row.name }, el("a", { href: AV.designURL(row.name, listQuery), text: row.name })));
