@@ -313,3 +313,25 @@ def test_component_and_exact_count_filters_in_the_form(browser, browser_url, cli
         "s.dispatchEvent(new Event('change'))", str(wings))
     wait(browser, lambda d: f"n_wings={wings}" in d.current_url and all(
         r["n_wings"] == str(wings) for r in rows(d)), what="the exact wing count")
+
+
+def test_design_page_view_is_kept_in_the_link(browser, browser_url, client):
+    listing = client.get("/api/designs", params={"limit": 1000}).json()["rows"]
+    name = next(r["name"] for r in listing if r["status"] == "ok")
+    browser.get(browser_url + "design/" + name)
+    wait(browser, lambda d: data(d, "view") == "ready" and data(d, "trims"), what="a design that trims")
+    browser.find_element(By.CSS_SELECTOR, "#views button[data-view=side]").click()
+    wait(browser, lambda d: data(d, "camera") == "side", what="the side view")
+    select = browser.find_element(By.ID, "trim-column")
+    browser.execute_script("arguments[0].value = '8'; arguments[0].dispatchEvent(new Event('change'))", select)
+    browser.find_element(By.ID, "show-points").click()
+    wait(browser, lambda d: "points=1" in d.current_url and "view=side" in d.current_url, what="the view in the URL")
+    shared = browser.current_url
+    assert "trims=total_power" in shared
+    browser.get("about:blank")
+    browser.get(shared)
+    wait(browser, lambda d: data(d, "view") == "ready", what="the shared view")
+    eye = browser.execute_script("return document.getElementById('view3d').layout.scene.camera.eye")
+    assert eye["x"] == 0 and eye["y"] < -1
+    assert browser.execute_script("return document.getElementById('trims').data[0].name") == "total_power"
+    assert browser.find_element(By.ID, "show-points").is_selected()

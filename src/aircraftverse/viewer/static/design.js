@@ -15,12 +15,27 @@
 
   function mark(key, value) { document.body.dataset[key] = String(value); }
 
+  // the page's own view (camera preset, trims column, point cloud on) lives in the URL's fragment, so a link
+  // shows the same view; the query stays the list's (it goes to the neighbours API as it is)
+  const viewState = new URLSearchParams(location.hash.slice(1));
+  function keepView(key, value) {
+    if (value === null || value === undefined || value === "") viewState.delete(key); else viewState.set(key, value);
+    history.replaceState(null, "", location.pathname + location.search + (viewState.toString() ? "#" + viewState : ""));
+    for (const which of ["prev", "next"]) {  // stepping through the list keeps the view
+      const a = document.getElementById(which);
+      if (a.href) a.href = a.href.split("#")[0] + location.hash;
+    }
+  }
+
   function navigation(nb) {
     const pos = document.getElementById("position");
     pos.textContent = nb.position === null ? "not in the current list" : (nb.position + 1) + " of " + nb.total;
     for (const which of ["prev", "next"]) {
       const a = document.getElementById(which);
-      if (nb[which]) { a.href = AV.designURL(nb[which], listQuery); a.classList.remove("muted"); a.title = nb[which]; }
+      if (nb[which]) {
+        a.href = AV.designURL(nb[which], listQuery) + location.hash;
+        a.classList.remove("muted"); a.title = nb[which];
+      }
       else a.removeAttribute("href");
     }
   }
@@ -107,7 +122,8 @@
     }
     const t = detail.trims;
     t.columns.forEach((c, i) => select.append(el("option", { value: i, text: c.name + (c.unit === "-" ? "" : " [" + c.unit + "]") })));
-    const start = t.columns.findIndex((c) => c.name === "distance");
+    const wanted = t.columns.findIndex((c) => c.name === viewState.get("trims"));
+    const start = wanted >= 0 ? wanted : t.columns.findIndex((c) => c.name === "distance");
     select.value = String(Math.max(0, start));
     const trimmed = t.trimmed.filter(Boolean).length;
     note.textContent = trimmed ? trimmed + " of " + t.trimmed.length + " speeds trimmed"
@@ -130,7 +146,7 @@
       { margin: { l: 60, r: 10, t: 10, b: 45 }, xaxis: { title: { text: "speed [m/s]" } }, yaxis: { title: { text: c.name + unit } } },
       AV.plotConfig).then(() => mark("trims", c.values.filter((v) => v !== null).length));
     };
-    select.addEventListener("change", draw);
+    select.addEventListener("change", () => { keepView("trims", t.columns[+select.value].name); draw(); });
     draw();
   }
 
@@ -199,6 +215,7 @@
     const camera = JSON.parse(JSON.stringify(CAMERAS[which] || CAMERAS.iso));
     layout.scene.camera = camera;
     if (view.div.data) await Plotly.relayout(view.div, { "scene.camera": camera, "scene.aspectmode": "data" });
+    keepView("view", which === "fit" ? null : which);
     mark("camera", which);
   }
 
@@ -247,8 +264,13 @@
     document.getElementById("show-mesh").addEventListener("change", draw);
     showPoints.addEventListener("change", async () => {
       try { if (showPoints.checked) await loadPoints(); } catch (err) { note.textContent = err.message; showPoints.checked = false; }
+      keepView("points", showPoints.checked ? "1" : null);
       draw();
     });
+    if (CAMERAS[viewState.get("view")]) layout.scene.camera = JSON.parse(JSON.stringify(CAMERAS[viewState.get("view")]));
+    if (viewState.get("points") === "1") {
+      try { await loadPoints(); showPoints.checked = true; } catch (err) { /* said below, where the view is drawn */ }
+    }
     const stl = fileState["cadfile.stl"];
     // the part split (server side, re-placed parts) is asked for together with the STL, so that one draw
     // usually suffices; a slow answer only recolours a view that is already there
