@@ -6,7 +6,8 @@ path) in fresh processes, each with one library told to take other code paths th
 No hashes recorded on another machine are needed: every variant is compared with this machine's default run.
 
 * OpenBLAS kernels (``OPENBLAS_CORETYPE``: Prescott, Sandybridge, Haswell, and SkylakeX where the CPU has
-  AVX-512) and numpy's baseline SIMD loops (``NPY_DISABLE_CPU_FEATURES``): every file byte-identical.
+  AVX-512) and numpy's baseline SIMD loops (``NPY_DISABLE_CPU_FEATURES``): every file byte-identical, and so
+  are the tabular features of 300 generated designs and the shipped predictors' values.
 * glibc's libm without its FMA routines (as on a CPU without FMA): the last bit of a sine or an exponential
   differs, so ``Geom.stp`` and ``output.json`` may differ in their last digits; every number in every file must
   agree to 1e-9 relative (absolute below 1; ``Geom.stp``'s B-spline control points to 1e-7), and every file must
@@ -50,7 +51,9 @@ def test_other_blas_kernels_give_the_same_bytes(runs, variant):
     base, results = runs
     if variant not in results:
         pytest.skip(f"this CPU cannot run {variant}")
-    assert len(base["cases"]) >= 19 and all(len(c) >= 2 for c in base["cases"].values())
+    assert len(base["cases"]) >= 19 and all(len(c) >= 2 for name, c in base["cases"].items()
+                                            if not name.startswith(("features", "predictions")))
+    assert "features" in base["cases"]
     diff = po.differences(base, results[variant])
     assert not diff, f"{variant} (BLAS {results[variant]['blas']}): {len(diff)} file(s) differ: {diff[:10]}"
 

@@ -40,6 +40,9 @@ SEED = 0
 #: family left the choice of trim to rounding before issue #25; 175's hover time moved 5 % with the kernel)
 GENERATED_K = tuple(range(1, 13)) + (56, 57, 62, 64, 71, 175, 177)
 REFERENCE_DESIGNS = ("design_1", "design_12")
+#: generated designs of seed 0 whose tabular features are compared (k = 126 is one whose trim-root slack moved
+#: with the BLAS kernel while the features used numpy's BLAS products)
+FEATURE_K = tuple(range(1, 301))
 POINTS = 1000
 
 #: OpenBLAS kernels and the /proc/cpuinfo flags a CPU needs to run them
@@ -115,6 +118,22 @@ def worker(with_bytes: bool = False) -> dict:
                        turns=True)
         cases["swri_8prop_fly"] = {"trims.npy": keep(npy_bytes(report.trims_array())),
                                    "output.json": keep(json.dumps(report.output_json()).encode())}
+    # the surrogate's inputs and outputs: the feature rows of more generated designs (the trim-root features once
+    # moved with the kernel), and with ../shared the shipped predictors' values for the reference designs
+    from aircraftverse.learn.features import feature_matrix
+
+    rows = feature_matrix([(gen.design(SEED, k), None) for k in FEATURE_K], catalog)
+    cases["features"] = {"features.npy": keep(npy_bytes(rows))}
+    if ref.is_dir():
+        from aircraftverse.learn.data import read_design_inputs
+        from aircraftverse.learn.predict import predict_designs
+
+        folders = [ref / name for name in REFERENCE_DESIGNS]
+        cases["features_reference"] = {"features.npy": keep(npy_bytes(
+            read_design_inputs(folders, catalog, tokens=False).features))}
+        frame = predict_designs(folders)
+        values = {c: [float(v) for v in frame[c]] for c in frame.columns if c != "design"}
+        cases["predictions_reference"] = {"predictions.json": keep(json.dumps(values, sort_keys=True).encode())}
     blas = sorted({str(i.get("architecture")) for i in threadpoolctl.threadpool_info() if i.get("user_api") == "blas"})
     return {"blas": ",".join(blas), "cases": cases}
 

@@ -45,6 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _linalg as la
+
 from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
 from ..errors import GeometryBuildError
 from ..geometry.massprops import DEFAULT_MATERIALS as _GEOMETRY_MATERIALS
@@ -482,12 +484,12 @@ def _centroid_m(part) -> np.ndarray:
     """A part's centre of mass in the CAD frame [m]: the centroid of its shape (:func:`_local_shape`; the
     fuselage shell in closed form), placed by the part's frame."""
     if part.kind == "fuselage":
-        return (part.frame.origin + part.frame.matrix @ fuselage_centroid_mm(part.dims)) * 1e-3
+        return (part.frame.origin + la.matmul(part.frame.matrix, fuselage_centroid_mm(part.dims))) * 1e-3
     if part.kind == "motor":
         return _motor_centroid_m(part)
     if part.kind not in _SHAPED_KINDS:
         return part.frame.origin * 1e-3
-    return (part.frame.origin + part.frame.matrix @ _local_shape(part)[1]) * 1e-3
+    return (part.frame.origin + la.matmul(part.frame.matrix, _local_shape(part)[1])) * 1e-3
 
 
 #: volume of the geometry stage's faceted fuselage mesh / that of the smooth shape (1.4-2.3 % less; fitted) [-]
@@ -520,7 +522,7 @@ def _motor_centroid_m(part) -> np.ndarray:
     vol = sum(v for v, _z in pieces)
     z = sum(v * z for v, z in pieces) / vol if vol > 0 else 0.0
     axis = np.asarray(part.info["thrust_axis"], dtype=float)
-    axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
+    axis = axis / max(la.norm(axis), 1e-12)
     return (part.frame.origin + z * axis) * 1e-3
 
 
@@ -545,19 +547,19 @@ def _discs_intersect(c1, n1, r1, c2, n2, r2, gap) -> bool:
     """Whether two thin discs meet (parallel ones when within ``gap`` of each other axially)."""
     d = c2 - c1
     u = np.cross(n1, n2)
-    s = float(np.linalg.norm(u))
+    s = la.norm(u)
     if s < 1e-6:
-        axial = abs(float(np.dot(n1, d)))
-        radial = float(np.linalg.norm(d - np.dot(n1, d) * n1))
+        axial = abs(la.dot(n1, d))
+        radial = la.norm(d - la.dot(n1, d) * n1)
         return axial <= gap and radial < r1 + r2
     u = u / s
-    dot = float(np.dot(n1, n2))
-    s1, s2 = float(np.dot(n1, c1)), float(np.dot(n2, c2))
+    dot = la.dot(n1, n2)
+    s1, s2 = la.dot(n1, c1), la.dot(n2, c2)
     p0 = ((s1 - s2 * dot) * n1 + (s2 - s1 * dot) * n2) / (1.0 - dot * dot)
     spans = []
     for c, r in ((c1, r1), (c2, r2)):
-        t = float(np.dot(u, c - p0))
-        dist = float(np.linalg.norm(c - p0 - t * u))
+        t = la.dot(u, c - p0)
+        dist = la.norm(c - p0 - t * u)
         if dist >= r:
             return False
         h = math.sqrt(r * r - dist * dist)
@@ -937,7 +939,7 @@ def _cg_inertia_drag(f: dict, d: _Design) -> None:
     msum = float(np.sum(masses))
     d.cg = cg = np.sum(np.array(masses)[:, None] * np.array(points), axis=0) / msum if msum > 0 else np.zeros(3)
     rel = np.array(points) - cg
-    d.inertia = np.array(masses) @ (np.sum(rel**2, axis=1)[:, None] - rel**2)  # (Ixx, Iyy, Izz) of point masses
+    d.inertia = la.matmul(np.array(masses), np.sum(rel**2, axis=1)[:, None] - rel**2)  # (Ixx, Iyy, Izz) of point masses
     f["inertia_xx_kg_m2"], f["inertia_yy_kg_m2"], f["inertia_zz_kg_m2"] = (float(v) for v in d.inertia)
     d.drag_areas, d.drag_centre = _body_drag(asm, cg)
     f["body_drag_area_x_m2"], f["body_drag_area_y_m2"], f["body_drag_area_z_m2"] = (float(v) for v in d.drag_areas)
@@ -957,7 +959,7 @@ def _interference_proxies(f: dict, d: _Design) -> None:
     overlaps, clearance = 0, NO_NEIGHBOUR_M
     for i in range(n_pu):
         for j in range(i + 1, n_pu):
-            gap = float(np.linalg.norm(centres[j] - centres[i])) - radii[i] - radii[j]
+            gap = la.norm(centres[j] - centres[i]) - radii[i] - radii[j]
             clearance = min(clearance, gap)
             if gap < 0 and _discs_intersect(centres[i], eff[i], radii[i], centres[j], eff[j], radii[j],
                                             0.5 * (hubs[i] + hubs[j])):
@@ -1264,7 +1266,7 @@ def _lift_rolls_rad(axes, t_cap) -> tuple:
         return ()
     psi = np.radians(_ROLL_SEARCH_DEG)
     up = np.stack([np.zeros_like(psi), -np.sin(psi), -np.cos(psi)], axis=1)   # "up" in the body at roll psi
-    lift = (np.clip(up @ np.asarray(axes, dtype=float).T, 0.0, None) * np.asarray(t_cap)[None, :]).sum(axis=1)
+    lift = (np.clip(la.matmul(up, np.asarray(axes, dtype=float).T), 0.0, None) * np.asarray(t_cap)[None, :]).sum(axis=1)
     k = int(np.argmax(lift))
     if not lift[k] > _ROLL_GAIN * float(lift[len(psi) // 2]):
         return ()
@@ -1419,7 +1421,7 @@ def _trim_grid(weight, arms, axes, spin, q_per_t, tables, asm, catalog, cg, drag
         cols.append(np.concatenate([f1 - f0, m1 - m0], axis=2).transpose(0, 2, 1))
     a_all = np.ascontiguousarray(np.concatenate(cols, axis=2))
     r_all = -np.concatenate([fixed, mom], axis=1)
-    v_axial = np.clip(u @ axes.T, 0.0, None)
+    v_axial = np.clip(la.matmul(u, axes.T), 0.0, None)
     rotor_caps = np.stack([tb.cap_at(v_axial[:, i]) for i, tb in enumerate(tables)], axis=1)
     roll_cap = np.where(rolled, 2.0 * hr, 0.0)[:, None][:, : roll_col.shape[2]]
     caps = np.concatenate([rotor_caps, (2.0 * h)[:, None], roll_cap, np.ones((n_g, len(wings)))], axis=1)
