@@ -335,3 +335,25 @@ def test_design_page_view_is_kept_in_the_link(browser, browser_url, client):
     assert eye["x"] == 0 and eye["y"] < -1
     assert browser.execute_script("return document.getElementById('trims').data[0].name") == "total_power"
     assert browser.find_element(By.ID, "show-points").is_selected()
+
+
+def test_dataset_lasso_becomes_a_list_filter(browser, browser_url, client):
+    browser.get(browser_url + "dataset")
+    wait(browser, lambda d: data(d, "plots") == "6", what="the dataset plots")
+    # a lasso around every design (a big square, drawn as many points as a hand would)
+    browser.execute_script(
+        "const gd = document.getElementById('scatter-Mass-Max_Speed'), xs = [], ys = [];"
+        "for (let i = 0; i < 200; i++) { const t = i / 200 * 4; const s = t % 1;"
+        "  const c = [[-1 + 1e3 * s, -1], [1e3, -1 + 1e3 * s], [1e3 - 1e3 * s, 1e3], [-1, 1e3 - 1e3 * s]][Math.floor(t)];"
+        "  xs.push(c[0]); ys.push(c[1]); }"
+        "gd.emit('plotly_selected', {lassoPoints: {x: xs, y: ys}, points: gd.data[0].x.map(() => ({}))})")
+    link = wait(browser, lambda d: d.find_elements(By.ID, "picked-link"), what="the lasso link")[0]
+    href = link.get_attribute("href")
+    assert "lasso=Mass%2CMax_Speed%2C" in href and len(parse_qs(urlsplit(href).query)["lasso"][0].split(",")) <= 2 + 128
+    link.click()
+    shown = client.get("/api/stats").json()["shown"]
+    wait(browser, list_ready(browser, "lasso="), what="the list inside the lasso")
+    assert browser.find_element(By.ID, "lasso-chip").text.startswith("inside a lasso on mass")
+    assert len(rows(browser)) == shown
+    browser.find_element(By.CSS_SELECTOR, "#lasso-chip button").click()
+    wait(browser, lambda d: "lasso" not in d.current_url, what="the lasso removed")

@@ -166,3 +166,17 @@ def test_component_filters(table):
     assert arms == {k for k in range(10, 21) if k % 10}
     with pytest.raises(QueryError, match="sort: unknown column 'motor'"):
         _q(sort="motor")
+
+
+def test_lasso_keeps_the_points_inside_its_polygon(table):
+    # Mass = 1 + k/10, Max_Distance = 10 k (Mass missing where k % 10 == 0): a triangle whose hypotenuse
+    # y = 160 (x - 1) = 16 k passes above every point, cut at x = 3.45 (k = 24.5)
+    q = _q(lasso="Mass,Max_Distance,1.0,0,3.45,0,3.45,392", limit=1000)
+    got = {r.k for r in run_query(table, q).rows}
+    assert got == {k for k in range(1, 25) if k % 10}
+    below = _q(lasso="Mass,Max_Distance,1.0,0,3.45,0,3.45,40", limit=1000)  # hypotenuse y = 16.3 (x-1): below all
+    assert run_query(table, below).total == 0
+    for bad in ("Mass,Max_Distance,1,2", "name,Mass,0,0,1,0,1,1", "Mass,Hover_Time,0,0,1,0,nan,1",
+                "Mass,Hover_Time," + ",".join(["1"] * 402)):
+        with pytest.raises(QueryError, match="lasso"):
+            _q(lasso=bad)

@@ -16,7 +16,10 @@ DEFAULT_LIMIT = 50
 MAX_LIMIT = 1000
 MAX_OFFSET = 10**9
 MAX_TEXT = 200
-_SCALARS = ("sort", "order", "q", "limit", "offset")
+_SCALARS = ("sort", "order", "q", "limit", "offset", "lasso")
+#: a lasso selection's polygon may have at most this many corners (the page thins a hand-drawn one to 64)
+MAX_LASSO_POINTS = 200
+MAX_LASSO_TEXT = 8000
 
 
 class QueryError(AircraftVerseError):
@@ -51,6 +54,17 @@ class DesignQuery:
     choices: tuple[ChoiceFilter, ...] = ()
     limit: int = DEFAULT_LIMIT
     offset: int = 0
+    lasso: "LassoFilter | None" = None
+
+
+@dataclass(frozen=True)
+class LassoFilter:
+    """The designs whose (``x_key``, ``y_key``) point lies inside a polygon (a lasso drawn on a scatter)."""
+
+    x_key: str
+    y_key: str
+    xs: tuple[float, ...]
+    ys: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -93,6 +107,35 @@ def _finite(name: str, text: str) -> float:
     return value
 
 
+def _lasso(text: str) -> LassoFilter:
+    """``XCOL,YCOL,x1,y1,x2,y2,...`` (three corners or more) → :class:`LassoFilter`."""
+    parts = text.split(",")
+    if len(parts) < 8 or len(parts) % 2:
+        raise QueryError("lasso: expected XCOL,YCOL and three or more x,y corners, e.g. "
+                         "lasso=Mass,Hover_Time,1,0,5,0,5,100")
+    x_key, y_key = parts[0], parts[1]
+    for key in (x_key, y_key):
+        if key not in COLUMN_BY_KEY or not COLUMN_BY_KEY[key].is_numeric:
+            raise QueryError(f"lasso: {key[:40]!r} is not a numeric column")
+    numbers = [_finite("lasso", t) for t in parts[2:]]
+    if len(numbers) // 2 > MAX_LASSO_POINTS:
+        raise QueryError(f"lasso: at most {MAX_LASSO_POINTS} corners, got {len(numbers) // 2}")
+    return LassoFilter(x_key, y_key, tuple(numbers[0::2]), tuple(numbers[1::2]))
+
+
+def inside_polygon(x: np.ndarray, y: np.ndarray, xs, ys) -> np.ndarray:
+    """Whether each point (x, y) lies inside the polygon of corners (xs, ys) (even-odd rule; NaN: outside)."""
+    inside = np.zeros(len(x), dtype=bool)
+    n = len(xs)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for i in range(n):
+            x1, y1, x2, y2 = xs[i], ys[i], xs[(i + 1) % n], ys[(i + 1) % n]
+            crosses = (y1 > y) != (y2 > y)
+            at_x = x1 + (y - y1) * (x2 - x1) / (y2 - y1) if y2 != y1 else np.full(len(x), np.inf)
+            inside ^= crosses & (x < at_x)
+    return inside
+
+
 def parse_query(items: Iterable[tuple[str, str]]) -> DesignQuery:
     """Parse ``(name, value)`` URL parameters (repeatable ``col=VALUE``) into a :class:`DesignQuery`.
 
@@ -105,8 +148,9 @@ def parse_query(items: Iterable[tuple[str, str]]) -> DesignQuery:
     bounds: dict[str, dict[str, float]] = {}
     picked: dict[str, list] = {}
     for name, value in items:
-        if len(value) > MAX_TEXT:
-            raise QueryError(f"{name[:40]}: value longer than {MAX_TEXT} characters")
+        longest = MAX_LASSO_TEXT if name == "lasso" else MAX_TEXT
+        if len(value) > longest:
+            raise QueryError(f"{name[:40]}: value longer than {longest} characters")
         if name in _SCALARS:
             if name in scalars:
                 raise QueryError(f"{name}: given more than once")
@@ -122,7 +166,7 @@ def parse_query(items: Iterable[tuple[str, str]]) -> DesignQuery:
             picked.setdefault(name, []).append(_finite(name, value) if col.kind == "count" else value)
         else:
             filters = ", ".join(f"{c.key}_min/_max" if c.kind == "number" else c.key for c in COLUMNS[1:])
-            raise QueryError(f"unknown parameter {name[:40]!r}; expected sort, order, q, limit, offset or a "
+            raise QueryError(f"unknown parameter {name[:40]!r}; expected sort, order, q, limit, offset, lasso or a "
                              f"filter: {filters}")
     sort = scalars.get("sort", "k") or "k"
     if sort not in SORT_KEYS:
@@ -135,8 +179,9 @@ def parse_query(items: Iterable[tuple[str, str]]) -> DesignQuery:
         if "min" in b and "max" in b and b["min"] > b["max"]:
             raise QueryError(f"{key}_min ({b['min']:g}) is above {key}_max ({b['max']:g})")
         ranges.append(RangeFilter(key, b.get("min"), b.get("max")))
+    lasso = _lasso(scalars["lasso"]) if scalars.get("lasso") else None
     return DesignQuery(
-        sort=sort, order=order, terms=tuple(scalars.get("q", "").lower().split()), ranges=tuple(ranges),
+        lasso=lasso, sort=sort, order=order, terms=tuple(scalars.get("q", "").lower().split()), ranges=tuple(ranges),
         choices=tuple(ChoiceFilter(k, tuple(v)) for k, v in picked.items()),
         limit=_integer("limit", scalars["limit"], 1, MAX_LIMIT) if scalars.get("limit") else DEFAULT_LIMIT,
         offset=_integer("offset", scalars["offset"], 0, MAX_OFFSET) if scalars.get("offset") else 0,
@@ -164,6 +209,9 @@ def matching(table: DesignTable, query: DesignQuery) -> np.ndarray:
             mask &= np.fromiter((x in wanted for x in v), dtype=bool, count=n)
         else:
             mask &= np.isin(v, np.array(f.values, dtype=float))
+    if query.lasso is not None:
+        f = query.lasso
+        mask &= inside_polygon(table.values[f.x_key], table.values[f.y_key], f.xs, f.ys)
     if query.terms:
         lowered = table.lowered
         for term in query.terms:

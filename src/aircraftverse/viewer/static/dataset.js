@@ -1,5 +1,5 @@
 // The dataset page: propeller and wing counts and the four metric scatters, coloured by any metric; a click on a
-// point opens the design, a box selection lists the designs inside it.
+// point opens the design, a box or lasso selection lists the designs inside it.
 "use strict";
 (function () {
   const el = AV.el;
@@ -38,7 +38,7 @@
         yaxis: { title: { text: "designs" } } }, AV.plotConfig));
     }
     const scatters = [];
-    const config = Object.assign({}, AV.plotConfig, { modeBarButtonsToAdd: ["select2d"] });
+    const config = Object.assign({}, AV.plotConfig, { modeBarButtonsToAdd: ["select2d", "lasso2d"] });
     const many = s.names.length > 2000;
     const type = s.names.length > 5000 ? "scattergl" : "scatter";
     function trace(xk, yk) {
@@ -66,11 +66,20 @@
         div.on("plotly_selected", (ev) => {
           const box = document.getElementById("picked");
           box.textContent = "";
-          if (!ev || !ev.range) return;  // a lasso has no ranges: only boxes become list filters
+          if (!ev || (!ev.range && !ev.lassoPoints)) return;
           const q = new URLSearchParams();
-          const [x0, x1] = ev.range.x, [y0, y1] = ev.range.y;
-          q.set(xk + "_min", String(Math.min(x0, x1))); q.set(xk + "_max", String(Math.max(x0, x1)));
-          q.set(yk + "_min", String(Math.min(y0, y1))); q.set(yk + "_max", String(Math.max(y0, y1)));
+          if (ev.range) {  // a box: two ranges
+            const [x0, x1] = ev.range.x, [y0, y1] = ev.range.y;
+            q.set(xk + "_min", String(Math.min(x0, x1))); q.set(xk + "_max", String(Math.max(x0, x1)));
+            q.set(yk + "_min", String(Math.min(y0, y1))); q.set(yk + "_max", String(Math.max(y0, y1)));
+          } else {  // a lasso: its polygon, thinned to at most 64 corners
+            const xs = ev.lassoPoints.x, ys = ev.lassoPoints.y;
+            const step = Math.max(1, Math.ceil(xs.length / 64));
+            const corners = [];
+            for (let i = 0; i < xs.length; i += step) corners.push(+xs[i].toPrecision(6), +ys[i].toPrecision(6));
+            if (corners.length < 6) return;
+            q.set("lasso", [xk, yk, ...corners].join(","));
+          }
           if (flying.checked) q.set("status", "ok");
           const n = ev.points ? ev.points.length : 0;
           box.append(el("a", { id: "picked-link", href: "/?" + q.toString(), text: "list the " + n + " selected designs" }));

@@ -135,6 +135,13 @@
     const box = document.getElementById("chips");
     box.textContent = "";
     const p = params();
+    if (p.get("lasso")) {  // a lasso drawn on a dataset scatter
+      const [xk, yk] = p.get("lasso").split(",");
+      const label = (key) => (columns.find((c) => c.key === key) || { label: key }).label;
+      const remove = el("button", { type: "button", title: "remove", text: "\u00d7" });
+      remove.addEventListener("click", () => { const q = params(); q.delete("lasso"); q.delete("offset"); go(q); });
+      box.append(el("span", { class: "chip", id: "lasso-chip" }, ["inside a lasso on " + label(xk) + " \u00d7 " + label(yk) + " ", remove]));
+    }
     for (const c of columns) {
       if (c.kind !== "count" || p.getAll(c.key).length < 2) continue;  // one value: its select shows it
       for (const v of p.getAll(c.key)) {
