@@ -344,7 +344,8 @@ def test_dataset_lasso_becomes_a_list_filter(browser, browser_url, client):
     browser.execute_script(
         "const gd = document.getElementById('scatter-Mass-Max_Speed'), xs = [], ys = [];"
         "for (let i = 0; i < 200; i++) { const t = i / 200 * 4; const s = t % 1;"
-        "  const c = [[-1 + 1e3 * s, -1], [1e3, -1 + 1e3 * s], [1e3 - 1e3 * s, 1e3], [-1, 1e3 - 1e3 * s]][Math.floor(t)];"
+        "  const c = [[-1 + 1e3 * s, -1], [1e3, -1 + 1e3 * s], [1e3 - 1e3 * s, 1e3],"
+        "             [-1, 1e3 - 1e3 * s]][Math.floor(t)];"
         "  xs.push(c[0]); ys.push(c[1]); }"
         "gd.emit('plotly_selected', {lassoPoints: {x: xs, y: ys}, points: gd.data[0].x.map(() => ({}))})")
     link = wait(browser, lambda d: d.find_elements(By.ID, "picked-link"), what="the lasso link")[0]
