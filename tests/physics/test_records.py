@@ -6,7 +6,6 @@ from __future__ import annotations
 import ast
 import inspect
 import textwrap
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -108,20 +107,6 @@ def test_design_model_takes_read_reference_values():
     assert np.array_equal(a.model.drag_areas_m2, b.model.drag_areas_m2) and a.model.mass_kg == ref.mass_kg
     plain = model_from_netlist(read_netlist(folder), cat)
     assert plain.interferences is None and plain.model.mass_kg != ref.mass_kg
-
-
-def test_deprecated_from_namelist_still_works():
-    from aircraftverse.physics import AircraftModel, model_from_namelist_file
-
-    from physref import SWRI
-
-    inp = need(SWRI / "fdm_input_8prop.inp")
-    with pytest.warns(DeprecationWarning, match="model_from_namelist_file"):
-        old = AircraftModel.from_namelist(inp)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        new = model_from_namelist_file(inp)
-    assert old.mass_kg == new.mass_kg and len(old.propellers) == len(new.propellers)
 
 
 def test_the_sweep_function_survives_an_import_of_its_submodule():

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import npy_bytes, write_atomic
+from .._io import write_atomic
 from .shapes import PartMesh
 
 DEFAULT_POINTS = 10_000
@@ -64,7 +64,3 @@ def sample_points(meshes: list[PartMesh], n: int = DEFAULT_POINTS, seed: int = 0
     pts = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
     return pts.astype(np.float32)
 
-
-def write_points(points: np.ndarray, path) -> None:
-    """Write ``pointCloud.npy`` atomically."""
-    write_atomic(Path(path), npy_bytes(np.asarray(points, dtype=np.float32)))

@@ -19,6 +19,7 @@ import numpy as np
 from .._io import write_atomic
 from ..errors import AircraftVerseError
 from .data import DesignInputs
+from .feature_columns import BASIC_FEATURES, FEATURE_NAMES
 from .tasks import Task
 
 CHECKPOINT_FORMAT = "aircraftverse.surrogate/1"
@@ -218,7 +219,6 @@ def _load_booster(path: Path):
 
 def _basic(x: np.ndarray) -> np.ndarray:
     """The columns of :data:`~aircraftverse.learn.features.BASIC_FEATURES` of a feature matrix."""
-    from .features import BASIC_FEATURES, FEATURE_NAMES
 
     return x[:, [FEATURE_NAMES.index(n) for n in BASIC_FEATURES]]
 
@@ -274,7 +274,6 @@ class OursModel(Surrogate):
     scale_feature: str | None = None
 
     def _fit(self, train, y_train, val, y_val):
-        from .features import FEATURE_NAMES
 
         log = TrainLog()
         params = Profile(**{**asdict(self.profile), "gbm_leaves": self.profile.gbm_leaves * 2,
@@ -327,7 +326,6 @@ class OursModel(Surrogate):
         """The scale feature's column of ``x`` (floored at 1e-3), or ones without one."""
         if not self.scale_feature:
             return np.ones(len(x))
-        from .features import FEATURE_NAMES
 
         return np.maximum(x[:, FEATURE_NAMES.index(self.scale_feature)], 1e-3)
 
@@ -343,7 +341,6 @@ class OursModel(Surrogate):
             hurdle, direct = self._parts(x)
             return np.asarray(self.blend * hurdle + (1.0 - self.blend) * direct, dtype=np.float64)
         if self.mode == "ratio":
-            from .features import FEATURE_NAMES
 
             est = x[:, FEATURE_NAMES.index(self.task.estimate_feature)]
             return np.asarray(self.booster.predict(x) * est, dtype=np.float64)
@@ -540,7 +537,6 @@ def save_model(model: Surrogate, folder, extra: dict | None = None) -> Path:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     model.save(folder)
-    from .features import FEATURE_NAMES
 
     meta = {"format": CHECKPOINT_FORMAT, "task": model.task.name, "model": model.name, "profile": model.profile.name,
             "seed": model.seed, "config": model.config(), **(extra or {})}
@@ -570,7 +566,6 @@ def load_model(folder, task: str | None = None) -> Surrogate:
             raise AircraftVerseError(f"this checkpoint is a {meta['task']} model, not {task}", file=str(meta_path))
         model = make_model(meta["model"], model_task, get_profile(meta["profile"]), int(meta.get("seed", 0)))
         if model.is_tabular:
-            from .features import FEATURE_NAMES
 
             if meta.get("features") != list(FEATURE_NAMES):
                 raise AircraftVerseError(f"this checkpoint was trained on other tabular features "

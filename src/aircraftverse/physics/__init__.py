@@ -27,9 +27,6 @@ Example
 """
 
 import importlib
-import warnings
-
-from .model import AircraftModel
 
 #: where each public name lives; the submodules load on first use, so that reading a small one (the
 #: ``output.json`` description in :mod:`.outputs`, the constants) does not load the compiled kernels
@@ -60,18 +57,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(_HOME))
-
-
-def _from_namelist(cls, path, *, table_loader=None, settings=None) -> AircraftModel:
-    """Deprecated: :func:`~aircraftverse.physics.namelist.model_from_namelist_file`."""
-    from .constants import DEFAULT_SETTINGS
-    from .namelist import model_from_namelist_file
-
-    warnings.warn("AircraftModel.from_namelist is deprecated; use aircraftverse.physics.model_from_namelist_file",
-                  DeprecationWarning, stacklevel=2)
-    return model_from_namelist_file(path, table_loader=table_loader, settings=settings or DEFAULT_SETTINGS)
-
-
-# Kept for the callers outside physics until they move to model_from_namelist_file. Attached here
-# (not in .model) so that .model imports nothing of .namelist: the import circle is gone.
-AircraftModel.from_namelist = classmethod(_from_namelist)
