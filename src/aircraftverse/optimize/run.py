@@ -21,6 +21,7 @@ from .._io import write_atomic
 from ..design.generator import MAX_DESIGNS
 from ..errors import AircraftVerseError
 from ..pipeline.store import FIGURES_DIR, INDEX, RECORDS_DIR, SPLITS
+from ..pipeline.workers import check_workers
 from .history import HISTORY, History
 from .objectives import SearchProblem
 from .report import BEST, CONVERGENCE, PARETO, BestDesign
@@ -234,12 +235,9 @@ def optimize(spec: OptimizeSpec, root, *, workers: int = 1, scheduler: str = "lo
     """
     from ..pipeline.lock import writer_lock
 
-    if workers < 1:
-        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
+    check_workers(workers, scheduler)
     if keep is not None and keep < 1:
         raise AircraftVerseError(f"--keep must be at least 1, got {keep}")
-    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
-        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
     with writer_lock(Path(root), "optimize") as root:  # one run per folder: a second is refused
         return _optimize_into(root, spec, workers=workers, scheduler=scheduler, resume=resume, quiet=quiet,
                               keep=keep)
@@ -249,7 +247,7 @@ def _optimize_into(root: Path, spec: OptimizeSpec, *, workers: int, scheduler: s
                    keep: int | None) -> OptimizeResult:
     """The body of :func:`optimize`, with the folder locked and the options checked."""
     from ..catalog import Catalog
-    from ..pipeline.build import check_scheduler
+    from ..pipeline.workers import check_scheduler
     from ..pipeline.store import clean_temporaries
     from . import report
     from .evaluator import Evaluator, search_options

@@ -22,7 +22,7 @@ from .record import DESIGN_FILES, DesignRecord, Status, is_failed
 from .lock import writer_lock
 from .provenance import Environment, resume_note
 from .store import BUILD_INFO, SCREENING, clean_temporaries, finished_designs, read_build_info, store_record
-from .workers import Workers
+from .workers import Workers, check_scheduler, check_workers
 
 _WORKER_STATE: dict = {}
 
@@ -160,26 +160,6 @@ class Progress:
         self.bar.close()
 
 
-def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
-    """Fail fast when a Dask scheduler ``tcp://HOST:PORT`` does not answer."""
-    import socket
-    from urllib.parse import urlsplit
-
-    parts = urlsplit(address)
-    try:
-        host, port = parts.hostname, parts.port
-    except ValueError:
-        host = port = None
-    if not host or not port:
-        raise AircraftVerseError(f"--scheduler: expected tcp://HOST:PORT, got {address!r}")
-    try:
-        with socket.create_connection((host, port), timeout=timeout_s):
-            pass
-    except OSError as err:
-        raise AircraftVerseError(f"--scheduler: cannot reach the Dask scheduler at {address} "
-                                 f"({err.strerror or err}); nothing was built") from None
-
-
 def _check_same_spec(root: Path, spec: BuildSpec, info: dict) -> None:
     """A resumed build must have the spec of the dataset's earlier runs (the number of designs may grow);
     ``info`` is the dataset's ``build.json`` (:func:`~.store.read_build_info`)."""
@@ -250,16 +230,13 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
     """
     if not 1 <= spec.n <= MAX_DESIGNS:
         raise AircraftVerseError(f"--n must be in 1..{MAX_DESIGNS:,}, got {spec.n:,}")
-    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
-        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
-    if workers < 1:
-        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
+    check_workers(workers, scheduler)
     try:  # a bad limit or hub type is the user's error: say so before any work starts
         _generator(spec, None)
     except ValueError as err:
         raise AircraftVerseError(str(err)) from None
     if scheduler.startswith("tcp://"):
-        check_scheduler(scheduler)
+        check_scheduler(scheduler)  # before any work: a scheduler that does not answer is the user's error
     with writer_lock(Path(root), "build") as root:  # one build per folder: a second is refused
         return _build_into(root, spec, workers=workers, scheduler=scheduler, resume=resume, quiet=quiet,
                            finalize=finalize, screen=screen)

@@ -11,7 +11,36 @@ from multiprocessing import get_context
 
 from ..errors import AircraftVerseError
 
-__all__ = ["Workers"]
+__all__ = ["Workers", "check_scheduler", "check_workers"]
+
+def check_workers(workers: int, scheduler: str) -> None:
+    """Refuse a worker count below 1 or a scheduler that is not ``local``, ``processes`` or ``tcp://HOST:PORT``
+    (the options of ``build`` and ``optimize``), before any work."""
+    if not (scheduler in ("local", "processes") or scheduler.startswith("tcp://")):
+        raise AircraftVerseError(f"--scheduler must be local, processes or tcp://HOST:PORT, got {scheduler!r}")
+    if workers < 1:
+        raise AircraftVerseError(f"--workers must be at least 1, got {workers}")
+
+
+def check_scheduler(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast when a Dask scheduler ``tcp://HOST:PORT`` does not answer."""
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address)
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise AircraftVerseError(f"--scheduler: expected tcp://HOST:PORT, got {address!r}")
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s):
+            pass
+    except OSError as err:
+        raise AircraftVerseError(f"--scheduler: cannot reach the Dask scheduler at {address} "
+                                 f"({err.strerror or err}); nothing was built") from None
+
 
 #: how long a stopped pool's workers get to end after SIGTERM before they are killed
 _TERMINATE_GRACE_S = 5.0
