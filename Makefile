@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PYTHON ?= python3
 
-.PHONY: setup run test lint bench catalog lock clean
+.PHONY: setup run test test-fast lint bench catalog lock clean
 
 setup: $(VENV)/.installed
 
@@ -20,6 +20,11 @@ run: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+# the development tier: everything but the tests marked slow (dataset builds, searches, the browser, the
+# output hashes and the portability runs); `make test` (what CI runs) is the whole suite
+test-fast: setup
+	$(PY) -m pytest -q -m "not slow"
 
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks tools

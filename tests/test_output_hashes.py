@@ -36,6 +36,8 @@ import pytest
 from aircraftverse._io import npy_bytes
 from refdata import REFERENCE, REFERENCE_DESIGNS, SHARED, require_shared
 
+pytestmark = pytest.mark.slow  # evaluates about 100 designs (left out by make test-fast)
+
 pytest.importorskip("build123d")  # the geometry stage (STEP, STL) needs the cad extra
 pytest.importorskip("numba")      # every machine takes the compiled path (the two paths agree only to rounding)
 

@@ -22,6 +22,8 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 from tooling import load_tool
 
+pytestmark = pytest.mark.slow  # evaluates designs in six processes (left out by make test-fast)
+
 pytest.importorskip("build123d")
 pytest.importorskip("numba")
 pytest.importorskip("threadpoolctl")

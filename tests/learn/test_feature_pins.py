@@ -68,6 +68,7 @@ def _check(key: str, rows: np.ndarray) -> None:
                     f"{rows[r, c]!r} (pinned {want[r, c]!r})")
 
 
+@pytest.mark.slow  # 600 designs
 def test_generated_designs_keep_their_feature_rows(catalog):
     _check("generated", _generated(catalog))
 

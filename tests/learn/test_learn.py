@@ -13,6 +13,8 @@ import pytest
 
 from aircraftverse.cli import main
 
+pytestmark = pytest.mark.slow  # builds a 120-design dataset and trains every model (left out by make test-fast)
+
 pytest.importorskip("lightgbm")
 torch = pytest.importorskip("torch")
 pytest.importorskip("build123d")

@@ -13,6 +13,8 @@ import pytest
 
 from aircraftverse.cli import main
 
+pytestmark = pytest.mark.slow  # runs inverse-design searches (left out by make test-fast)
+
 ARGS = ["--objective", "hover_time", "--constraint", "interferences==0", "--budget", "30", "--seed", "11",
         "--workers", "1", "-q"]
 

@@ -18,6 +18,8 @@ import pytest
 from aircraftverse.pipeline import DESIGN_FILES, Dataset, build
 from aircraftverse.pipeline.build import BuildSpec
 
+pytestmark = pytest.mark.slow  # builds datasets (pool, Dask, interrupted runs) (left out by make test-fast)
+
 N = 20
 SPEC = BuildSpec(n=N, seed=11, points=1000, turns=False)
 

@@ -78,6 +78,7 @@ def test_an_interrupted_first_run_leaves_its_environment(tmp_path, monkeypatch):
     assert info["spec"] == SPEC.to_dict() and info["environment"]["packages"]["numpy"] == np.__version__
 
 
+@pytest.mark.slow  # a Dask cluster of two workers with other kernels
 def test_dask_workers_with_other_blas_kernels_give_the_local_bytes(tmp_path):
     """Two ``dask worker`` processes, one under Sandybridge and one under Prescott kernels: the local bytes."""
     import os

@@ -25,6 +25,8 @@ from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 
+pytestmark = pytest.mark.slow  # drives headless Chromium (left out by make test-fast)
+
 EVIL = '<img src=x onerror="window.__pwned=1">design_"&\'<b>x'
 
 
