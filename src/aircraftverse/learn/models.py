@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import time
+from enum import StrEnum
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -253,6 +254,15 @@ _BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 _GATE_MIN_LEAF_SHARE = 0.0036
 
 
+class OursMode(StrEnum):
+    """How :class:`OursModel` shapes its target: the boosted trees alone, a hurdle (zero-inflated targets) or a
+    ratio to a closed-form estimate (the mass)."""
+
+    PLAIN = "plain"
+    HURDLE = "hurdle"
+    RATIO = "ratio"
+
+
 class OursModel(Surrogate):
     """Ours: physics features + gradient boosting, shaped by what the labels are.
 
@@ -274,13 +284,12 @@ class OursModel(Surrogate):
     scale_feature: str | None = None
 
     def _fit(self, train, y_train, val, y_val):
-
         log = TrainLog()
         params = Profile(**{**asdict(self.profile), "gbm_leaves": self.profile.gbm_leaves * 2,
                             "gbm_rounds": self.profile.gbm_rounds * 2})
-        self.mode = "plain"
+        self.mode = OursMode.PLAIN
         if self.task.is_zero_inflated:
-            self.mode = "hurdle"
+            self.mode = OursMode.HURDLE
             pos, pos_v = y_train > 0, y_val > 0
             if pos.sum() < 5:
                 raise AircraftVerseError(f"too few designs with {self.task.column} > 0 in the training split "
@@ -310,7 +319,7 @@ class OursModel(Surrogate):
             log.note = (f"hurdle: P(y>0) x E[y | y>0]{per}, blended {self.blend:.2f} : {1 - self.blend:.2f} "
                         "with a direct regressor")
         elif self.task.estimate_feature is not None:
-            self.mode = "ratio"
+            self.mode = OursMode.RATIO
             est = FEATURE_NAMES.index(self.task.estimate_feature)
             ratio = y_train / np.maximum(train.features[:, est], 1e-6)
             ratio_v = y_val / np.maximum(val.features[:, est], 1e-6)
@@ -326,7 +335,6 @@ class OursModel(Surrogate):
         """The scale feature's column of ``x`` (floored at 1e-3), or ones without one."""
         if not self.scale_feature:
             return np.ones(len(x))
-
         return np.maximum(x[:, FEATURE_NAMES.index(self.scale_feature)], 1e-3)
 
     def _parts(self, x) -> tuple[np.ndarray, np.ndarray]:
@@ -337,30 +345,34 @@ class OursModel(Surrogate):
 
     def predict(self, inputs):
         x = inputs.features
-        if self.mode == "hurdle":
+        if self.mode == OursMode.HURDLE:
             hurdle, direct = self._parts(x)
             return np.asarray(self.blend * hurdle + (1.0 - self.blend) * direct, dtype=np.float64)
-        if self.mode == "ratio":
-
+        if self.mode == OursMode.RATIO:
             est = x[:, FEATURE_NAMES.index(self.task.estimate_feature)]
             return np.asarray(self.booster.predict(x) * est, dtype=np.float64)
         return np.asarray(self.booster.predict(x), dtype=np.float64)
 
     def config(self):
-        hurdle = {"blend": self.blend, "scale_feature": self.scale_feature} if self.mode == "hurdle" else {}
-        return {"mode": self.mode, **hurdle}
+        hurdle = {"blend": self.blend, "scale_feature": self.scale_feature} if self.mode == OursMode.HURDLE else {}
+        return {"mode": self.mode.value, **hurdle}
 
     def _save(self, folder):
         write_atomic(folder / "booster.txt", _model_text(self.booster))
-        if self.mode == "hurdle":
+        if self.mode == OursMode.HURDLE:
             write_atomic(folder / "gate.txt", _model_text(self.gate))
             if self.blend < 1.0:
                 write_atomic(folder / "direct.txt", _model_text(self.direct))
 
     def _load(self, folder, config):
-        self.mode = config.get("mode", "plain")
+        try:
+            self.mode = OursMode(config.get("mode", "plain"))
+        except ValueError:
+            raise AircraftVerseError(f"unknown mode {str(config.get('mode'))[:40]!r}; expected one of "
+                                     f"{', '.join(m.value for m in OursMode)}",
+                                     file=str(folder / "model.json")) from None
         self.booster = _load_booster(folder / "booster.txt")
-        if self.mode == "hurdle":
+        if self.mode == OursMode.HURDLE:
             self.gate = _load_booster(folder / "gate.txt")
             self.blend = float(config.get("blend", 1.0))
             self.scale_feature = config.get("scale_feature")
