@@ -12,12 +12,17 @@ import json
 import time
 import traceback
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..design import compile_netlist, count_parts
 from ..design.nodes import DesignTree
 from ..design.load import SEQ, design_files
 from ..errors import AircraftVerseError
 from .record import DESIGN_FILES, DesignRecord, Status, StatusKind
+
+if TYPE_CHECKING:  # the geometry stage (OpenCascade) loads only when a design reaches it
+    from ..design.netlist import Netlist
+    from ..geometry.stage import GeometryResult
 
 DEFAULT_POINTS = 10_000
 
@@ -62,8 +67,8 @@ class StageContext:
     tree: DesignTree
     seed: int = 0
     k: int = 0
-    netlist: object = None
-    geometry: object = None
+    netlist: Netlist | None = None
+    geometry: GeometryResult | None = None  # the geometry stage's result (typing only: geometry loads lazily)
     trimmed_speeds: int | None = None
 
 
