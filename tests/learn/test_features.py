@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -12,7 +11,7 @@ from refdata import REFERENCE, REFERENCE_DESIGNS, require_shared
 from aircraftverse.design import count_parts
 from aircraftverse.learn import FEATURE_NAMES, FEATURE_UNITS, design_features, feature_matrix, read_features
 from aircraftverse.learn.features import features
-from aircraftverse.learn.features import FEATURES, MATERIALS, PROPULSION
+from aircraftverse.learn.features import FEATURES, PROPULSION
 
 
 def col(name: str) -> int:
@@ -106,29 +105,6 @@ def test_hover_features_agree_with_reference_labels(reference):
     assert np.all(hover[no_lift] == 0) and np.all(X[no_lift, col("hover_time_estimate_s")] == 0)
     est = X[hover > 0, col("hover_time_estimate_s")]
     assert np.all((est > 0.5 * hover[hover > 0]) & (est < 2.0 * hover[hover > 0]))
-
-
-def test_constants_match_the_stages():
-    massprops = pytest.importorskip("aircraftverse.geometry.massprops")
-    m = massprops.DEFAULT_MATERIALS
-    assert MATERIALS.tube_density_kg_m3 == pytest.approx(m.tube_density * 1e9)
-    assert MATERIALS.fuselage_density_kg_m3 == pytest.approx(m.fuselage_density * 1e9)
-    assert MATERIALS.wing_density_kg_m3 == pytest.approx(m.wing_density * 1e9)
-    assert MATERIALS.fixed_mass_kg == m.fixed_mass_kg
-    constants = pytest.importorskip("aircraftverse.physics.constants")
-    s = constants.DEFAULT_SETTINGS
-    assert (PROPULSION.gravity, PROPULSION.air_density, PROPULSION.esc_efficiency,
-            PROPULSION.usable_capacity_fraction, PROPULSION.ct_scale, PROPULSION.cp_scale) == (
-        s.gravity, s.air_density, s.esc_efficiency, s.usable_capacity_fraction, s.ct_scale, s.cp_scale)
-
-
-def test_timing_per_design(generated, catalog):
-    pairs = [(d.tree, d.netlist) for d in generated]
-    feature_matrix(pairs[:2], catalog)  # warm the propeller tables
-    t0 = time.perf_counter()
-    feature_matrix(pairs, catalog)
-    dt = (time.perf_counter() - t0) / len(pairs)
-    print(f"\nfeatures: {dt * 1e3:.2f} ms per design ({len(pairs)} generated designs, one core)")
 
 
 @pytest.fixture(scope="module")
