@@ -95,10 +95,19 @@ class DesignInputs:
             pts = pts.astype(np.float32)
             if not np.isfinite(pts).all():
                 raise AircraftVerseError("the point cloud holds non-finite coordinates", file=str(path))
-            rng = np.random.default_rng([seed, i])
+            # seeded by the design's name, not its position: a design's cloud (and so its prediction) must
+            # not depend on which other designs share the batch
+            rng = np.random.default_rng([seed, _name_key(self.names[i])])
             pick = rng.choice(len(pts), n_points, replace=len(pts) < n_points)
             out[i] = pts[pick] / POINT_SCALE_MM
         return out
+
+
+def _name_key(name: str) -> int:
+    """A stable 64-bit number of a design's name (a seed component)."""
+    import hashlib
+
+    return int.from_bytes(hashlib.sha256(str(name).encode()).digest()[:8], "little")
 
 
 def _first_line(err: Exception) -> str:
