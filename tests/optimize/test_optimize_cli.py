@@ -68,17 +68,21 @@ def test_kill_and_resume_gives_the_uninterrupted_history(tmp_path):
     whole, cut = tmp_path / "whole", tmp_path / "cut"
     assert main(["optimize", *ARGS, "--out", str(whole)]) == 0 or (whole / "best.json").is_file()
     cmd = [sys.executable, "-m", "aircraftverse", "optimize", *ARGS, "--out", str(cut)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 120
+    paused = tmp_path / "paused"  # the run stops for good once 12 designs are stored (pipeline.pause)
+    env = {**os.environ, "AIRCRAFTVERSE_PAUSE_AFTER": "12", "AIRCRAFTVERSE_PAUSE_FILE": str(paused)}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+                            env=env)
+    deadline = time.time() + 180
     try:
-        while _records(cut) < 12 and proc.poll() is None and time.time() < deadline:
+        while not paused.exists() and proc.poll() is None and time.time() < deadline:
             time.sleep(0.05)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
+    assert paused.exists(), "the run did not reach its pause point"
     done = _records(cut)
-    assert 0 < done < 30, f"the run should be cut part way, {done} designs were finished"
+    assert 12 <= done < 30, f"the run should be cut part way, {done} designs were finished"
     assert not (cut / "best.json").exists()
     rc = subprocess.run([*cmd, "--resume"], capture_output=True, text=True)
     assert rc.returncode in (0, 1), rc.stderr

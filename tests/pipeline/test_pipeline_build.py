@@ -104,19 +104,18 @@ def test_sigkill_then_resume_gives_the_same_dataset(local_build, tmp_path):
     killed = tmp_path / "killed"
     cmd = [sys.executable, "-m", "aircraftverse", "build", "--n", str(N), "--seed", str(SPEC.seed), "--points", "1000",
            "--no-turns", "--workers", "2", "--out", str(killed), "-q"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 120
-    def records() -> int:
-        return len(list((killed / "records").glob("*.json"))) if (killed / "records").exists() else 0
-
-    while time.time() < deadline and records() < 4:
-        time.sleep(0.2)
-        if proc.poll() is not None:
-            break
+    paused = tmp_path / "paused"  # the workers stop for good once 4 designs are stored (pipeline.pause)
+    env = {**os.environ, "AIRCRAFTVERSE_PAUSE_AFTER": "4", "AIRCRAFTVERSE_PAUSE_FILE": str(paused)}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+                            env=env)
+    deadline = time.time() + 180
+    while time.time() < deadline and not paused.exists() and proc.poll() is None:
+        time.sleep(0.05)
+    assert paused.exists(), "the build did not reach its pause point"
     os.killpg(proc.pid, signal.SIGKILL)  # the whole process group, workers included
     proc.wait()
     done_before = len(list((killed / "records").glob("*.json")))
-    assert 0 < done_before < N, "the build must be interrupted part-way for this test to mean anything"
+    assert 4 <= done_before < 4 + 2  # each of the two workers stops after its next stored design at most
     # no partial design folders: every design folder present has all its files
     for folder in killed.glob("design_*"):
         assert len(list(folder.iterdir())) in (0, len(DESIGN_FILES)) or folder.name.startswith(".")

@@ -21,6 +21,7 @@ from ..design.nodes import DesignTree
 from ..errors import AircraftVerseError
 from ..pipeline.evaluate import EvaluateOptions, evaluate
 from ..pipeline.record import DESIGN_FILES, is_failed
+from ..pipeline.pause import pause_point
 from ..pipeline.store import (FILES_KEY, RECORDS_DIR, design_damage, design_folder_name, rewrite_design_folder,
                               store_record)
 from ..pipeline.workers import Workers
@@ -116,6 +117,7 @@ def evaluate_candidates(batch: list[tuple[int, DesignTree, str]], root: str, see
         rec.summary.extra[HASH_KEY] = digest
         rec.files = {name: data for name, data in rec.files.items() if name in options.artifacts}
         meta = store_record(rec, Path(root), seed)
+        pause_point(root)
         out.append(json.loads(json.dumps(meta)))  # exactly what a resumed run reads back
     return out
 

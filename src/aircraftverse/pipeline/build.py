@@ -124,9 +124,12 @@ def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
 def run_batch(spec: BuildSpec, ks: list[int], root: str) -> list[tuple[int, str]]:
     """Worker task: evaluate and store designs ``ks``; return (k, status) for each."""
     out = []
+    from .pause import pause_point
+
     for k in ks:
         rec = evaluate_design(spec, k)
         store_record(rec, Path(root), spec.seed)
+        pause_point(root)
         out.append((k, str(rec.status) if rec.error is None else f"{rec.status}: {rec.error}"))
     return out
 
