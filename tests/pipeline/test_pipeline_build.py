@@ -155,12 +155,15 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
     out = tmp_path / "interrupted"
     cmd = [sys.executable, "-m", "aircraftverse", "build", "--n", str(N), "--seed", str(SPEC.seed), "--points", "1000",
            "--no-turns", "--workers", "2", "--out", str(out), "-q"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    paused = tmp_path / "paused"  # the pool's workers stop once 3 designs are stored (pipeline.pause)
+    env = {**os.environ, "AIRCRAFTVERSE_PAUSE_AFTER": "3", "AIRCRAFTVERSE_PAUSE_FILE": str(paused)}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env=env)
     deadline = time.time() + 180
-    # wait (on events, not a guessed delay) until the pool runs: its workers exist and designs are being stored
+    # wait (on events, not a guessed delay) until the pool runs: its workers exist and have reached the pause
     while time.time() < deadline and proc.poll() is None:
         workers = [k for k in _children(proc.pid) if "spawn_main" in Path(f"/proc/{k}/cmdline").read_text()]
-        if len(workers) >= 2 and len(list(out.glob("records/*.json"))) >= 2:
+        if len(workers) >= 2 and paused.exists():
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the build ended before it could be interrupted"
@@ -178,7 +181,7 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
     assert 0 < stored < N
     for folder in out.glob("design_*"):
         assert sorted(p.name for p in folder.iterdir()) in ([], sorted(DESIGN_FILES)), folder
-    r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True)
+    r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True)  # no pause: the real run
     assert r.returncode == 0, r.stderr
     assert tree_hashes(out) == tree_hashes(root)
 
