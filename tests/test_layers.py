@@ -76,3 +76,35 @@ def test_the_contract_would_catch_an_upward_import(pkg, tmp_path):
     shutil.copytree(SRC, copy, ignore=shutil.ignore_patterns("__pycache__", "data", "predictors"))
     (copy / pkg / "_probe.py").write_text("def f():\n    from ..cli import main\n", encoding="utf-8")
     assert any("_probe" in v for v in _violations(copy))
+
+
+#: private modules imported across packages today, to go with the physics screen (issue #28): learn's LP and
+#: trim-root kernels reach into physics' numba kernels; nothing may be added to this list
+KNOWN_PRIVATE_IMPORTS = {"learn/_lp.py": "aircraftverse.physics._kernels",
+                         "learn/_roots.py": "aircraftverse.physics._kernels"}
+
+
+def _private_imports(src: Path = SRC):
+    """``path: module`` for each import of another package's private module (a ``_name`` below its top)."""
+    out = []
+    for path in sorted(src.rglob("*.py")):
+        rel = path.relative_to(src)
+        pkg = rel.parts[0].removesuffix(".py") if len(rel.parts) > 1 or rel.stem not in TOP else rel.stem
+        for _line, module in _imports(path, src):
+            parts = module.split(".")
+            if parts[0] != "aircraftverse" or len(parts) < 3 or parts[1] == pkg:
+                continue
+            if any(p.startswith("_") for p in parts[2:]) and KNOWN_PRIVATE_IMPORTS.get(rel.as_posix()) != module:
+                out.append(f"{rel.as_posix()}: {module}")
+    return out
+
+
+def test_no_private_module_is_imported_across_packages(tmp_path):
+    assert _private_imports() == []
+    import shutil
+
+    copy = tmp_path / "aircraftverse"
+    shutil.copytree(SRC, copy, ignore=shutil.ignore_patterns("__pycache__", "data", "predictors"))
+    (copy / "viewer" / "probe.py").write_text("from ..pipeline.build import _state\nfrom ..pipeline._x import y\n",
+                                              encoding="utf-8")
+    assert _private_imports(copy) == ["viewer/probe.py: aircraftverse.pipeline._x"]
