@@ -241,6 +241,7 @@ def _raw_summary(config, catalog, n_trees=N_POWER, seed=7):
 # ------------------------------------------------------------------ distribution tests (raw generator)
 
 
+@pytest.mark.slow  # large generator samples
 def test_sample_sizes(raw, accepted):
     assert raw.n >= 20_000 and len(accepted) >= 20_000
     assert sum(raw.decisions["G"].values()) > 40_000 and sum(raw.decisions["C"].values()) > 10_000

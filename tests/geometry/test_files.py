@@ -164,6 +164,7 @@ def _check_step_roundtrip(asm, tmp_path) -> None:
 
 
 @needs_shared
+@pytest.mark.slow  # STEP write and read of seven designs
 def test_step_roundtrip_reference_designs(ref_assemblies, tmp_path):
     """The seven reference designs' Geom.stp re-import as the same named, placed solids."""
     pytest.importorskip("build123d")
@@ -171,6 +172,7 @@ def test_step_roundtrip_reference_designs(ref_assemblies, tmp_path):
         _check_step_roundtrip(asm, tmp_path)
 
 
+@pytest.mark.slow  # STEP write and read of generated designs
 def test_step_roundtrip_generated_designs(tmp_path):
     """Generated designs (every hub type among them) re-import as the same named, placed solids."""
     pytest.importorskip("build123d")

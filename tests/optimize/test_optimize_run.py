@@ -15,6 +15,8 @@ from aircraftverse.optimize.metrics import DesignMetrics
 from aircraftverse.optimize.treeops import design_hash
 from aircraftverse.pipeline import DESIGN_FILES, Dataset
 
+pytestmark = pytest.mark.slow  # runs searches (left out by make test-fast)
+
 
 def _history(root) -> pd.DataFrame:
     return pd.read_parquet(root / "history.parquet")

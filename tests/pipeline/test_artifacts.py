@@ -9,6 +9,7 @@ from aircraftverse.cli import main
 pytest.importorskip("build123d")
 
 
+@pytest.mark.slow  # two builds
 def test_learning_artifacts_are_byte_identical_to_a_full_build(tmp_path):
     common = ["--n", "6", "--seed", "3", "--workers", "1", "-q", "--no-turns", "--points", "200"]
     assert main(["build", *common, "--out", str(tmp_path / "full")]) == 0

@@ -47,6 +47,7 @@ def test_design_page_data_of_the_original_files(ref_client, reference):
     assert stl.status_code == 200 and stl.content.startswith(b"solid")
 
 
+@pytest.mark.slow  # headless Chromium
 def test_reference_in_the_browser(reference, serve_folder, browser):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
