@@ -170,7 +170,13 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
     helpers = _children(proc.pid)
     for _ in range(presses):
         os.killpg(proc.pid, signal.SIGINT)  # what the terminal sends: the whole foreground group gets it
-    _, err = proc.communicate(timeout=60)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        state = {k: Path(f"/proc/{k}/stat").read_text().split()[2] for k in [proc.pid, *helpers] if _alive(k)}
+        os.killpg(proc.pid, signal.SIGKILL)
+        _, err = proc.communicate()
+        pytest.fail(f"the build did not end within 60 s of Ctrl-C (process states {state}); stderr: {err[-2000:]}")
     assert proc.returncode in (130, -signal.SIGINT), err
     assert "Traceback" not in err
     deadline = time.time() + 20

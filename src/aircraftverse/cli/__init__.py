@@ -20,6 +20,8 @@ from ..errors import AircraftVerseError
 EXIT_USER_ERROR = 2
 #: the reader of the output went away (128 + SIGPIPE, as a shell reports a process ended by it)
 EXIT_BROKEN_PIPE = 141
+#: the commands that run worker pools: after a Ctrl-C they exit at once (``os._exit``)
+_LEAVE_AT_ONCE = ("build", "optimize")
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -77,7 +79,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {where}{err.strerror or err}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
+        # what was written is whole (atomic files, per-design folders) and the workers are stopped already
+        # (pipeline.workers): leave now, without the interpreter's exit handlers, which may wait on a pool's
+        # manager thread or a Dask client for a long time after a Ctrl-C
         print("interrupted", file=sys.stderr)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        if args.command in _LEAVE_AT_ONCE:
+            os._exit(130)
         return 130
     finally:
         set_writer(None)
