@@ -155,10 +155,14 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
     out = tmp_path / "interrupted"
     cmd = [sys.executable, "-m", "aircraftverse", "build", "--n", str(N), "--seed", str(SPEC.seed), "--points", "1000",
            "--no-turns", "--workers", "2", "--out", str(out), "-q"]
+    # as from a terminal: a shell starts background jobs with SIGINT ignored, and a test run started that way
+    # would hand the build an ignored Ctrl-C; the build gets the default disposition back before it starts
+    interactive = [sys.executable, "-c", "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                   "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])", *cmd[1:]]
     paused = tmp_path / "paused"  # the pool's workers stop once 3 designs are stored (pipeline.pause)
     env = {**os.environ, "AIRCRAFTVERSE_PAUSE_AFTER": "3", "AIRCRAFTVERSE_PAUSE_FILE": str(paused)}
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            env=env)
+    proc = subprocess.Popen(interactive, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, env=env)
     deadline = time.time() + 180
     # wait (on events, not a guessed delay) until the pool runs: its workers exist and have reached the pause
     while time.time() < deadline and proc.poll() is None:
@@ -174,6 +178,10 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
         _, err = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
         state = {k: Path(f"/proc/{k}/stat").read_text().split()[2] for k in [proc.pid, *helpers] if _alive(k)}
+        masks = {who: [ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
+                       if ln.startswith(("SigBlk", "SigIgn", "SigCgt"))] for who, pid in (("build", proc.pid),
+                                                                                       ("pytest", os.getpid()))}
+        state = f"{state}, signal masks {masks}"
         os.killpg(proc.pid, signal.SIGKILL)
         _, err = proc.communicate()
         pytest.fail(f"the build did not end within 60 s of Ctrl-C (process states {state}); stderr: {err[-2000:]}")
