@@ -41,9 +41,14 @@ def design_folder_name(k: int) -> str:
     return f"design_{k}"
 
 
+def folder_files(record: DesignRecord) -> dict[str, bytes]:
+    """The files of a record that go into its design folder (the eight names, in their order)."""
+    return {name: record.files[name] for name in DESIGN_FILES if name in record.files}
+
+
 def write_design_folder(record: DesignRecord, folder: Path) -> None:
     """Write the record's files into ``folder`` atomically (replacing an older folder of that name)."""
-    write_folder(folder, {name: record.files[name] for name in DESIGN_FILES if name in record.files},
+    write_folder(folder, folder_files(record),
                  replace=True, fsync=True)
 
 
@@ -53,7 +58,7 @@ def record_meta(record: DesignRecord, seed: int) -> dict:
             "timings_s": {k: round(v, 6) for k, v in record.timings_s.items()}}
     meta.update(record.summary.to_row())
     if record.is_ok:
-        meta[FILES_KEY] = file_digests({name: record.files[name] for name in DESIGN_FILES if name in record.files})
+        meta[FILES_KEY] = file_digests(folder_files(record))
     if record.summary.traceback is not None:
         meta["traceback"] = record.summary.traceback
     return meta
@@ -143,7 +148,7 @@ def rewrite_design_folder(record: DesignRecord, root: Path) -> None:
     write_design_folder(record, root / design_folder_name(record.k))
     path = root / RECORDS_DIR / f"{design_folder_name(record.k)}.json"
     meta = json.loads(path.read_text(encoding="utf-8"))
-    meta[FILES_KEY] = file_digests({name: record.files[name] for name in DESIGN_FILES if name in record.files})
+    meta[FILES_KEY] = file_digests(folder_files(record))
     write_atomic(path, json.dumps(meta, indent=1, sort_keys=True))
 
 

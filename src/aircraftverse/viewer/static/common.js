@@ -79,6 +79,14 @@ window.AV = (function () {
 
   function axisLabel(c) { return c.label + (c.unit && c.unit !== "-" ? " [" + c.unit + "]" : ""); }
 
+  // an (n, 3) pointCloud.npy (CAD frame mm, z down) as x, y, z arrays in the views' z-up frame
+  function upFrame(points) {
+    const n = points.shape[0];
+    const x = new Float32Array(n), y = new Float32Array(n), z = new Float32Array(n);
+    for (let r = 0; r < n; r++) { x[r] = points.data[3 * r]; y[r] = -points.data[3 * r + 1]; z[r] = -points.data[3 * r + 2]; }
+    return { x, y, z };
+  }
+
   function compareURL(names, listQuery) {
     const q = new URLSearchParams(listQuery || "");
     q.set("designs", names.join(","));
@@ -86,5 +94,5 @@ window.AV = (function () {
   }
 
   return { el, getJSON, showError, clearError, fmt, designURL, fileURL, compareURL, humanSize, plotConfig, plotly,
-    axisLabel };
+    axisLabel, upFrame };
 })();

@@ -86,9 +86,7 @@
         const response = await fetch(AV.fileURL(d.row.name, "pointCloud.npy"));
         if (!response.ok) throw new Error("pointCloud.npy: " + response.status);
         const p = AVFormats.parseNPY(await response.arrayBuffer());
-        const n = p.shape[0];
-        const x = new Float32Array(n), y = new Float32Array(n), z = new Float32Array(n);
-        for (let r = 0; r < n; r++) { x[r] = p.data[3 * r]; y[r] = -p.data[3 * r + 1]; z[r] = -p.data[3 * r + 2]; }
+        const { x, y, z } = AV.upFrame(p);
         const div = el("div", { class: "plot" });
         card.append(div);
         await Plotly.newPlot(div, [{ type: "scatter3d", mode: "markers", x, y, z, hoverinfo: "skip",

@@ -186,10 +186,7 @@
   }
 
   function pointsTrace() {
-    const p = view.points;
-    const n = p.shape[0];
-    const x = new Float32Array(n), y = new Float32Array(n), z = new Float32Array(n);
-    for (let r = 0; r < n; r++) { x[r] = p.data[3 * r]; y[r] = -p.data[3 * r + 1]; z[r] = -p.data[3 * r + 2]; }
+    const { x, y, z } = AV.upFrame(view.points);
     return { type: "scatter3d", mode: "markers", x, y, z, name: "point cloud", hoverinfo: "name",
       marker: { size: 1.6, color: "#c0392b" } };
   }
