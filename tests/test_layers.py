@@ -78,10 +78,12 @@ def test_the_contract_would_catch_an_upward_import(pkg, tmp_path):
     assert any("_probe" in v for v in _violations(copy))
 
 
-#: private modules imported across packages today, to go with the physics screen (issue #28): learn's LP and
-#: trim-root kernels reach into physics' numba kernels; nothing may be added to this list
-KNOWN_PRIVATE_IMPORTS = {"learn/_lp.py": "aircraftverse.physics._kernels",
-                         "learn/_roots.py": "aircraftverse.physics._kernels"}
+#: private modules imported across packages (the LP and trim-root kernels that reached into physics' numba kernels
+#: from learn moved into physics with the screen, issue #28); nothing may be added to this list
+KNOWN_PRIVATE_IMPORTS: dict = {}
+#: the flight-dynamics modules that solve something (a trim, a motor operating point, a wing load, an LP): only
+#: physics itself imports them; the other packages use the analyses (sweep, screen, family) and the records
+PHYSICS_SOLVERS = ("aero", "dynamics", "lp", "propulsion", "roots", "rotor_tables", "trim", "oracle")
 
 
 def _private_imports(src: Path = SRC):
@@ -108,3 +110,32 @@ def test_no_private_module_is_imported_across_packages(tmp_path):
     (copy / "viewer" / "probe.py").write_text("from ..pipeline.build import _state\nfrom ..pipeline._x import y\n",
                                               encoding="utf-8")
     assert _private_imports(copy) == ["viewer/probe.py: aircraftverse.pipeline._x"]
+
+
+def _solver_imports(src: Path = SRC):
+    """``path: module`` for each import of a physics solver module from outside physics."""
+    out = []
+    for path in sorted(src.rglob("*.py")):
+        rel = path.relative_to(src)
+        if rel.parts[0] == "physics":
+            continue
+        for _line, module in _imports(path, src):
+            parts = module.split(".")
+            if parts[:2] == ["aircraftverse", "physics"] and len(parts) > 2 and parts[2] in PHYSICS_SOLVERS:
+                out.append(f"{rel.as_posix()}: {module}")
+    return out
+
+
+def test_only_physics_solves_flight_dynamics():
+    """No module outside physics imports the trim, motor, wing-load or LP solvers (the features read the physics
+    screen's results instead of solving again)."""
+    assert _solver_imports() == []
+
+
+def test_the_solver_rule_would_catch_a_copy(tmp_path):
+    import shutil
+
+    copy = tmp_path / "aircraftverse"
+    shutil.copytree(SRC, copy, ignore=shutil.ignore_patterns("__pycache__", "data", "predictors"))
+    (copy / "learn" / "_probe.py").write_text("def f():\n    from ..physics.lp import margin_lp\n", encoding="utf-8")
+    assert any("_probe" in v for v in _solver_imports(copy))

@@ -1,4 +1,4 @@
-"""Fit the surrogate features' drag-area model (learn.features._DRAG_AREA_COEF) on a dataset's training split.
+"""Fit the surrogate features' drag-area model (geometry.drag.DRAG_AREA_COEF) on a dataset's training split.
 
 The model: each wind case's body drag area = a least-squares combination of the free-stream (unshielded)
 Cd·A of the tubes, motors, flanges and fuselage (geometry.drag.free_drag) plus a constant; the targets are
@@ -20,7 +20,7 @@ from aircraftverse.catalog import Catalog
 from aircraftverse.design.load import read_netlist
 from aircraftverse.geometry.drag import free_drag
 from aircraftverse.geometry.placement import place
-from aircraftverse.learn.features import DRAG_AREA_GROUPS, drag_area_terms
+from aircraftverse.geometry.drag import DRAG_AREA_GROUPS, drag_area_terms
 
 TARGETS = ["drag_X_fuseuu_m2", "drag_Y_fusevv_m2", "drag_Z_fuseww_m2"]
 
@@ -46,7 +46,7 @@ def main() -> None:
         print(f"case {'xyz'[case]}: median relative error {np.median(rel):.3f}, p90 {np.percentile(rel, 90):.3f} "
               f"({int((~fit).sum())} held-back designs)")
     print("columns:", [*DRAG_AREA_GROUPS, "constant"])
-    print("_DRAG_AREA_COEF = np.array(" + np.array2string(coef.round(4), separator=", ") + ")")
+    print("DRAG_AREA_COEF = np.array(" + np.array2string(coef.round(4), separator=", ") + ")")
 
 
 if __name__ == "__main__":

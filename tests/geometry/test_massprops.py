@@ -59,7 +59,7 @@ def test_calibration_reproduces_default_materials(ref_assemblies):
 
     masses = [json.loads((REFERENCE / d / "output.json").read_text())["Mass"] for d in DESIGNS]
     fitted, rel = calibrate_materials([ref_assemblies[d] for d in DESIGNS], masses)
-    assert fitted.printed_density == pytest.approx(DEFAULT_MATERIALS.printed_density, rel=0.02)
-    assert fitted.fuselage_density == pytest.approx(DEFAULT_MATERIALS.fuselage_density, rel=0.02)
-    assert fitted.wing_density == pytest.approx(DEFAULT_MATERIALS.wing_density, rel=0.02)
+    assert fitted.printed_density_kg_m3 == pytest.approx(DEFAULT_MATERIALS.printed_density_kg_m3, rel=0.02)
+    assert fitted.fuselage_density_kg_m3 == pytest.approx(DEFAULT_MATERIALS.fuselage_density_kg_m3, rel=0.02)
+    assert fitted.wing_density_kg_m3 == pytest.approx(DEFAULT_MATERIALS.wing_density_kg_m3, rel=0.02)
     assert np.max(np.abs(rel)) < MAX_REL_ERR

@@ -11,7 +11,7 @@ from refdata import REFERENCE, REFERENCE_DESIGNS, require_shared
 from aircraftverse.design import count_parts
 from aircraftverse.learn import FEATURE_NAMES, FEATURE_UNITS, design_features, feature_matrix, read_features
 from aircraftverse.learn.features import features
-from aircraftverse.learn.features import FEATURES, PROPULSION
+from aircraftverse.learn.features import FEATURES
 
 
 def col(name: str) -> int:
@@ -137,32 +137,19 @@ def test_mass_and_cg_match_the_geometry_stage(stage_mass, catalog):
 
 
 def _estimated_cg(design, catalog):
-    """The features' CG estimate [m], recovered from the arm of the first propeller."""
+    """The closed-form CG estimate the features and the screen use [m]."""
+    from aircraftverse.geometry.massprops import estimate
     from aircraftverse.geometry.placement import place
-    from aircraftverse.learn import features as F
 
-    asm = place(design.netlist, catalog)
-    captured = {}
-    original = F._body_drag
-
-    def spy(asm_, cg):
-        captured["cg"] = np.array(cg, dtype=float)
-        return original(asm_, cg)
-
-    F._body_drag = spy
-    try:
-        F._compute(design.tree, design.netlist, catalog, asm)
-    finally:
-        F._body_drag = original
-    return captured["cg"]
+    return estimate(place(design.netlist, catalog), catalog).cg_m
 
 
 def test_local_shapes_in_closed_form(generated, catalog):
     """Motors, hubs, boxes and discs: closed-form centroids and volumes agree with the meshes."""
     from aircraftverse.geometry.massprops import mesh_mass_properties
     from aircraftverse.geometry.placement import place
+    from aircraftverse.geometry import massprops as F
     from aircraftverse.geometry.shapes import local_manifold, manifold_arrays
-    from aircraftverse.learn import features as F
 
     seen = set()
     for d in generated[:10]:
@@ -180,29 +167,13 @@ def test_local_shapes_in_closed_form(generated, catalog):
 
 def test_features_do_not_depend_on_what_came_before(generated, catalog):
     """The shape cache holds only shapes that fix their centroid: a design's row is the same in any order."""
-    from aircraftverse.learn import features as F
+    from aircraftverse.geometry import massprops as F
 
     F._LOCAL_SHAPES.clear()
     first = features(generated[7].tree, generated[7].netlist, catalog)
     for d in generated[8:20]:
         features(d.tree, d.netlist, catalog)
     np.testing.assert_array_equal(features(generated[7].tree, generated[7].netlist, catalog), first)
-
-
-def test_thrust_cap_uses_the_fdm_power_limit(catalog):
-    """The cap keeps motor current x battery voltage within MAX_POWER (the FDM's warning), not V_motor x I."""
-    from aircraftverse.learn import features as F
-
-    motor_name = next(n for n, m in catalog.motors.items() if m.max_power_W > 0 and m.max_current_A > 0)
-    motor = catalog.motors[motor_name]
-    prop = next(iter(catalog.propellers))
-    volt = 22.2
-    s = F._static(catalog, motor_name, prop, volt)
-    t_cap, _q = F._capped_thrust(s, motor, volt)
-    k = int(np.searchsorted(s.thrust, t_cap))  # the slowest shaft speed giving the capped thrust
-    current = s.power[k] / max(s.omega[k], 1e-9) / motor.kt_Nm_per_A + motor.idle_current_A
-    assert current <= motor.max_current_A + 1e-9 and current * volt <= motor.max_power_W + 1e-6
-    assert t_cap <= s.thrust_max_N
 
 
 def test_body_drag_tracks_the_primitive_drag_model(generated, catalog):
@@ -241,67 +212,3 @@ def test_hover_at_the_fdm_tolerance_is_ordered(generated_matrix):
     holds = X[:, col("trim_fdm_margin_v0")] >= 1.0
     assert np.all((X[:, col("trim_fdm_hover_time_s")] > 0) <= holds)
     assert np.all(X[holds, col("trim_fdm_hover_time_s")] > 0)
-
-
-def test_lift_rolls_of_knife_edge_rotors():
-    """Rotors that push sideways get rolled LPs (both signs when they lift alike, inside the FDM's ±90°);
-    upward rotors get none."""
-    from aircraftverse.learn.features import _lift_rolls_rad
-
-    assert _lift_rolls_rad(np.array([[0.0, 0.0, -1.0]] * 4), np.full(4, 10.0)) == ()
-    both = _lift_rolls_rad(np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]), np.array([10.0, 10.0]))
-    assert sorted(np.degrees(both).round(6)) == [-80.0, 80.0]
-    one = _lift_rolls_rad(np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]), np.array([10.0, 4.0]))
-    assert len(one) == 1 and abs(abs(np.degrees(one[0])) - 80.0) < 1e-9
-
-
-def _four_rotor_grid(axes, speeds, roll_half_step_rad, rolls=None):
-    """The trim LPs of four 20 N rotors on a 0.4 m square (spins alternating), 30 N of weight, no drag."""
-    from types import SimpleNamespace
-
-    from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, RotorTable
-    from aircraftverse.learn.features import _trim_grid
-
-    k = len(V_AXIAL_GRID_M_S)
-    thrust = np.tile(THROTTLE_GRID * 20.0, (k, 1))
-    table = RotorTable(thrust, thrust, thrust, np.full(k, 20.0), 0.02 * thrust)
-    arms = np.array([[0.2, 0.2, 0.0], [-0.2, 0.2, 0.0], [-0.2, -0.2, 0.0], [0.2, -0.2, 0.0]])
-    speeds = np.asarray(speeds, dtype=float)
-    return _trim_grid(30.0, arms, np.asarray(axes, dtype=float), np.array([1.0, -1.0, 1.0, -1.0]), np.full(4, 0.02),
-                      [table] * 4, SimpleNamespace(wings=[]), None, np.zeros(3), np.zeros(3), np.zeros(3), speeds,
-                      np.zeros(len(speeds)), 1e-7, rolls, roll_half_step_rad)
-
-
-def test_level_turn_rows_fly_the_coordinated_bank_with_the_roll_free():
-    """A forward-speed row without a roll of its own is the FDM's turning frame at the coordinated bank: no side
-    force, weight x turn load along the body's z axis; its roll is free, the 0 m/s row (the straight pass's
-    hover) stays level."""
-    from aircraftverse.learn.features import _TURN_RADIUS_M
-    from aircraftverse.physics.constants import DEFAULT_SETTINGS
-
-    assert _TURN_RADIUS_M == DEFAULT_SETTINGS.turn_radii_m[-1]
-    speed, weight = 20.0, 30.0
-    bank = np.arctan(speed**2 / (PROPULSION.gravity * _TURN_RADIUS_M))  # negative: a left turn
-    grid = _four_rotor_grid([[0.0, 0.0, -1.0]] * 4, [0.0, speed, speed], 0.0, np.array([0.0, 0.0, bank]))
-    assert np.allclose(grid.roll_rad, [0.0, bank, bank])
-    hover, level, rolled = grid.r
-    assert np.allclose(level, rolled, atol=1e-9)
-    assert abs(level[1]) < 1e-6
-    assert np.isclose(-level[2], weight * np.hypot(1.0, speed**2 / (PROPULSION.gravity * _TURN_RADIUS_M)))
-    assert np.isclose(-hover[2], weight)
-    free = _four_rotor_grid([[0.0, 0.0, -1.0]] * 4, [0.0, speed], np.radians(10.0))
-    assert list(free.caps[:, 5]) == [0.0, pytest.approx(np.radians(20.0))]
-
-
-def test_a_free_roll_trims_rotors_canted_sideways():
-    """Rotors canted 5 degrees sideways push the body sideways in level flight; the turn's trim rolls the body
-    against it (the FDM's turn passes trim the roll), so the LP with the roll free balances and the one at the
-    fixed bank does not."""
-    from aircraftverse.learn._lp import margin_lps
-
-    cant = np.radians(5.0)
-    axes = [[0.0, np.sin(cant), -np.cos(cant)]] * 4
-    fixed = _four_rotor_grid(axes, [5.0], 0.0)
-    free = _four_rotor_grid(axes, [5.0], np.radians(10.0))
-    assert margin_lps(fixed.a, fixed.r, fixed.tol, fixed.caps, 2.0)[0] < 0.5
-    assert margin_lps(free.a, free.r, free.tol, free.caps, 2.0)[0] >= 1.0

@@ -8,6 +8,14 @@ from physref import DESIGNS, SHARED, SWRI, need  # noqa: F401
 
 
 @pytest.fixture(scope="session")
+def catalog():
+    """The project catalog (committed data)."""
+    from aircraftverse.catalog import Catalog
+
+    return Catalog.load()
+
+
+@pytest.fixture(scope="session")
 def swri_model():
     from aircraftverse.physics import model_from_namelist_file
 

@@ -102,3 +102,40 @@ def test_fly_cli_user_errors_exit_2(tmp_path, capsys):
     assert len(err) == 1 and "bad.inp" in err[0] and "line 2" in err[0]
     assert main(["fly", str(tmp_path / "missing.inp"), "--out", str(tmp_path / "o")]) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_flight_metrics_read_an_output_json():
+    """The headline figures by name; a missing or non-numeric value is NaN, and only numbers decide `flies`."""
+    import math
+
+    from aircraftverse.physics.outputs import OUTPUT_KEYS, FlightMetrics
+
+    m = FlightMetrics.from_output({"Mass": 2.5, "Hover_Time": 0, "Max_Speed": 12.0, "Max_Distance": "x",
+                                   "Interferences": True})
+    assert m.mass_kg == 2.5 and m.hover_time_s == 0.0 and m.max_speed_m_s == 12.0
+    assert math.isnan(m.max_distance_m) and math.isnan(m.interferences)
+    assert m.flies and not m.hovers
+    assert not FlightMetrics.from_output({"Hover_Time": 0, "Max_Speed": 0, "Max_Distance": 0}).flies
+    assert not FlightMetrics.from_output({}).flies
+    assert set(FlightMetrics.KEYS.values()) <= set(OUTPUT_KEYS)
+
+
+def test_the_headline_keys_are_spelled_once():
+    """Outside physics/outputs.py the code names the headline output.json keys by their constants (docstrings and
+    comments may still say them)."""
+    import ast
+    from pathlib import Path
+
+    from aircraftverse.physics.outputs import HEADLINE_KEYS
+
+    src = Path(__file__).resolve().parents[2] / "src" / "aircraftverse"
+    spelled = []
+    for path in sorted(src.rglob("*.py")):
+        if path.relative_to(src).as_posix() == "physics/outputs.py":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        docstrings = {id(n.value) for n in ast.walk(tree)
+                      if isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant)}
+        spelled += [f"{path.relative_to(src)}:{n.lineno}" for n in ast.walk(tree)
+                    if isinstance(n, ast.Constant) and n.value in HEADLINE_KEYS and id(n) not in docstrings]
+    assert spelled == []

@@ -138,6 +138,14 @@ def _children(pid: int) -> list[int]:
     return kids
 
 
+def _cmdline(pid: int) -> str:
+    """A process's command line ("" once it has exited: a process listed a moment ago may be gone)."""
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_text()
+    except OSError:
+        return ""
+
+
 def _alive(pid: int) -> bool:
     try:
         state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
@@ -166,7 +174,7 @@ def test_ctrl_c_stops_the_build_and_its_workers(local_build, tmp_path, presses):
     deadline = time.time() + 180
     # wait (on events, not a guessed delay) until the pool runs: its workers exist and have reached the pause
     while time.time() < deadline and proc.poll() is None:
-        workers = [k for k in _children(proc.pid) if "spawn_main" in Path(f"/proc/{k}/cmdline").read_text()]
+        workers = [k for k in _children(proc.pid) if "spawn_main" in _cmdline(k)]
         if len(workers) >= 2 and paused.exists():
             break
         time.sleep(0.05)

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from ..errors import PhysicsError
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MAX_DISTANCE, MAX_SPEED, FlightMetrics
 from ._options import finite_float
 from ._output import check_folder, check_image
 
@@ -118,12 +119,13 @@ def run(args) -> int:
             print(report.table_text(k))
             print()
         o = report.output_json()
+        m = FlightMetrics.from_output(o)
         # without --turns the metrics are the straight pass's; evaluate and build run the turns, and
         # the last turn's metrics win there (fdm-spec §1.11), so they can differ for one design
         which = "" if args.turns else " (straight flight only; evaluate and build add the turns: --turns)"
-        print(f"Hover_Time {o['Hover_Time']:.2f} s, Max_Speed {o['Max_Speed']:g} m/s, "
-              f"Max_Distance {o['Max_Distance']:.1f} m at {o['Speed_MFD']:g} m/s{which}, Interferences "
-              f"{o['Interferences']}; wrote {out}/trims.npy, output.json, flight.json")
+        print(f"{HOVER_TIME} {m.hover_time_s:.2f} s, {MAX_SPEED} {m.max_speed_m_s:g} m/s, "
+              f"{MAX_DISTANCE} {m.max_distance_m:.1f} m at {o['Speed_MFD']:g} m/s{which}, {INTERFERENCES} "
+              f"{int(m.interferences)}; wrote {out}/trims.npy, output.json, flight.json")
     for v in args.family or ():
         from ..physics.family import trim_ranges
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..physics.outputs import MASS
 from ._options import SEED, positive_int
 
 EXAMPLES = """examples:
@@ -42,7 +43,7 @@ def _cmd_optimize(args) -> int:
     for b in result.best[:10]:
         values = ", ".join(f"{o.label.rsplit(':', 1)[0]}={v:.4g}" for o, v in zip(problem.objectives, b.objectives))
         m = b.metrics
-        print(f"  {b.folder}: {values} (mass {m.output_value('Mass'):.3g} kg, {m.n_propellers} props, "
+        print(f"  {b.folder}: {values} (mass {m.output_value(MASS):.3g} kg, {m.n_propellers} props, "
               f"{m.n_wings} wings, {m.hub_type.removeprefix('ConnectedHub')}, {m.battery})"
               + ("" if b.has_all_files else "  [search files only]"))
     if len(result.best) > 10:

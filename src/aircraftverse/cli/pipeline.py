@@ -9,6 +9,7 @@ from ..design.load import DESIGN_FOLDER as _DESIGN_FOLDER
 from ..errors import AircraftVerseError
 from ._options import MAX_POINTS, SEED, finite_float, positive_int
 from ._output import check_folder, check_image
+from ..physics.outputs import HEADLINE_KEYS, HOVER_TIME
 
 
 
@@ -31,8 +32,7 @@ def _cmd_evaluate(args) -> int:
     print(f"{rec.name}: {rec.status}; wrote {len(rec.files)} files to {out} ({timings})")
     output = rec.summary.output
     if output:
-        print("  " + ", ".join(f"{k}={output[k]:.4g}" for k in ("Mass", "Hover_Time", "Max_Speed", "Max_Distance",
-                                                                 "Interferences") if k in output))
+        print("  " + ", ".join(f"{k}={output[k]:.4g}" for k in HEADLINE_KEYS if k in output))
     return 0
 
 
@@ -116,7 +116,7 @@ def _cmd_build(args) -> int:
     index = Dataset(root).index
     if len(index):
         trimmed = int((index["status"] == "ok").sum())
-        hover = int((index["Hover_Time"].fillna(0) > 0).sum())
+        hover = int((index[HOVER_TIME].fillna(0) > 0).sum())
         print(f"of {len(index)} designs in the dataset: {trimmed} trim at some speed, {hover} hover")
     where = root.resolve()
     print(f"data: {where}/design_*/   index: {where}/index.parquet   data card: {where}/DATACARD.md   "

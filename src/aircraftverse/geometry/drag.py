@@ -436,3 +436,36 @@ def drag_areas(asm: Assembly) -> DragAreas:
         if case == 0 and cda.sum() > 0:  # drag centre: wings included, as the SwRI code
             center = (cda[:, None] * np.array([pr.center for pr in prims])).sum(axis=0) / cda.sum() * 1e-3
     return DragAreas(areas[0], areas[1], areas[2], center, per_part)
+
+
+# --------------------------------------------------------------------------- the closed-form estimate
+
+#: the part kinds whose free-stream Cd·A (:func:`free_drag`) are the drag-area estimate's terms
+DRAG_AREA_GROUPS: dict = {"tube": ("tube",), "motor": ("motor",), "flange": ("side_flange", "axial_flange"),
+                          "fuselage": ("fuselage",)}
+#: body drag area [m^2] per unit free Cd·A of each group and the constant (cargo case and shielding), rows
+#: x, y, z: least squares against :func:`drag_areas`' shielded areas (tools/fit_drag_areas.py, 2,400 training
+#: designs of the 20,000-design dataset)
+DRAG_AREA_COEF = np.array([[0.909, 0.5536, 0.698, 0.4247, 0.0369],
+                           [0.723, 0.3829, 1.0902, 0.9155, 0.0331],
+                           [0.8989, 0.791, 0.3388, 0.7321, 0.018]])
+
+
+def drag_area_terms(free: FreeDrag) -> np.ndarray:
+    """(3, groups + 1) terms of the drag-area estimate: each :data:`DRAG_AREA_GROUPS` group's free Cd·A per wind
+    case and a constant 1."""
+    out = np.ones((3, len(DRAG_AREA_GROUPS) + 1))
+    for g, kinds in enumerate(DRAG_AREA_GROUPS.values()):
+        out[:, g] = sum((free.cda_by_kind_m2.get(k, np.zeros(3)) for k in kinds), np.zeros(3))
+    return out
+
+
+def estimate_drag_areas(asm: Assembly, cg_m) -> DragAreas:
+    """:func:`drag_areas` without its costly shielding: the areas combine the primitives' free-stream Cd·A per
+    part group (:data:`DRAG_AREA_COEF`: the shielding and the constant parts are in the coefficients); the
+    centre is the free Cd·A-weighted centre of the primitives, wings included, as :func:`drag_areas` weighs its
+    shielded ones (median error about 5 mm), or ``cg_m`` [m] when nothing has drag. No per-part areas."""
+    free = free_drag(asm)
+    areas = np.maximum(np.einsum("cg,cg->c", DRAG_AREA_COEF, drag_area_terms(free)), 0.0)
+    centre = free.center_m if np.any(free.center_m) else np.asarray(cg_m, dtype=float)
+    return DragAreas(float(areas[0]), float(areas[1]), float(areas[2]), centre, {})

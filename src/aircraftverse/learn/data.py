@@ -19,6 +19,7 @@ from ..design.load import LOW_LEVEL, SEQ, TREE
 from ..pipeline.record import failed_mask
 from ..pipeline.store import LEARN_CACHE
 from .tasks import TASKS
+from ..physics.outputs import HOVER_TIME
 
 #: ``output.json`` keys kept as labels: the columns of the tasks
 LABEL_COLUMNS = tuple(dict.fromkeys(t.column for t in TASKS.values()))
@@ -230,9 +231,9 @@ def load_learning_set(root, limit: int | None = None, quiet: bool = True) -> Lea
     index = ds.index
     if "status" in index:
         index = index[~failed_mask(index["status"])]
-    if "Hover_Time" not in index or not len(index):
+    if HOVER_TIME not in index or not len(index):
         raise AircraftVerseError("the dataset has no evaluated designs (no output.json labels)", file=str(root))
-    index = index[index["Hover_Time"].notna()]
+    index = index[index[HOVER_TIME].notna()]
     if "k" in index:
         index = index.sort_values("k")
     if limit is not None:
@@ -257,7 +258,7 @@ _INPUT_FILES = (TREE, SEQ, LOW_LEVEL)
 
 #: the code the cached inputs depend on: these subpackages' sources, and learn's input modules
 _CODE_PACKAGES = ("catalog", "design", "geometry", "physics")
-_CODE_MODULES = ("learn/features.py", "learn/_lp.py", "learn/tokenizer.py", "learn/data.py")
+_CODE_MODULES = ("learn/features.py", "learn/feature_columns.py", "learn/tokenizer.py", "learn/data.py")
 
 
 def _cache_key(folders) -> str:

@@ -8,6 +8,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import AircraftVerseError
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED
 
 #: designs at or above this mass are left out of the mass task (paper §5: "designs < 35 kg")
 MAX_MASS_KG = 35.0
@@ -82,20 +83,20 @@ class Task:
 
 
 TASKS = {t.name: t for t in (
-    Task("hover", "classification", "Hover_Time", "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1"),
+    Task("hover", "classification", HOVER_TIME, "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1"),
          "airworthy: Hover_Time > 0", is_point_task=True),
-    Task("hover_time", "regression", "Hover_Time", "s", ("r2", "r2_hovering"),
+    Task("hover_time", "regression", HOVER_TIME, "s", ("r2", "r2_hovering"),
          "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper", is_zero_inflated=True,
          gated_by="hover", scale_feature="battery_energy_Wh"),
-    Task("mass", "regression", "Mass", "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper",
+    Task("mass", "regression", MASS, "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper",
          max_label=MAX_MASS_KG, estimate_feature="mass_estimate_kg"),
-    Task("max_distance", "regression", "Max_Distance", "m", ("r2",), "Max_Distance [m] (0 when nothing trims)",
+    Task("max_distance", "regression", MAX_DISTANCE, "m", ("r2",), "Max_Distance [m] (0 when nothing trims)",
          is_zero_inflated=True, scale_feature="battery_energy_Wh"),
-    Task("max_speed", "regression", "Max_Speed", "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)",
+    Task("max_speed", "regression", MAX_SPEED, "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)",
          is_zero_inflated=True),
-    Task("interference", "classification", "Interferences", "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),
+    Task("interference", "classification", INTERFERENCES, "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),
          "any interference between parts", is_point_task=True),
-    Task("interference_count", "regression", "Interferences", "count", ("r2",), "number of interferences"),
+    Task("interference_count", "regression", INTERFERENCES, "count", ("r2",), "number of interferences"),
 )}
 #: the tasks a point-cloud model is trained for (the paper's GCNN: hover and interference only)
 POINT_TASKS: tuple[str, ...] = tuple(name for name, t in TASKS.items() if t.is_point_task)

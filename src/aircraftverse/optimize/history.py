@@ -23,9 +23,10 @@ import numpy as np
 from .evaluator import Candidate, Evaluation
 from .objectives import SearchProblem
 from .selection import dominates
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED
 
 HISTORY = "history.parquet"
-_METRIC_COLUMNS = ("Hover_Time", "Max_Distance", "Max_Speed", "Mass", "Interferences")
+_METRIC_COLUMNS = (HOVER_TIME, MAX_DISTANCE, MAX_SPEED, MASS, INTERFERENCES)
 
 
 @dataclass(frozen=True)

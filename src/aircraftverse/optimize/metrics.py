@@ -18,7 +18,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..physics.outputs import OUTPUT_KEYS, OUTPUT_UNITS
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED, OUTPUT_KEYS, OUTPUT_UNITS
 from ..pipeline.record import is_failed
 
 Sense = Literal["max", "min"]
@@ -158,19 +158,19 @@ class Metric:
 
 def _output_metric(key: str, unit: str, sense: Sense, description: str) -> Metric:
     i = OUTPUT_KEYS.index(key)
-    return Metric(key.lower(), unit, sense, "integer" if key == "Interferences" else "number", description,
+    return Metric(key.lower(), unit, sense, "integer" if key == INTERFERENCES else "number", description,
                   lambda m, i=i: m.output[i])
 
 
 _OUTPUT_INFO = {  # sense and description; units from physics.outputs
-    "Interferences": ("min", "number of intersecting part pairs"),
-    "Mass": ("min", "total mass"),
+    INTERFERENCES: ("min", "number of intersecting part pairs"),
+    MASS: ("min", "total mass"),
     "Batt_amps_ratio_MFD": ("min", "battery current / rating at the max-distance speed"),
     "Batt_amps_ratio_MxSpd": ("min", "battery current / rating at max speed"),
     "Distance_MxSpd": ("max", "distance flown at max speed"),
-    "Max_Distance": ("max", "longest distance over the trimmed speeds"),
-    "Hover_Time": ("max", "hover endurance (0: cannot hover)"),
-    "Max_Speed": ("max", "highest trimmed speed"),
+    MAX_DISTANCE: ("max", "longest distance over the trimmed speeds"),
+    HOVER_TIME: ("max", "hover endurance (0: cannot hover)"),
+    MAX_SPEED: ("max", "highest trimmed speed"),
     "Max_uc_at_MFD": ("min", "largest throttle at the max-distance speed"),
     "Mot_amps_ratio_MFD": ("min", "motor current / rating at the max-distance speed"),
     "Mot_amps_ratio_MxSpd": ("min", "motor current / rating at max speed"),

@@ -26,6 +26,7 @@ from .history import History, HistoryRow
 from .metrics import DesignMetrics
 from .objectives import SearchProblem
 from .selection import pareto_front
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -96,10 +97,10 @@ def write_best_designs(root, rows: list[HistoryRow], full: list[HistoryRow], see
         if all((folder / name).is_file() for name in DESIGN_FILES):
             continue  # done by an earlier call of a resumed run (folders are written whole or not at all)
         output = write_full_design(root, r.candidate.k, r.candidate.tree, seed, turns, catalog)
-        searched = r.result.metrics.output_value("Hover_Time")
-        if not _same(float(output["Hover_Time"]), searched):
+        searched = r.result.metrics.output_value(HOVER_TIME)
+        if not _same(float(output[HOVER_TIME]), searched):
             logger.warning("design %d: the full evaluation gave Hover_Time %s, the search %s", r.candidate.k,
-                           output["Hover_Time"], searched)
+                           output[HOVER_TIME], searched)
     return [BestDesign(r.candidate.k, r.result.design, r.objectives, r.result.metrics, r.candidate.k in full_ks)
             for r in rows]
 
@@ -109,7 +110,7 @@ def _same(a: float, b: float) -> bool:
 
 
 def _metric_dict(m: DesignMetrics) -> dict:
-    out = {key: m.output_value(key) for key in ("Hover_Time", "Max_Distance", "Max_Speed", "Mass", "Interferences")}
+    out = {key: m.output_value(key) for key in (HOVER_TIME, MAX_DISTANCE, MAX_SPEED, MASS, INTERFERENCES)}
     out.update(n_propellers=m.n_propellers, n_wings=m.n_wings, hub_type=m.hub_type, battery=m.battery,
                length_m=m.length_m, span_m=m.span_m, height_m=m.height_m, speed_range_m_s=m.speed_range_m_s,
                trimmed_speeds=m.trimmed_speeds)

@@ -13,6 +13,9 @@ the CAD frame (mm, z down) are converted at the boundary. Read in this order:
 * :mod:`.trim` — the trim solvers (fast Levenberg–Marquardt with its rounds, reference Nelder–Mead);
 * :mod:`.oracle` — numpy counterparts of the compiled kernels (the tests' oracle; not used in production);
 * :mod:`.family` — the range of a quantity over all valid trims at one speed (over-actuated designs);
+* :mod:`.screen` — the low-fidelity trim screen over the same model (static hover, balance and trim LPs, trim
+  roots; a few ms), on :mod:`.lp` (its small simplex), :mod:`.rotor_tables` (each rotor's thrust and current
+  over inflow and throttle) and :mod:`.roots` (trims with the tabulated torque); the surrogates' features;
 * :mod:`.sweep` — speed sweeps → ``trims.npy``, ``output.json``, the JSON record;
 * :mod:`.outputs` — the ``output.json`` keys and ``trims.npy`` columns with their units (described once);
 * :mod:`.swri_output` — reader of the original program's printed output (validation).
@@ -38,6 +41,7 @@ _EXPORTS = {
     "model": ("AircraftModel", "Battery", "Motor", "Propeller", "Wing", "inertia_tensor", "wing_induced_drag_factor"),
     "namelist": ("model_from_namelist", "model_from_namelist_file", "parse_namelist"),
     "outputs": ("OUTPUT_KEYS", "OUTPUT_UNITS", "TRIMS_COLUMNS", "TRIMS_UNITS"),
+    "screen": ("Screen", "estimated_model", "screen"),
     "sweep": ("FlightReport", "TrimPass", "TrimPoint", "sweep"),
     "swri_output": ("read_fdm_output",),
     "trim": ("TrimProblem", "TrimSolution", "fast_pass", "solve_pass"),

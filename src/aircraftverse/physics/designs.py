@@ -39,9 +39,11 @@ from .._linalg import solve_least_squares, unit
 from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
 from .model import AircraftModel, Battery, Motor, Propeller, Wing, wing_induced_drag_factor
+from .outputs import INTERFERENCES, MASS
 
 __all__ = ["battery_voltage_V", "model_from_assembly", "model_from_netlist", "motor_model", "ReferenceValues",
-           "DesignModel", "fit_drag_areas", "wing_models"]
+           "DesignModel", "fit_drag_areas", "propeller_models", "thrust_axis",
+           "wing_models"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -143,7 +145,7 @@ def model_from_assembly(
             drag_areas_m2 = (d.X_fuseuu, d.Y_fusevv, d.Z_fuseww)
             drag_center_m = d.center_m if drag_center_m is None else drag_center_m
         battery = _battery(netlist, catalog, source)
-        props = _propellers(asm, catalog)
+        props = propeller_models(asm, catalog)
         return AircraftModel(
             name=str(asm.name),
             mass_kg=float(mass_kg),
@@ -184,19 +186,23 @@ def _battery(netlist, catalog, source: str) -> Battery:
     )
 
 
-def _propellers(asm, catalog) -> list:
+def thrust_axis(propulsor) -> np.ndarray:
+    """A placed propulsor's unit thrust direction in the CAD frame: ``axis·Direction·Prop_type`` (fdm-spec §1.5)."""
+    return unit(np.asarray(propulsor.thrust_axis, dtype=float) * propulsor.direction * propulsor.prop_type)
+
+
+def propeller_models(asm, catalog) -> list:
     """One :class:`Propeller` per propulsor, channel k for the k-th (netlist order)."""
     props = []
     for k, pu in enumerate(asm.propulsors):
         prec = catalog.propellers[pu.propeller_choice]
         mrec = catalog.motors[pu.motor_choice]
-        axis = np.asarray(pu.thrust_axis, dtype=float) * pu.direction * pu.prop_type
         d_m = prec.diameter_m
         props.append(
             Propeller(
                 name=pu.propeller,
                 position_m=np.asarray(pu.position_mm, dtype=float) * MM,
-                axis=unit(axis),
+                axis=thrust_axis(pu),
                 spin=1 if pu.direction >= 0 else -1,
                 diameter_m=d_m,
                 table=prec.table,
@@ -258,13 +264,13 @@ class ReferenceValues:
     @property
     def mass_kg(self) -> Optional[float]:
         """The reference ``Mass`` (the Creo mass), or None [kg]."""
-        mass = self.output.get("Mass") if isinstance(self.output, dict) else None
+        mass = self.output.get(MASS) if isinstance(self.output, dict) else None
         return float(mass) if isinstance(mass, (int, float)) else None
 
     @property
     def interferences(self) -> Optional[int]:
         """The reference ``Interferences`` count, or None [-]."""
-        count = self.output.get("Interferences") if isinstance(self.output, dict) else None
+        count = self.output.get(INTERFERENCES) if isinstance(self.output, dict) else None
         return count if isinstance(count, int) else None
 
 

@@ -22,7 +22,8 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .outputs import OUTPUT_KEYS, TRIMS_COLUMNS, TRIMS_DECIMALS, TRIMS_SPEC, TRIMS_UNITS
+from .outputs import (HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED, OUTPUT_KEYS, TRIMS_COLUMNS,
+                      TRIMS_DECIMALS, TRIMS_SPEC, TRIMS_UNITS)
 from .trim import TrimProblem, solve_problem
 
 __all__ = [
@@ -163,9 +164,9 @@ class TrimPass:
         mfd = max(valid, key=lambda p: (p.distance_m, -p.speed_m_s))
         mxs = max(valid, key=lambda p: p.speed_m_s)
         return {
-            "Hover_Time": hover.flight_time_s if hover is not None and hover.is_valid else 0.0,
-            "Max_Speed": mxs.speed_m_s,
-            "Max_Distance": mfd.distance_m,
+            HOVER_TIME: hover.flight_time_s if hover is not None and hover.is_valid else 0.0,
+            MAX_SPEED: mxs.speed_m_s,
+            MAX_DISTANCE: mfd.distance_m,
             "Speed_MFD": mfd.speed_m_s,
             "Max_uc_at_MFD": mfd.max_uc,
             "Power_MFD": mfd.total_power_W,
@@ -227,7 +228,7 @@ class FlightReport:
         for block in self.metrics():
             if block is not None:
                 merged = dict(block)
-        out = {"Interferences": int(self.interferences), "Mass": float(self.mass_kg)}
+        out = {INTERFERENCES: int(self.interferences), MASS: float(self.mass_kg)}
         for key in OUTPUT_KEYS[2:]:
             out[key] = 0 if merged is None else float(merged[key])
         return out

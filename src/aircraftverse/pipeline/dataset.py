@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AircraftVerseError
+from ..physics.outputs import FlightMetrics
 from ..design.load import DESIGN_FOLDER as _FOLDER
 from ..design.load import LOW_LEVEL, SEQ, TREE
 from .index import OUTPUT_KEYS, split_of
@@ -244,8 +245,7 @@ def _status(out: dict, folder: Path, root: Path | None) -> str:
                 return STATUS_OK if np.any(array != 0) else STATUS_NO_TRIM
         except (OSError, ValueError, EOFError):
             pass
-    flies = any(float(out.get(key) or 0.0) != 0.0 for key in ("Hover_Time", "Max_Speed", "Max_Distance"))
-    return STATUS_OK if flies else STATUS_NO_TRIM
+    return STATUS_OK if FlightMetrics.from_output(out).flies else STATUS_NO_TRIM
 
 
 def scan_folder(folder: Path, root: Path | None = None) -> dict:

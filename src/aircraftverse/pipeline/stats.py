@@ -6,7 +6,7 @@ from collections import Counter
 from pathlib import Path
 
 from .._io import figure_bytes, write_atomic
-from ..physics.outputs import OUTPUT_UNITS
+from ..physics.outputs import HEADLINE_KEYS, HOVER_TIME, MASS, MAX_DISTANCE, MAX_SPEED, OUTPUT_UNITS
 from .record import failed_mask, status_kinds
 
 #: paper Figure 4 counts (27,714 designs): propellers 1…16 and wings 0, 2, …, 12
@@ -38,7 +38,7 @@ def summary_table(df) -> str:
             # counts are whole numbers even where a missing value made the column float
             lines.append(f"{title}: " + ", ".join(f"{_count_label(k)}: {v}" for k, v in counts.items())
                          + (f", unknown: {missing}" if missing else ""))
-    shown = ("Mass", "Hover_Time", "Max_Speed", "Max_Distance", "Interferences")
+    shown = HEADLINE_KEYS
     metrics = [(k, OUTPUT_UNITS[k].strip("-")) for k in shown]
     present = [(m, u) for m, u in metrics if m in ok and ok[m].notna().any()]
     if present:
@@ -75,10 +75,10 @@ def summary_figure(df, path, fmt: str = "png") -> Path:
             ax.bar_label(bars, fontsize=8)
         ax.set_title(title)
         ax.set_ylabel("designs")
-    scatters = ((axes[0, 2], "Mass", "Hover_Time", "Mass (kg)", "Hover Time (s)"),
-                (axes[1, 0], "Mass", "Max_Speed", "Mass (kg)", "Max. Vel. (m/s)"),
-                (axes[1, 1], "Mass", "Max_Distance", "Mass (kg)", "Max. Dist. (m)"),
-                (axes[1, 2], "Hover_Time", "Max_Distance", "Hover Time (s)", "Max. Dist. (m)"))
+    scatters = ((axes[0, 2], MASS, HOVER_TIME, "Mass (kg)", "Hover Time (s)"),
+                (axes[1, 0], MASS, MAX_SPEED, "Mass (kg)", "Max. Vel. (m/s)"),
+                (axes[1, 1], MASS, MAX_DISTANCE, "Mass (kg)", "Max. Dist. (m)"),
+                (axes[1, 2], HOVER_TIME, MAX_DISTANCE, "Hover Time (s)", "Max. Dist. (m)"))
     for ax, x, y, xl, yl in scatters:
         if x in ok and y in ok:
             ax.scatter(ok[x], ok[y], s=4 if len(ok) > 2000 else 30, alpha=0.4 if len(ok) > 2000 else 0.7,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from typing import Literal
+from ..physics.outputs import HOVER_TIME, INTERFERENCES, MASS, MAX_DISTANCE, MAX_SPEED
 
 ColumnKind = Literal["text", "choice", "count", "number", "parts"]
 
@@ -39,11 +40,11 @@ COLUMNS = (
     Column("n_propellers", "propellers", "count"),
     Column("n_wings", "wings", "count"),
     Column("n_batteries", "batteries", "count"),
-    Column("Mass", "mass", "number", "kg"),
-    Column("Hover_Time", "hover time", "number", "s"),
-    Column("Max_Distance", "max distance", "number", "m"),
-    Column("Max_Speed", "max speed", "number", "m/s"),
-    Column("Interferences", "interferences", "count"),
+    Column(MASS, "mass", "number", "kg"),
+    Column(HOVER_TIME, "hover time", "number", "s"),
+    Column(MAX_DISTANCE, "max distance", "number", "m"),
+    Column(MAX_SPEED, "max speed", "number", "m/s"),
+    Column(INTERFERENCES, "interferences", "count"),
     Column("split", "split", "choice"),
     # what a design is made of (viewer.components, read from the trees): filters only
     Column("motor", "motor", "parts", listed=False),

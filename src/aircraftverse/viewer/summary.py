@@ -10,10 +10,11 @@ import numpy as np
 from ..pipeline.record import failed_mask
 from .columns import COLUMN_BY_KEY
 from .table import DesignTable
+from ..physics.outputs import HOVER_TIME, MASS, MAX_DISTANCE, MAX_SPEED
 
 #: the Figure 4 analogue: counts of these columns, then scatters of (x, y)
 COUNT_KEYS = ("n_propellers", "n_wings")
-SCATTERS = (("Mass", "Hover_Time"), ("Mass", "Max_Speed"), ("Mass", "Max_Distance"), ("Hover_Time", "Max_Distance"))
+SCATTERS = ((MASS, HOVER_TIME), (MASS, MAX_SPEED), (MASS, MAX_DISTANCE), (HOVER_TIME, MAX_DISTANCE))
 
 
 @dataclass(frozen=True)

@@ -10,8 +10,9 @@ import numpy as np
 
 from ..design.load import DESIGN_FOLDER, natural_key
 from .columns import COLUMN_BY_KEY, COLUMNS, ROW_FIELDS, DesignRow
+from ..physics.outputs import INTERFERENCES
 
-_INT_FIELDS = ("k", "n_propellers", "n_wings", "n_batteries", "Interferences")
+_INT_FIELDS = ("k", "n_propellers", "n_wings", "n_batteries", INTERFERENCES)
 
 
 def _text(value) -> str | None:

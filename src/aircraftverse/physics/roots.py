@@ -1,6 +1,6 @@
 """Trim roots with each rotor's torque as the FDM computes it: a damped Gauss-Newton solve of a trim LP's balance.
 
-The trim LPs of :mod:`aircraftverse.learn.features` take a rotor's reaction torque as a fixed share of its
+The trim LPs of the screen (:mod:`.screen`) take a rotor's reaction torque as a fixed share of its
 thrust. A quadrotor whose two rotors on each side spin the same way then has its roll and yaw in the same
 direction of the thrusts: any lateral imbalance looks untrimmable at the FDM's tolerance. The FDM trims such
 designs with uneven splits (design_1528: 8.2 / 17.4 / 6.1 / 18.7 N), because the torque per newton changes
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..physics._kernels import AVAILABLE
-from ._atspeed import inflow_bracket
+from ._kernels import AVAILABLE
+from .rotor_tables import inflow_bracket
 
 if AVAILABLE:  # pragma: no cover - depends on the environment
     import numba as _nb

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from aircraftverse.learn._lp import margin_lp
+from aircraftverse.physics.lp import margin_lp
 
 
 def _highs(a, r, tol, cap, alpha_max, cost):
@@ -59,7 +59,7 @@ def test_no_rotor_no_margin():
 
 def test_batch_matches_single():
     """margin_lps solves a batch in one call with margin_lp's α (per-LP or shared tolerances); empty batch."""
-    from aircraftverse.learn._lp import margin_lps
+    from aircraftverse.physics.lp import margin_lps
 
     rng = np.random.default_rng(7)
     m, n, b = 6, 8, 40

@@ -1,4 +1,4 @@
-"""A small dense simplex for the surrogates' force/moment balance LPs (hover and trim margins).
+"""A small dense simplex for the screen's force/moment balance LPs (hover and trim margins, :mod:`.screen`).
 
 The features solve ≈ 150 LPs per design with a handful of variables each; scipy's ``linprog``
 spends ≈1.5 ms per call on input checks and HiGHS set-up, the compiled tableau below ≈10-30 µs
@@ -8,7 +8,7 @@ spends ≈1.5 ms per call on input checks and HiGHS set-up, the compiled tableau
 
 so x = 0, α = 0 is a feasible vertex and no phase 1 is needed. ``tests/learn/test_lp.py`` checks it
 against HiGHS on random problems. The pivoting is the flight-dynamics kernels' Bland simplex
-(:func:`aircraftverse.physics._kernels.bland_simplex`). Without numba (or with
+(:func:`._kernels.bland_simplex`). Without numba (or with
 ``AIRCRAFTVERSE_NO_NUMBA``) the same functions run as plain Python.
 """
 
@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 
-from ..physics._kernels import AVAILABLE, bland_simplex
+from ._kernels import AVAILABLE, bland_simplex
 
 __all__ = ["AVAILABLE", "margin_lp", "margin_lps"]
 

@@ -1,7 +1,7 @@
 """Each rotor's thrust and motor current in forward flight: the FDM's own motor and propeller model
 (:func:`aircraftverse.physics.propulsion.motor_operating_point`) tabulated over axial inflow and throttle.
 
-The trim LPs of :mod:`aircraftverse.learn.features` read their thrust caps and the current of a trim's
+The trim LPs of the screen (:mod:`.screen`) read their thrust caps and the current of a trim's
 thrusts from these tables, so a rotor that unloads in the inflow (it spins faster and, within its motor's
 limits, may give more thrust than statically) is judged as the FDM judges it. One table per (motor,
 propeller, battery voltage), cached across designs.
@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
+from .constants import DEFAULT_SETTINGS as FDM_SETTINGS
 
-__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "inflow_bracket", "prefetch", "rotor_tables"]
+__all__ = ["THROTTLE_GRID", "V_AXIAL_GRID_M_S", "RotorTable", "inflow_bracket", "prefetch_rotor_tables",
+           "rotor_tables"]
 
 #: the tables' axial inflow speeds [m/s] (the trims' forward speeds reach 50 m/s)
 V_AXIAL_GRID_M_S = np.linspace(0.0, 50.0, 11)
@@ -58,60 +59,61 @@ def inflow_bracket(v_axial_m_s):
     return k, (v - g[k]) / (g[k + 1] - g[k])
 
 
-#: tables computed so far, by (catalog, motor, propeller, voltage); cleared when it would pass 4,096
+#: tables computed so far, by (motor, propeller table, diameter, voltage); cleared when it would pass 4,096
 _TABLES: dict = {}
 _MAX_TABLES = 4096
 
 
-def rotor_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
-    """The :class:`RotorTable` of each (motor, propeller) pair on one battery voltage; the pairs not seen
-    before are computed together (one call of the FDM's motor model) and kept for later designs."""
-    keys = [(catalog, m, p, float(voltage_V)) for m, p in pairs]
-    missing = list(dict.fromkeys(k for k in keys if k not in _TABLES))
+def _key(rotor, voltage_V: float) -> tuple:
+    """What a rotor's table depends on: its motor, propeller table and diameter, and the battery voltage."""
+    return rotor.motor, rotor.table_name, rotor.diameter_m, float(voltage_V)
+
+
+def rotor_tables(rotors, voltage_V: float) -> list[RotorTable]:
+    """The :class:`RotorTable` of each rotor (:class:`~.model.Propeller`) on one battery voltage; the rotors not
+    seen before are computed together (one call of the FDM's motor model) and kept for later designs."""
+    keys = [_key(p, voltage_V) for p in rotors]
+    missing = {k: p for k, p in zip(keys, rotors) if k not in _TABLES}
     if missing:
         if len(_TABLES) + len(missing) > _MAX_TABLES:
             _TABLES.clear()
-            missing = list(dict.fromkeys(keys))
-        for key, table in zip(missing, _compute_tables(catalog, [k[1:3] for k in missing], float(voltage_V))):
+            missing = dict(zip(keys, rotors))
+        for key, table in zip(missing, _compute_tables(list(missing.values()), float(voltage_V))):
             _TABLES[key] = table
     return [_TABLES[k] for k in keys]
 
 
-def prefetch(catalog, wanted) -> None:
-    """Compute the tables of many designs at once: ``wanted`` holds (motor, propeller, voltage) triples; the
-    ones not cached yet are computed in one call of the motor model per voltage (a batch pays the model's
-    fixed cost a few times instead of once per design)."""
+def prefetch_rotor_tables(wanted) -> None:
+    """Compute the tables of many designs at once: ``wanted`` holds (rotor, voltage) pairs; the ones not
+    cached yet are computed in one call of the motor model per voltage (a batch pays the model's fixed cost a
+    few times instead of once per design)."""
     by_voltage: dict[float, list] = {}
-    for motor, prop, volt in wanted:
-        if volt > 0 and (catalog, motor, prop, float(volt)) not in _TABLES:
-            by_voltage.setdefault(float(volt), []).append((motor, prop))
-    for volt, pairs in by_voltage.items():
-        rotor_tables(catalog, pairs, volt)
+    for rotor, volt in wanted:
+        if volt > 0 and _key(rotor, volt) not in _TABLES:
+            by_voltage.setdefault(float(volt), []).append(rotor)
+    for volt, rotors in by_voltage.items():
+        rotor_tables(rotors, volt)
 
 
-def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
-    from ..physics.designs import motor_model
-    from ..physics.model import Propeller
-    from ..physics.propulsion import RotorSet, motor_operating_point
+def _compute_tables(rotors, voltage_V: float) -> list[RotorTable]:
+    from .model import Propeller
+    from .propulsion import RotorSet, motor_operating_point
 
     s = FDM_SETTINGS
-    rotors, motors = [], []
-    for motor, prop in pairs:
-        prec, mrec = catalog.propellers[prop], catalog.motors[motor]
-        rotors.append(Propeller(name=prop, position_m=np.zeros(3), axis=np.array([0.0, 0.0, -1.0]), spin=1,
-                                diameter_m=prec.diameter_m, table=prec.table, motor=motor_model(mrec), channel=0))
-        motors.append(mrec)
-    rs = RotorSet(rotors, ct_scale=s.ct_scale, cp_scale=s.cp_scale, air_density=s.air_density)
-    k, j, n = len(V_AXIAL_GRID_M_S), len(THROTTLE_GRID), len(pairs)
+    # the same rotor on a neutral mount: the table depends only on the motor, the propeller and the voltage
+    mounted = [Propeller(name=p.name, position_m=np.zeros(3), axis=np.array([0.0, 0.0, -1.0]), spin=1,
+                         diameter_m=p.diameter_m, table=p.table, motor=p.motor, channel=0) for p in rotors]
+    rs = RotorSet(mounted, ct_scale=s.ct_scale, cp_scale=s.cp_scale, air_density=s.air_density)
+    k, j, n = len(V_AXIAL_GRID_M_S), len(THROTTLE_GRID), len(rotors)
     uc = np.repeat(np.tile(THROTTLE_GRID, k)[:, None], n, axis=1)
     v_ax = np.repeat(np.repeat(V_AXIAL_GRID_M_S, j)[:, None], n, axis=1)
     op = motor_operating_point(rs, uc, v_ax, np.full(n, voltage_V), s.esc_efficiency)
     out = []
-    for i, mrec in enumerate(motors):
+    for i, p in enumerate(rotors):
         thrust = np.maximum.accumulate(op.thrust_N[:, i].reshape(k, j), axis=1)
         current = op.current_A[:, i].reshape(k, j)
         power = (op.voltage_V[:, i] * op.current_A[:, i]).reshape(k, j)
-        cap = _cap(thrust, current, mrec, voltage_V)
+        cap = _cap(thrust, current, p.motor, voltage_V)
         torque = op.torque_Nm[:, i].reshape(k, j)
         for a in (thrust, current, power, cap, torque):
             a.setflags(write=False)
@@ -119,12 +121,12 @@ def _compute_tables(catalog, pairs, voltage_V: float) -> list[RotorTable]:
     return out
 
 
-def _cap(thrust, current, mrec, voltage_V: float) -> np.ndarray:
+def _cap(thrust, current, motor, voltage_V: float) -> np.ndarray:
     """Largest thrust at each inflow within the FDM's warnings (fdm-spec §1.8): motor current over
     MAX_CURRENT, current x battery voltage over MAX_POWER."""
     def load(i):
-        out = i / max(mrec.max_current_A, 1e-9)
-        return np.maximum(out, i * voltage_V / mrec.max_power_W) if mrec.max_power_W > 0 else out
+        out = i / max(motor.max_current_A, 1e-9)
+        return np.maximum(out, i * voltage_V / motor.max_power_W) if motor.max_power_W > 0 else out
 
     j = thrust.shape[1]
     over = load(current) > 1.0

@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from aircraftverse.learn._atspeed import THROTTLE_GRID, V_AXIAL_GRID_M_S, RotorTable
-from aircraftverse.learn._lp import margin_lps
-from aircraftverse.learn._roots import trim_roots
-from aircraftverse.learn.features import _rotor_columns
+from aircraftverse.physics.lp import margin_lps
+from aircraftverse.physics.roots import trim_roots
+from aircraftverse.physics.rotor_tables import THROTTLE_GRID, V_AXIAL_GRID_M_S, RotorTable
+from aircraftverse.physics.screen import rotor_columns
 
 # front-left, back-left, front-right, back-right; each side's two rotors spin the same way
 ARMS = np.array([[0.2, -0.2, 0.0], [-0.2, -0.2, 0.0], [0.2, 0.2, 0.0], [-0.2, 0.2, 0.0]])
@@ -22,7 +22,7 @@ def _table(curvature):
 
 
 def _problem():
-    a = _rotor_columns(ARMS, AXES, SPIN, Q_PER_T)[None]
+    a = rotor_columns(ARMS, AXES, SPIN, Q_PER_T)[None]
     r = np.array([[0.0, 0.0, -WEIGHT_N, 0.0, 0.0, YAW_NM]])
     return a, r, np.full((1, 4), 20.0), np.zeros((1, 4)), np.full(6, 1e-3)
 
