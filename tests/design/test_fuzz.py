@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import trees
@@ -19,6 +20,8 @@ from aircraftverse.design import (
     validate,
 )
 from aircraftverse.errors import AircraftVerseError
+
+pytestmark = pytest.mark.slow  # fuzzing (hypothesis): left out of make test-fast; make test runs it
 
 JUNK = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
                  st.text(max_size=8), st.just([]), st.just({}), st.just({"node_type": "PropArm"}),

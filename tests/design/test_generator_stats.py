@@ -33,6 +33,8 @@ from aircraftverse.design.generator import DEFAULT_CONFIG, GrammarSegmentGenerat
 from aircraftverse.design.sizing import size_tree
 from aircraftverse.design.validate import count_parts, validate
 
+pytestmark = pytest.mark.slow  # statistical tests on large generator samples (left out of make test-fast)
+
 ALPHA = 1e-3
 N_SAMPLES = 20_000
 N_POWER = 5_000

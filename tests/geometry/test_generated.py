@@ -49,6 +49,7 @@ def _check(draw):
     return res
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_generated_designs_build():
     draws = _draws(N_FAST)
     seen = collections.Counter()
@@ -58,6 +59,7 @@ def test_generated_designs_build():
     assert len([t for t in seen if t.startswith("ConnectedHub")]) >= 6, seen
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_generated_brep_valid():
     pytest.importorskip("build123d")
     from aircraftverse.geometry.brep import to_brep

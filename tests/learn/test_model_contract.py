@@ -16,12 +16,14 @@ import pytest
 pytest.importorskip("lightgbm")
 pytest.importorskip("torch")
 
-from aircraftverse.learn.models import MODEL_NAMES, PROFILES, applies_to, load_model  # noqa: E402
+from aircraftverse.learn.models import MODEL_NAMES, PROFILES, applies_to, is_torch_model, load_model  # noqa: E402
 from aircraftverse.learn.tasks import TASKS  # noqa: E402
 
 N = 80
 PROFILE = dataclasses.replace(PROFILES["quick"], torch_epochs=2, torch_seconds=math.inf, gbm_rounds=20)
-CASES = [(m, t) for m in MODEL_NAMES for t in ("hover", "mass") if applies_to(m, TASKS[t])]
+# the neural networks take seconds each: they run in `make test`, not in the fast tier
+CASES = [pytest.param(m, t, marks=[pytest.mark.slow] if is_torch_model(m) else [])
+         for m in MODEL_NAMES for t in ("hover", "mass") if applies_to(m, TASKS[t])]
 
 
 @pytest.fixture(scope="module")

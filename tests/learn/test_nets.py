@@ -190,6 +190,7 @@ def _trivial_bce(data):
     return -(p * math.log(p) + (1 - p) * math.log(1 - p))
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 @pytest.mark.parametrize("name", ["transformer", "lstm"])
 def test_sequence_models_learn_token_presence(name):
     cls, cfg = SMALL[name]
@@ -220,6 +221,7 @@ def _shape_task(seed, n, points=64):
     return TensorData([np.array(clouds, dtype=np.float32)], np.array(labels, dtype=np.float32))
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 @pytest.mark.parametrize("cls, cfg", [(PointNet, dict(emb_dims=64)),
                                       (DGCNN, dict(k=8, emb_dims=64, widths=(16, 16, 32, 32)))])
 def test_point_models_learn_sphere_vs_cube(cls, cfg):

@@ -109,6 +109,7 @@ def test_design_model_takes_read_reference_values():
     assert plain.interferences is None and plain.model.mass_kg != ref.mass_kg
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_the_sweep_function_survives_an_import_of_its_submodule():
     """``from aircraftverse.physics import sweep`` runs the sweep even when the submodule was imported first
     (the import system then binds the module under that name; the physics stage failed on every design)."""

@@ -43,6 +43,7 @@ def test_the_resume_note_says_what_differs():
     assert resume_note(env, env) is None and resume_note(None, env) is None
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_build_records_the_environment_and_resume_elsewhere_says_so(tmp_path, capsys):
     root = tmp_path / "ds"
     build(SPEC, root, workers=1, quiet=True)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import hashlib
 
+import pytest
+
 from aircraftverse.catalog import Catalog
 from aircraftverse.design import Generator, compile_netlist
 from aircraftverse.geometry import place
@@ -21,6 +23,7 @@ def _asm(k):
     return place(compile_netlist(GEN.design(11, k), CAT), CAT)
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_step_bytes_do_not_depend_on_what_was_built_before():
     clear_solid_cache()
     clear_block_cache()

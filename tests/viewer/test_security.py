@@ -150,6 +150,7 @@ def _first_line(stream, proc, timeout=60):
     return stream.readline()
 
 
+@pytest.mark.slow  # left out of make test-fast (under 2 minutes); make test runs it
 def test_serve_binds_loopback_by_default_and_warns_otherwise(built_dataset):
     proc = _serve([str(built_dataset), "--port", "0"])
     try:

@@ -45,3 +45,20 @@ def finite_float(minimum: float = -math.inf, maximum: float = math.inf, *, nonze
 
     parse.__name__ = "number"
     return parse
+
+
+_SIZE_UNITS = {"b": 1, "kb": 10**3, "mb": 10**6, "gb": 10**9, "kib": 2**10, "mib": 2**20, "gib": 2**30}
+
+
+def byte_size(text: str) -> int:
+    """An argparse type: a size in bytes such as ``256MB``, ``1GiB`` or ``500000`` (at least 1 KB)."""
+    import re
+
+    m = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([A-Za-z]*)\s*", text)
+    unit = (m.group(2) or "b").lower() if m else ""
+    if not m or unit not in _SIZE_UNITS:
+        raise argparse.ArgumentTypeError(f"expected a size such as 256MB, 1GB or 64MiB, got {text!r}")
+    value = int(float(m.group(1)) * _SIZE_UNITS[unit])
+    if value < 1000:
+        raise argparse.ArgumentTypeError(f"expected a size of at least 1KB, got {text!r}")
+    return value

@@ -60,9 +60,9 @@ ARTIFACT_ALIASES = {"tree": "design_tree.json", "seq": "design_seq.json", "lowle
                     "trims": "trims.npy"}
 
 
-def parse_artifacts(text: str | None) -> tuple[str, ...]:
-    """The design files named by ``--artifacts``: ``all``, ``learning`` (all but Geom.stp and cadfile.stl), or
-    file names / short names, comma-separated (``--artifacts=-step,-stl`` leaves those out of all eight)."""
+def parse_artifacts(text: str | None, option: str = "--artifacts") -> tuple[str, ...]:
+    """The design files named by ``--artifacts`` (or ``option``): ``all``, ``learning`` (all but Geom.stp and
+    cadfile.stl), or file names / short names, comma-separated (``-step,-stl`` leaves those out of all eight)."""
     from ..pipeline.record import DESIGN_FILES
 
     if text is None or text.strip() == "all":
@@ -71,20 +71,20 @@ def parse_artifacts(text: str | None) -> tuple[str, ...]:
         return tuple(n for n in DESIGN_FILES if n not in ("Geom.stp", "cadfile.stl"))
     items = [t.strip() for t in text.replace(" ", ",").split(",") if t.strip()]
     if not items:  # '' or ',,,' used to mean all eight: say what is expected instead
-        raise AircraftVerseError(f"--artifacts: names no file ({text!r}); give all, learning or a comma-separated "
+        raise AircraftVerseError(f"{option}: names no file ({text!r}); give all, learning or a comma-separated "
                                  f"list of {', '.join(ARTIFACT_ALIASES)}")
     names = []
     for item in items:
         name = ARTIFACT_ALIASES.get(item.lstrip("-"), item.lstrip("-"))
         if name not in DESIGN_FILES:
-            raise AircraftVerseError(f"--artifacts: unknown file {item!r}; expected names from: "
+            raise AircraftVerseError(f"{option}: unknown file {item!r}; expected names from: "
                                      f"{', '.join(DESIGN_FILES)} (or {', '.join(ARTIFACT_ALIASES)})")
         names.append((item.startswith("-"), name))
     if all(minus for minus, _ in names):
         left_out = {n for _, n in names}
         return tuple(n for n in DESIGN_FILES if n not in left_out)
     if any(minus for minus, _ in names):
-        raise AircraftVerseError("--artifacts: either name the files to write or the ones to leave out (-step), "
+        raise AircraftVerseError(f"{option}: either name the files to write or the ones to leave out (-step), "
                                  "not both")
     chosen = {n for _, n in names}
     return tuple(n for n in DESIGN_FILES if n in chosen)

@@ -96,12 +96,19 @@ class DesignInputs:
             pts = pts.astype(np.float32)
             if not np.isfinite(pts).all():
                 raise AircraftVerseError("the point cloud holds non-finite coordinates", file=str(path))
-            # seeded by the design's name, not its position: a design's cloud (and so its prediction) must
-            # not depend on which other designs share the batch
-            rng = np.random.default_rng([seed, _name_key(self.names[i])])
-            pick = rng.choice(len(pts), n_points, replace=len(pts) < n_points)
-            out[i] = pts[pick] / POINT_SCALE_MM
+            out[i] = sample_points(pts, n_points, seed, self.names[i])
         return out
+
+
+def sample_points(points: np.ndarray, n_points: int, seed: int, name: str) -> np.ndarray:
+    """``n_points`` of a design's (N, 3) point cloud in mm, drawn with a seed, in metres (float32).
+
+    Seeded by the design's name, not its position: a design's cloud (and so its prediction) must not depend
+    on which other designs share the batch.
+    """
+    rng = np.random.default_rng([seed, _name_key(name)])
+    pick = rng.choice(len(points), n_points, replace=len(points) < n_points)
+    return (points[pick] / POINT_SCALE_MM).astype(np.float32, copy=False)
 
 
 def _name_key(name: str) -> int:

@@ -167,6 +167,37 @@ aircraftverse project and to AircraftVerse (Cobb et al. 2023).
     return text
 
 
+#: the JSON-LD context of Croissant 1.0 (the dataset's and its exports' metadata)
+CROISSANT_CONTEXT = {
+    "@language": "en", "@vocab": "https://schema.org/", "sc": "https://schema.org/",
+    "cr": "http://mlcommons.org/croissant/", "rai": "http://mlcommons.org/croissant/RAI/",
+    "dct": "http://purl.org/dc/terms/", "citeAs": "cr:citeAs", "column": "cr:column",
+    "equivalentProperty": "cr:equivalentProperty",
+    "conformsTo": "dct:conformsTo", "data": {"@id": "cr:data", "@type": "@json"},
+    "dataType": {"@id": "cr:dataType", "@type": "@vocab"}, "examples": {"@id": "cr:examples", "@type": "@json"},
+    "extract": "cr:extract", "field": "cr:field", "fileProperty": "cr:fileProperty",
+    "fileObject": "cr:fileObject", "fileSet": "cr:fileSet", "format": "cr:format", "includes": "cr:includes",
+    "isLiveDataset": "cr:isLiveDataset", "jsonPath": "cr:jsonPath", "key": "cr:key", "md5": "cr:md5",
+    "parentField": "cr:parentField", "path": "cr:path", "recordSet": "cr:recordSet",
+    "references": "cr:references", "regex": "cr:regex", "repeated": "cr:repeated", "replace": "cr:replace",
+    "samplingRate": "cr:samplingRate", "separator": "cr:separator", "source": "cr:source",
+    "subField": "cr:subField", "transform": "cr:transform",
+}
+
+
+def croissant_provenance() -> dict:
+    """The Croissant fields every dataset and export shares: licence, source, version, date, citation, creator."""
+    return {
+        "license": "https://creativecommons.org/licenses/by/4.0/",
+        "url": "https://doi.org/10.5281/zenodo.6525446",
+        "version": "1.0.0",
+        "datePublished": date.today().isoformat(),
+        "citeAs": "Cobb et al., AircraftVerse: A Large-Scale Multimodal Dataset of Aerial Vehicle Designs, "
+                  "NeurIPS 2023 Datasets and Benchmarks",
+        "creator": {"@type": "sc:Organization", "name": "aircraftverse project"},
+    }
+
+
 def croissant(root, df, spec) -> dict:
     """Croissant 1.0 metadata (JSON-LD) for the dataset: files, file sets and the index record set."""
     root = Path(root)
@@ -183,34 +214,14 @@ def croissant(root, df, spec) -> dict:
         })
     index_path = root / INDEX
     return {
-        "@context": {
-            "@language": "en", "@vocab": "https://schema.org/", "sc": "https://schema.org/",
-            "cr": "http://mlcommons.org/croissant/", "rai": "http://mlcommons.org/croissant/RAI/",
-            "dct": "http://purl.org/dc/terms/", "citeAs": "cr:citeAs", "column": "cr:column",
-            "equivalentProperty": "cr:equivalentProperty",
-            "conformsTo": "dct:conformsTo", "data": {"@id": "cr:data", "@type": "@json"},
-            "dataType": {"@id": "cr:dataType", "@type": "@vocab"}, "examples": {"@id": "cr:examples", "@type": "@json"},
-            "extract": "cr:extract", "field": "cr:field", "fileProperty": "cr:fileProperty",
-            "fileObject": "cr:fileObject", "fileSet": "cr:fileSet", "format": "cr:format", "includes": "cr:includes",
-            "isLiveDataset": "cr:isLiveDataset", "jsonPath": "cr:jsonPath", "key": "cr:key", "md5": "cr:md5",
-            "parentField": "cr:parentField", "path": "cr:path", "recordSet": "cr:recordSet",
-            "references": "cr:references", "regex": "cr:regex", "repeated": "cr:repeated", "replace": "cr:replace",
-            "samplingRate": "cr:samplingRate", "separator": "cr:separator", "source": "cr:source",
-            "subField": "cr:subField", "transform": "cr:transform",
-        },
+        "@context": CROISSANT_CONTEXT,
         "@type": "sc:Dataset",
         "conformsTo": "http://mlcommons.org/croissant/1.0",
         "name": "aircraftverse-dataset",
         "description": (f"{len(df)} procedurally generated electric UAV designs (seed {spec.seed}) in the "
                         "AircraftVerse format: design trees, sequences, netlists, STEP, STL, point clouds, "
                         "trim tables and performance metrics."),
-        "license": "https://creativecommons.org/licenses/by/4.0/",
-        "url": "https://doi.org/10.5281/zenodo.6525446",
-        "version": "1.0.0",
-        "datePublished": date.today().isoformat(),
-        "citeAs": "Cobb et al., AircraftVerse: A Large-Scale Multimodal Dataset of Aerial Vehicle Designs, "
-                  "NeurIPS 2023 Datasets and Benchmarks",
-        "creator": {"@type": "sc:Organization", "name": "aircraftverse project"},
+        **croissant_provenance(),
         "distribution": [
             {"@type": "cr:FileObject", "@id": "index.parquet", "name": "index.parquet", "contentUrl": "index.parquet",
              "encodingFormat": "application/x-parquet", "sha256": _sha256(index_path) if index_path.exists() else ""},
