@@ -66,9 +66,10 @@ def test_model_imports_nothing_of_namelist():
     from aircraftverse.physics import model
 
     tree = ast.parse(inspect.getsource(model))
-    modules = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    # _linalg: the package's fixed-order arithmetic, below every stage (tests/test_layers.py)
-    assert modules <= {"__future__", "dataclasses", "typing", "constants", "_linalg"}, modules
+    modules = {n.module or n.names[0].name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    # _linalg, _libm: the package's fixed-order arithmetic and C-library functions, below every stage
+    # (tests/test_layers.py)
+    assert modules <= {"__future__", "dataclasses", "typing", "constants", "_linalg", "_libm"}, modules
 
 
 def test_per3_search_knows_no_shared_folder(monkeypatch, tmp_path):

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm as libm
 from .._linalg import matmul, norm
 from .assembly import Assembly, Part
 
@@ -170,8 +171,8 @@ def _cylinder_cda(d_mm: float, l_mm: float, axis_w: np.ndarray) -> float:
     cd = (1.18 if re <= 5.5e5 else 0.3) * (1.0 - 0.5 * min(d / length, 1.0))
     s, c = math.sin(math.radians(pitch)), math.cos(math.radians(pitch))
     end = (0.8 if length / d > 1 else 1.2) * c * math.pi * d * d / 4
-    cf = _schoenherr(re) + 0.0016 * (length / d) / re**0.4
-    return cd * s**3 * length * d + end + math.pi * d * d / 4 * cf
+    cf = _schoenherr(re) + 0.0016 * (length / d) / libm.power(re, 0.4)
+    return cd * libm.power(s, 3) * length * d + end + math.pi * d * d / 4 * cf
 
 
 def _normal_force(ratio: float, pitch: float) -> float:
@@ -212,7 +213,7 @@ def _box_cda(pr: _Prim, w: np.ndarray) -> float:
     pitch = abs(pitch)
     re = SPEED * wd / NU
     plate = _normal_force(ln / wd, pitch) * math.sin(math.radians(pitch))
-    cf = _schoenherr(re) + 0.03 * (th / ln) / re**0.2 + 0.03 * (wd / ln) / re**0.2
+    cf = _schoenherr(re) + 0.03 * (th / ln) / libm.power(re, 0.2) + 0.03 * (wd / ln) / libm.power(re, 0.2)
     if wd / th < 0.1:
         plate = 0.0
     p0 = pangle
@@ -240,14 +241,14 @@ def _capsule_cda(pr: _Prim, w: np.ndarray) -> float:
             pitch = 0.0
     cf = _schoenherr(re)
     if re >= 1e6:
-        cd = 0.004 * (3 * chord / dia + 4.5 * (dia / chord) ** 0.5 + 21 * (dia / chord) ** 2)
+        cd = 0.004 * (3 * chord / dia + 4.5 * libm.power(dia / chord, 0.5) + 21 * (dia / chord) ** 2)
     else:
-        cd = 0.44 * dia / ell_len + 4 * cf * (ell_len / dia) + 4 * cf * (dia / ell_len) ** 0.5
+        cd = 0.44 * dia / ell_len + 4 * cf * (ell_len / dia) + 4 * cf * libm.power(dia / ell_len, 0.5)
     cl = 0.5 * math.pi * math.sin(math.radians(pitch)) * 0.438
     if dia / chord > 0.4:
         cl, cd = 1.2 * cl, 0.8 * cd
     else:
-        cd += 0.34 / cd ** (1 / 3) * ((chord - ell_len) / chord) ** (4 / 3)
+        cd += 0.34 / libm.power(cd, 1 / 3) * libm.power((chord - ell_len) / chord, 4 / 3)
     cd = cd + cf + cl * cl / math.pi
     return cd * math.pi * (dia / 2) ** 2
 

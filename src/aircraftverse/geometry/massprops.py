@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import _libm as libm
 from .. import _linalg as la
 from .._linalg import dot
 from ..errors import GeometryBuildError
@@ -114,8 +115,9 @@ def mesh_mass_properties(vertices: np.ndarray, faces: np.ndarray):
     # polynomial integrals over the tetrahedra (origin, v0, v1, v2) via the divergence theorem
     f1 = v0 + v1 + v2
     f2 = v0 * v0 + v1 * v1 + v2 * v2 + v0 * v1 + v1 * v2 + v0 * v2  # per component
-    f3 = (v0**3 + v1**3 + v2**3 + v0 * v0 * v1 + v0 * v0 * v2 + v1 * v1 * v0 + v1 * v1 * v2
-          + v2 * v2 * v0 + v2 * v2 * v1 + v0 * v1 * v2)
+    # the cubes through the C library's pow: numpy's AVX-512 pow differs in the last bit (aircraftverse._libm)
+    f3 = (libm.power(v0, 3) + libm.power(v1, 3) + libm.power(v2, 3) + v0 * v0 * v1 + v0 * v0 * v2 + v1 * v1 * v0
+          + v1 * v1 * v2 + v2 * v2 * v0 + v2 * v2 * v1 + v0 * v1 * v2)
     g0 = f2 + v0 * (f1 + v0)
     g1 = f2 + v1 * (f1 + v1)
     g2 = f2 + v2 * (f1 + v2)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _libm as libm
 from .._linalg import matmul
 from . import constants as K
 from .assembly import Part
@@ -172,14 +173,15 @@ def naca4(code: str, n: int = WING_CHORD_POINTS) -> np.ndarray:
     m, p, t = int(code[0]) / 100.0, int(code[1]) / 10.0, int(code[2:]) / 100.0
     beta = np.linspace(0.0, np.pi, n)
     x = 0.5 * (1 - np.cos(beta))
-    yt = 5 * t * (0.2969 * np.sqrt(x) - 0.1260 * x - 0.3516 * x**2 + 0.2843 * x**3 - 0.1036 * x**4)
+    yt = 5 * t * (0.2969 * np.sqrt(x) - 0.1260 * x - 0.3516 * x**2 + 0.2843 * libm.power(x, 3)
+                  - 0.1036 * libm.power(x, 4))
     if m > 0 and 0 < p < 1:
         yc = np.where(x < p, m / p**2 * (2 * p * x - x**2), m / (1 - p) ** 2 * (1 - 2 * p + 2 * p * x - x**2))
         dyc = np.where(x < p, 2 * m / p**2 * (p - x), 2 * m / (1 - p) ** 2 * (p - x))
     else:
         yc = np.zeros_like(x)
         dyc = np.zeros_like(x)
-    th = np.arctan(dyc)
+    th = libm.arctan(dyc)
     xu, yu = x - yt * np.sin(th), yc + yt * np.cos(th)
     xl, yl = x + yt * np.sin(th), yc - yt * np.cos(th)
     # trailing edge (x=1) → upper surface → leading edge → lower surface → back to trailing edge
@@ -377,10 +379,10 @@ def capsule_below(c: Capsule) -> tuple[float, float]:
     a_y, b, cap_x = c.half_width, c.radius, c.radius
     t = max(-1.0, min(1.0, c.z_cut / b))
     section = a_y * b * (math.asin(t) + t * math.sqrt(1.0 - t * t) + math.pi / 2.0)
-    section_z = -(2.0 * a_y * b * b / 3.0) * (1.0 - t * t) ** 1.5
+    section_z = -(2.0 * a_y * b * b / 3.0) * libm.power(1.0 - t * t, 1.5)
     z = t * b
-    caps = math.pi * cap_x * a_y * ((z + b) - (z**3 + b**3) / (3.0 * b * b))
-    caps_z = math.pi * cap_x * a_y * ((z * z - b * b) / 2.0 - (z**4 - b**4) / (4.0 * b * b))
+    caps = math.pi * cap_x * a_y * ((z + b) - (libm.power(z, 3) + libm.power(b, 3)) / (3.0 * b * b))
+    caps_z = math.pi * cap_x * a_y * ((z * z - b * b) / 2.0 - (libm.power(z, 4) - libm.power(b, 4)) / (4.0 * b * b))
     return c.length * section + caps, c.length * section_z + caps_z
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _libm as libm
 from .._io import figure_bytes
 
 from .shapes import PartMesh
@@ -57,7 +58,7 @@ def _shade(tris: np.ndarray, colors: np.ndarray) -> np.ndarray:
 def _scale_length_mm(extent_mm: float) -> float:
     """A round scale-bar length of about a fifth of the extent (1-2-5 steps)."""
     target = max(extent_mm / 5.0, 1e-9)
-    base = 10.0 ** np.floor(np.log10(target))
+    base = 10.0 ** np.floor(libm.log10(target))
     return float(next(s * base for s in (5, 2, 1) if s * base <= target * 1.0001))
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _libm as libm
 from .._io import write_atomic
 from ..errors import AircraftVerseError
 from .data import DesignInputs
@@ -430,7 +431,7 @@ class TorchModel(Surrogate):
 
         out = trainer.predict(self.net, self.data(inputs), batch_size=512)[:, 0]
         if self.task.is_classification:
-            return 1.0 / (1.0 + np.exp(-out.astype(np.float64)))
+            return 1.0 / (1.0 + libm.exp(-out.astype(np.float64)))
         return self.scale.inverse(out)
 
     def config(self):

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .. import _libm as libm
+
 __all__ = ["wing_coefficients", "body_drag"]
 
 _HALF_PI = 0.5 * math.pi
@@ -45,7 +47,7 @@ def wing_coefficients(alpha, a, cl0, cl_max, cl_min, cd0, k, cd_fp):
     (0.5787, 0.02856)
     """
     alpha = np.asarray(alpha, dtype=float)
-    al = np.arctan2(np.sin(alpha), np.cos(alpha))  # wrap
+    al = libm.arctan2(np.sin(alpha), np.cos(alpha))  # wrap
     a_max = (cl_max - cl0) / a
     a_min = (cl_min - cl0) / a
     lin = cl0 + a * al

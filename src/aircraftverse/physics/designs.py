@@ -35,6 +35,7 @@ from typing import Optional
 
 import numpy as np
 
+from .. import _libm as libm
 from .._linalg import solve_least_squares, unit
 from ..errors import PhysicsError
 from .constants import DEFAULT_SETTINGS, MM
@@ -79,8 +80,8 @@ def fit_drag_areas(trims, mass_kg: float, *, rho: float = DEFAULT_SETTINGS.air_d
         return None
     v = np.array(rows, dtype=float)
     th = np.radians(t[rows, 2])
-    u4 = (v * np.cos(th)) ** 4
-    w4 = (v * np.sin(th)) ** 4
+    u4 = libm.power(v * np.cos(th), 4)
+    w4 = libm.power(v * np.sin(th), 4)
     a = (0.5 * rho) ** 2 * np.stack([u4, w4], axis=1)
     sol = solve_least_squares(a, t[rows, 6] ** 2)
     x, z = np.sqrt(np.clip(sol, 0.0, None))

@@ -28,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _libm as libm
 from .._linalg import inv3, matmul
 from . import _kernels
 from .aero import body_drag, wing_coefficients
@@ -202,7 +203,7 @@ def _wing_arrays(model, n_ch: int, cg, tau_a: float, d_range: float) -> dict:
         r_wing_m=f(np.array([w.position_m for w in wings]) - cg),
         wing_ny=f(np.where(horizontal, 0.0, normals[:, 1])),
         wing_nz=f(np.where(horizontal, 1.0, normals[:, 2])),
-        wing_incidence_rad=f(np.arcsin(np.clip(normals[:, 0], -1.0, 1.0))),
+        wing_incidence_rad=f(libm.arcsin(np.clip(normals[:, 0], -1.0, 1.0))),
         wing_area_m2=f([w.area_m2 for w in wings]),
         wing_lift_slope_per_rad=f([w.lift_slope_per_rad for w in wings]),
         wing_cl0=f([w.cl0 for w in wings]),
@@ -323,7 +324,7 @@ def _wing_loads(a: ModelArrays, uc, fr: BodyFrame) -> _Wings:
           else np.broadcast_to(v_b[:, None, :], (v_b.shape[0], r.shape[0], 3)))
     u_w, v_w, w_w = vw[..., 0], vw[..., 1], vw[..., 2]
     vn = w_w * a.wing_nz + v_w * a.wing_ny
-    alpha = np.arctan2(vn, u_w)
+    alpha = libm.arctan2(vn, u_w)
     ch1, ch2 = a.wing_channel1, a.wing_channel2
     delta = np.where(ch1 >= 0, a.wing_bias1 * (a.delta_min_rad + a.delta_range_rad * uc[:, ch1]), 0.0)
     delta2 = np.where(ch2 >= 0, a.wing_bias2 * (a.delta_min_rad + a.delta_range_rad * uc[:, ch2]), 0.0)

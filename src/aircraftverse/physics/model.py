@@ -23,6 +23,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from .. import _libm as libm
 from .._linalg import det3, norm as vector_norm
 from .constants import DEFAULT_SETTINGS, RPM_TO_RAD_S, FDMSettings
 
@@ -97,7 +98,7 @@ def wing_induced_drag_factor(span_m: float, area_m2: float, taper_ratio: float) 
     """
     ar = span_m**2 / area_m2
     tr = taper_ratio
-    h = 0.0524 * tr**4 - 0.15 * tr**3 + 0.1659 * tr**2 - 0.0706 * tr + 0.0119
+    h = 0.0524 * libm.power(tr, 4) - 0.15 * libm.power(tr, 3) + 0.1659 * tr**2 - 0.0706 * tr + 0.0119
     return (1.0 + h * ar) / (math.pi * ar)
 
 

@@ -24,6 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import _libm as libm
+
 __all__ = ["RotorSet", "CoefficientSlopes", "RotorOperatingPoint", "solve_motor_speed", "motor_operating_point"]
 
 _TWO_PI = 2.0 * math.pi
@@ -112,8 +114,8 @@ class RotorSet:
         self.max_current_A = np.array([x.max_current_A for x in m])
         self.max_power_W = np.array([x.max_power_W for x in m])
         d = self.diameter
-        self.k_thrust = rho * d**4 / _TWO_PI**2     # T = Ct * k_thrust * ω²
-        self.k_power = rho * d**5 / _TWO_PI**3      # P = Cp * k_power * ω³
+        self.k_thrust = rho * libm.power(d, 4) / _TWO_PI**2     # T = Ct * k_thrust * ω²
+        self.k_power = rho * libm.power(d, 5) / libm.power(_TWO_PI, 3)      # P = Cp * k_power * ω³
 
     # ------------------------------------------------------------------ lookup
     def _locate(self, q, flat, raw, off, start, n):

@@ -26,6 +26,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .. import _libm as libm
 from .. import _linalg as la
 from ..catalog import FDM_CP_SCALE, FDM_CT_SCALE
 from .aero import body_drag, wing_coefficients
@@ -258,7 +259,7 @@ def _static_curve(m, table, d: float, voltage_V: float) -> StaticCurve:
     w = np.linspace(0.0, w_nl, STATIC_SPEEDS)
     cp = np.maximum(np.asarray(table.cp_at(0.0, w)) * FDM_CP_SCALE, 0.0)
     n = w / (2.0 * math.pi)
-    load = cp * rho * d**5 * n**2 / (2.0 * math.pi)     # Q = P/ω [N*m]
+    load = cp * rho * libm.power(d, 5) * n**2 / (2.0 * math.pi)     # Q = P/ω [N*m]
     drive = kt / r * (voltage_V - w / kv - r * i0)       # Kt (I − I0) [N*m]
     f = drive - load
     k = int(np.argmax(f < 0)) if np.any(f < 0) else len(w) - 1
@@ -270,8 +271,8 @@ def _static_curve(m, table, d: float, voltage_V: float) -> StaticCurve:
     ct_g = np.maximum(np.asarray(table.ct_at(0.0, grid)) * FDM_CT_SCALE, 0.0)
     cp_g = np.maximum(np.asarray(table.cp_at(0.0, grid)) * FDM_CP_SCALE, 0.0)
     ng = grid / (2.0 * math.pi)
-    thrust = ct_g * rho * ng**2 * d**4
-    power = cp_g * rho * ng**3 * d**5
+    thrust = ct_g * rho * ng**2 * libm.power(d, 4)
+    power = cp_g * rho * libm.power(ng, 3) * libm.power(d, 5)
     thrust = np.maximum.accumulate(thrust)  # monotone for the hover inversion
     current = max((voltage_V - w_max / kv) / r, i0)
     for a in (grid, thrust, power):
@@ -668,7 +669,7 @@ def _trim_grid(model, weight, arms, axes, spin, q_per_t, tables, cg, drag_areas,
     h = np.broadcast_to(np.asarray(half_step_rad, dtype=float), th.shape)
     phi = np.zeros(n_g) if rolls_rad is None else np.array(rolls_rad, dtype=float)
     level_turn = (phi == 0.0) & (v > 0)
-    phi[level_turn] = np.arctan(v[level_turn] ** 2 / (s_fdm.gravity * _TURN_RADIUS_M))   # the coordinated bank
+    phi[level_turn] = libm.arctan(v[level_turn] ** 2 / (s_fdm.gravity * _TURN_RADIUS_M))   # the coordinated bank
     rolled = v > 0
 
     yaw_rate = v / _TURN_RADIUS_M
@@ -711,7 +712,7 @@ def _trim_grid(model, weight, arms, axes, spin, q_per_t, tables, cg, drag_areas,
         def angle_of_attack(pitch):
             uw = body_velocity(pitch)
             vn = uw[:, 2:3] * w_nz[None, :] + uw[:, 1:2] * w_ny[None, :]
-            return uw, vn, np.arctan2(vn, uw[:, 0:1])
+            return uw, vn, libm.arctan2(vn, uw[:, 0:1])
 
         def wing_loads(pitch, delta):
             """(force (G, 3), moment about the CG (G, 3)) of all wings at a body pitch and control deflection."""

@@ -66,6 +66,7 @@ from typing import Literal, NamedTuple, Optional
 
 import numpy as np
 
+from .. import _libm as libm
 from . import _canonical, _kernels
 from ._kernels import TrimArrays
 from .constants import FAST_SOLVER, FastSolverSettings
@@ -198,7 +199,7 @@ class TrimProblem:
         self.current_limit_A = np.minimum(rs.max_current_A, p_lim)
         axis = rs.axis.sum(axis=0)
         #: pitch at which the summed thrust axis points up (0 for multirotors, π/2 for tail-sitters) [rad]
-        self.theta_hover_rad = float(np.clip(np.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
+        self.theta_hover_rad = float(np.clip(libm.arctan2(axis[0], -axis[2]), -s.max_pitch_rad, s.max_pitch_rad))
         #: the pass's constants as the compiled kernel reads them
         self.arrays = TrimArrays(lo=lo, hi=hi, weights=self.weights, w3=float(w3), n_ch=int(self.n_ch),
                                  n_att=int(self.n - self.n_ch), tol=float(self.tol),
