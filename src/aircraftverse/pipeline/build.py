@@ -12,7 +12,6 @@ import math
 import sys
 import time
 from dataclasses import asdict, dataclass, field
-from functools import partial
 from pathlib import Path
 
 from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
@@ -120,20 +119,6 @@ def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
     rec.timings_s["total"] = rec.timings_s.get("total", 0.0) + t_gen
     rec.timings_s["cpu"] = time.process_time() - cpu0  # this worker's CPU time: what the design costs on an idle core
     return rec
-
-
-def warm_worker(step: bool) -> None:
-    """A build worker's start: import what evaluating a design needs (OpenCascade's ~4 s when ``Geom.stp`` is
-    written), so that its first design does not pay for it."""
-    from ..geometry import stage  # noqa: F401
-    from ..physics import sweep  # noqa: F401
-    from . import evaluate  # noqa: F401
-
-    if step:
-        try:
-            import build123d  # noqa: F401
-        except ImportError:  # evaluating says what is missing
-            pass
 
 
 def run_batch(spec: BuildSpec, ks: list[int], root: str) -> list[tuple[int, str]]:
@@ -316,23 +301,22 @@ def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, re
         if progress is not None:
             progress.update(len(rows), result.failed)
 
-    with Workers(workers, scheduler, warm=partial(warm_worker, "Geom.stp" in spec.artifacts)) as pool:
-        if todo and (workers > 1 or scheduler != "local"):
-            # the workers start and import now, while the first design runs here: it fills the on-disk caches
-            # (numba kernels, catalog tables) before they evaluate any, so they do not all compile the same code
-            pool.start()
-            if not quiet:
-                print("first design (compiles the flight-dynamics kernels once per machine, up to a minute) ...",
-                      file=sys.stderr, flush=True)
-            on_done(run_batch(spec, todo[:1], str(root)))
-            todo = todo[1:]
-        progress = Progress(len(todo), quiet)
-        batches = _batches(todo, workers)
-        try:
+    if todo and (workers > 1 or scheduler != "local"):
+        # the first design runs here: it fills the on-disk caches (numba kernels, catalog tables)
+        # before the workers start, so they do not all compile the same code at once
+        if not quiet:
+            print("first design (compiles the flight-dynamics kernels once per machine, up to a minute) ...",
+                  file=sys.stderr, flush=True)
+        on_done(run_batch(spec, todo[:1], str(root)))
+        todo = todo[1:]
+    progress = Progress(len(todo), quiet)
+    batches = _batches(todo, workers)
+    try:
+        with Workers(workers, scheduler) as pool:
             for rows in pool.map_unordered(run_batch, [(spec, batch, str(root)) for batch in batches]):
                 on_done(rows)
-        finally:
-            progress.close()
+    finally:
+        progress.close()
     result.wall_s = time.perf_counter() - t0
     if finalize:
         from .finalize import finalize_dataset

@@ -52,17 +52,6 @@ def _leave_interrupts_to_the_parent() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _start_worker(warm: Callable | None) -> None:
-    """Pool worker initializer: leave Ctrl-C to the parent, then run ``warm`` (the imports a task needs)."""
-    _leave_interrupts_to_the_parent()
-    if warm is not None:
-        warm()
-
-
-def _nothing() -> None:
-    """A task that makes the pool start a worker."""
-
-
 class Workers:
     """Runs tasks ``fn(*args)`` and yields their results as they finish; a context manager.
 
@@ -72,11 +61,9 @@ class Workers:
     client starts at the first call that needs it and serves every later call until :meth:`close`.
     """
 
-    def __init__(self, workers: int = 1, scheduler: str = "local", warm: Callable | None = None):
+    def __init__(self, workers: int = 1, scheduler: str = "local"):
         self.workers = max(1, int(workers))
         self.scheduler = scheduler
-        #: run by each local pool worker when it starts (picklable: a module-level function or a partial of one)
-        self.warm = warm
         self._pool = None
         self._client = None
         self._cluster = None
@@ -97,22 +84,10 @@ class Workers:
         else:
             yield from self._local(fn, tasks)
 
-    def start(self) -> None:
-        """Start a local pool's workers now, each running :attr:`warm`, so that they import while this process
-        works (a Dask scheduler's workers are its own; one worker means this process)."""
-        if self.scheduler == "local" and self.workers > 1 and self._pool is None:
-            self._local_pool()
-            for _ in range(self.workers):
-                self._pool.submit(_nothing)
-
-    def _local_pool(self) -> ProcessPoolExecutor:
+    def _local(self, fn, tasks) -> Iterator:
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"),
-                                             initializer=_start_worker, initargs=(self.warm,))
-        return self._pool
-
-    def _local(self, fn, tasks) -> Iterator:
-        self._local_pool()
+                                             initializer=_leave_interrupts_to_the_parent)
         it = iter(tasks)
         pending = set()
         for args in it:   # at most two tasks per worker in flight: later ones are submitted as these finish
