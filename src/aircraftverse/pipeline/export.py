@@ -26,7 +26,7 @@ from .shards import (CARD, FILE_COLUMNS, HF, MANIFEST, SOURCE_TAR, TAR_INDEX, WE
                      member_name, parquet_batch, parquet_designs, parquet_schema, shard_name, tar_designs, tar_header,
                      tar_index, tar_info)
 from .store import (BUILD_INFO, CROISSANT, DATACARD, FIGURES_DIR, FILES_KEY, INDEX, RECORDS_DIR, SCREENING, SPLITS,
-                    design_folder_name)
+                    design_folder_name, file_digests)
 
 PROGRESS = ".export-progress.json"  # the finished shards of an export under way (for --resume)
 DEFAULT_SHARD_BYTES = 256_000_000
@@ -470,11 +470,7 @@ def _shard_problem(root: Path, shard: Shard) -> str | None:
     path = root / shard.name
     if not path.is_file():
         return "is missing"
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while chunk := f.read(1 << 22):
-            h.update(chunk)
-    if path.stat().st_size != shard.bytes or h.hexdigest() != shard.sha256:
+    if path.stat().st_size != shard.bytes or _sha256_of(path) != shard.sha256:
         return f"is damaged ({path.stat().st_size} bytes, sha256 differs from {MANIFEST})"
     return None
 
@@ -569,10 +565,9 @@ def _extract_source(path: Path, dest: Path) -> dict[str, dict]:
 def _write_design(root: Path, entry: DesignEntry, listed: dict | None, shard: Path) -> None:
     """Write one design's folder; with its record's file list, check every file against it first."""
     if listed is not None:
-        for name, data in entry.files.items():
-            want = listed.get(name) or {}
-            if len(data) != want.get("bytes") or hashlib.sha256(data).hexdigest() != want.get("sha256"):
-                raise AircraftVerseError(f"{entry.folder}/{name} differs from its record ({len(data)} bytes); "
+        for name, digest in file_digests(entry.files).items():
+            if digest != listed.get(name):
+                raise AircraftVerseError(f"{entry.folder}/{name} differs from its record ({digest['bytes']} bytes); "
                                          "nothing was written", file=str(shard))
     folder = root / entry.folder
     folder.mkdir()
