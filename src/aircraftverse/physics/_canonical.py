@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from ._kernels import AVAILABLE, TrimArrays, _eval_row, _f64, _solve
+from ._kernels import _FALSE, _TRUE, AVAILABLE, TrimArrays, _eval_row, _f64, _solve
 
 __all__ = ["project_batch", "canonical_chain", "box_min_norm"]
 
@@ -152,7 +152,7 @@ def _point(M, P, S, y, spd, yaw, og, use_guess, c, jc, W):
     iters = S.newton_warm if use_guess else S.newton_cold
     margin = S.canonical_margin
     phi = y[n_ch + 1] if n_att == 2 else 0.0
-    _eval_row(M, y[:n_ch], y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow,
+    _eval_row(M, y[:n_ch], y[n_ch], phi, spd, yaw, og, use_guess, iters, _TRUE, scr, vec, acc, power, om, dacc, dpow,
               cur, dcur)
     for k in range(6):
         c[k] = acc[k]
@@ -171,7 +171,7 @@ def _point(M, P, S, y, spd, yaw, og, use_guess, c, jc, W):
         hstep = -step if y[n_ch + a] + step > hi[n_ch + a] else step
         yp[n_ch + a] += hstep
         php = yp[n_ch + 1] if n_att == 2 else 0.0
-        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, om, True, iters, False, scr, vec, acc2, pow2, om2, dacc,
+        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, om, _TRUE, iters, _FALSE, scr, vec, acc2, pow2, om2, dacc,
                   dpow, cur2, dcur)
         for k in range(6):
             jc[n_ch + a, k] = (acc2[k] - acc[k]) / hstep
@@ -210,7 +210,7 @@ def _project_row(M, P, S, y, spd, yaw, X):
     om = W[2]
     for k in range(n):
         y[k] = min(max(y[k], lo[k]), hi[k])
-    _point(M, P, S, y, spd, yaw, om, False, c, jc, W)
+    _point(M, P, S, y, spd, yaw, om, _FALSE, c, jc, W)
     evals = 1 + n_att
     # the steps are minimum-norm in y (D = I); the damping scales with the largest column of J
     dmx = 0.0
@@ -261,7 +261,7 @@ def _project_row(M, P, S, y, spd, yaw, X):
             return True, evals
         for k in range(om.shape[0]):
             om_keep[k] = om[k]
-        _point(M, P, S, yt, spd, yaw, om, True, ct, jct, W)
+        _point(M, P, S, yt, spd, yaw, om, _TRUE, ct, jct, W)
         evals += 1 + n_att
         cost_t = 0.0
         for k in range(mc):
@@ -360,7 +360,7 @@ def _chain_kernel(M, P, S, y_inc, trimmed, limits_before, seeds, has_seed, root,
                     y[k] = 0.0
                     snapped = True
             if snapped:
-                _point(M, P, S, y, speeds[i], yaw[i], X[0][2], True, X[1], X[2], X[0])
+                _point(M, P, S, y, speeds[i], yaw[i], X[0][2], _TRUE, X[1], X[2], X[0])
                 evals += 1 + n_att
             amax = 0.0
             for k in range(6):

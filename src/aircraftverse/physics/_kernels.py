@@ -48,6 +48,13 @@ if not AVAILABLE:  # pragma: no cover - depends on the environment
                    "plain Python, about 100x slower")
 
 
+# Flags the kernels pass to each other: numpy booleans, which numba types as ``bool``. A literal True or
+# False would be typed Literal[bool] and compile a separate specialisation of the callee per value
+# (_eval_row six times, _resjac_row three): most of the first-run compile time.
+_TRUE = np.bool_(True)
+_FALSE = np.bool_(False)
+
+
 class TrimArrays(NamedTuple):
     """One trim pass's constants, as the LM kernel reads them (built by :class:`~.trim.TrimProblem`)."""
 
@@ -367,10 +374,10 @@ def _evaluate_batch(M, uc, theta, phi, speed, yaw_rate, omega_guess, use_guess, 
     for b in range(uc.shape[0]):
         og = omega_guess[b] if use_guess else omega_out[b]
         if jacobian:
-            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, True, scr, vec,
+            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, _TRUE, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[b], dpow_out[b], cur_out[b], dcur_out[b])
         else:
-            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, False, scr, vec,
+            _eval_row(M, uc[b], theta[b], phi[b], speed[b], yaw_rate[b], og, use_guess, iterations, _FALSE, scr, vec,
                       acc_out[b], power_out[b], omega_out[b], dacc_out[0], dpow_out[0], cur_out[b], dcur_out[0])
 
 
@@ -414,7 +421,7 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
     iters = S.newton_warm if use_guess else S.newton_cold
     phi = y[n_ch + 1] if n_att == 2 else 0.0
     ucr = y[:n_ch]
-    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, True, scr, vec, acc, power, om, dacc, dpow, cur,
+    _eval_row(M, ucr, y[n_ch], phi, spd, yaw, og, use_guess, iters, _TRUE, scr, vec, acc, power, om, dacc, dpow, cur,
               dcur)
     _fill_z(P, S, z, acc, power, ucr, cur, aw, sw, lim_on, lw)
     for j in range(n):
@@ -438,7 +445,7 @@ def _resjac_row(M, P, S, y, spd, yaw, og, use_guess, aw, sw, lim_on, lw, z, jt, 
         h = -step if y[n_ch + a] + step > hi[n_ch + a] else step
         yp[n_ch + a] += h
         php = yp[n_ch + 1] if n_att == 2 else 0.0
-        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, False, scr, vec, acc2, pow2, om2,
+        _eval_row(M, yp[:n_ch], yp[n_ch], php, spd, yaw, og, use_guess, iters, _FALSE, scr, vec, acc2, pow2, om2,
                   dacc, dpow, cur2, dcur)
         _fill_z(P, S, z2, acc2, pow2, yp[:n_ch], cur2, aw, sw, lim_on, lw)
         for k in range(big_m):
@@ -454,7 +461,7 @@ def _resjac_batch(M, P, S, y, speeds, yaw, omega_guess, use_guess, sw, z_out, jt
     aw = np.ones(6)
     for b in range(y.shape[0]):
         og = omega_guess[b] if use_guess else om_out[b]
-        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, False, 0.0, z_out[b], jt_out[b],
+        _resjac_row(M, P, S, y[b], speeds[b], yaw[b], og, use_guess, aw, sw, _FALSE, 0.0, z_out[b], jt_out[b],
                     acc_out[b], om_out[b], W)
 
 
@@ -551,7 +558,7 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
         for k in range(6):
             aw[k] = 1.0
         sw = S.surface_weight
-        _resjac_row(M, P, S, y, spd, yr, om, False, aw, sw, lim_on, lw, z, jt, acc, om, W)
+        _resjac_row(M, P, S, y, spd, yr, om, _FALSE, aw, sw, lim_on, lw, z, jt, acc, om, W)
         evals += 1 + n_att
         cost = _dot(z, z)
         lam = S.lambda_start
@@ -600,7 +607,7 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                     v += jt[i, k] * (yt[i] - y[i])
                 zlin[k] = v
             predicted = cost - _dot(zlin, zlin)
-            _resjac_row(M, P, S, yt, spd, yr, om, True, aw, sw, lim_on, lw, zt, jtt, acct, omt, W)
+            _resjac_row(M, P, S, yt, spd, yr, om, _TRUE, aw, sw, lim_on, lw, zt, jtt, acct, omt, W)
             evals += 1 + n_att
             ct = _dot(zt, zt)
             if ct >= cost and _amax(acc) <= S.soc_acc:
@@ -623,7 +630,7 @@ def _lm_kernel(M, P, S, y0, speeds, yaw, max_iter, lim_on, lw, big_m, y_out, acc
                         for i in range(6):
                             v += jtt[k, i] * w6[i]
                         yc[k] = min(max(yt[k] - v, lo[k]), hi[k])
-                    _resjac_row(M, P, S, yc, spd, yr, omt, True, aw, sw, lim_on, lw, zc, jc, accc, omc, W)
+                    _resjac_row(M, P, S, yc, spd, yr, omt, _TRUE, aw, sw, lim_on, lw, zc, jc, accc, omc, W)
                     evals += 1 + n_att
                     cc = _dot(zc, zc)
                     if cc < ct:
