@@ -13,6 +13,7 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q torch==2.13.0  # first and pinned: the CPU wheel (see pyproject's learn extra)
 	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) -e '.[all,dev]'
+	$(VENV)/bin/aircraftverse compile  # the flight-dynamics kernels, once per machine (else the first build does it)
 	touch $@
 
 run: setup

@@ -301,12 +301,13 @@ def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, re
         if progress is not None:
             progress.update(len(rows), result.failed)
 
+    if todo:
+        from ..physics.warmup import compile_kernels, kernels_compiled
+
+        if not kernels_compiled():  # once per machine (`make setup` does it): two processes compile at once
+            compile_kernels(processes=2, quiet=quiet)
     if todo and (workers > 1 or scheduler != "local"):
-        # the first design runs here: it fills the on-disk caches (numba kernels, catalog tables)
-        # before the workers start, so they do not all compile the same code at once
-        if not quiet:
-            print("first design (compiles the flight-dynamics kernels once per machine, up to a minute) ...",
-                  file=sys.stderr, flush=True)
+        # the first design runs here: it fills the on-disk caches (catalog tables) before the workers start
         on_done(run_batch(spec, todo[:1], str(root)))
         todo = todo[1:]
     progress = Progress(len(todo), quiet)
