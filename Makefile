@@ -11,9 +11,15 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q torch==2.13.0  # first and pinned: the CPU wheel (see pyproject's learn extra)
-	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) -e '.[all,dev]'
-	$(VENV)/bin/aircraftverse compile  # the flight-dynamics kernels, once per machine (else the first build does it)
+	@# what the flight-dynamics kernels need comes first: they compile (`aircraftverse compile`, once per
+	@# machine, else the first build does it) while torch (first and pinned: the CPU wheel, see pyproject's
+	@# learn extra) and the rest install
+	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) numpy numba scipy manifold3d
+	$(PY) -m pip install -q --no-deps -e .
+	$(VENV)/bin/aircraftverse compile & compiling=$$!; \
+	$(PY) -m pip install -q torch==2.13.0 && \
+	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) -e '.[all,dev]'; installed=$$?; \
+	wait $$compiling && exit $$installed
 	touch $@
 
 run: setup

@@ -1,7 +1,7 @@
 """The import-layer contract: a stage imports only the stages below it (and never the CLI).
 
 catalog < design < geometry < physics < pipeline < learn < optimize, viewer < cli; the shared
-helpers ``errors`` and ``_io`` sit below everything. Checked on the source (every ``import`` and
+helpers ``errors``, ``_io`` and ``_cache`` sit below everything. Checked on the source (every ``import`` and
 ``from ... import`` statement, also those inside functions), so a lazy import counts too.
 """
 
@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "aircraftverse"
-LAYERS = {"errors": 0, "_io": 0, "_progress": 0, "_linalg": 0, "catalog": 1, "design": 2, "geometry": 3, "physics": 4,
-          "pipeline": 5, "learn": 6, "optimize": 7, "viewer": 7, "cli": 8}
+LAYERS = {"errors": 0, "_io": 0, "_cache": 0, "_progress": 0, "_linalg": 0, "catalog": 1, "design": 2, "geometry": 3,
+          "physics": 4, "pipeline": 5, "learn": 6, "optimize": 7, "viewer": 7, "cli": 8}
 TOP = {"__init__", "__main__"}
 
 

@@ -13,6 +13,16 @@ from ..physics.outputs import HEADLINE_KEYS, HOVER_TIME
 
 
 
+def _no_cache(args) -> None:
+    """``--no-cache``: the shape cache off for this process and the workers it spawns (they inherit it)."""
+    if args.no_cache:
+        import os
+
+        from .._cache import NO_CACHE_ENV
+
+        os.environ[NO_CACHE_ENV] = "1"
+
+
 def _cmd_evaluate(args) -> int:
     from .._io import write_folder
     from ..catalog import Catalog
@@ -21,6 +31,7 @@ def _cmd_evaluate(args) -> int:
     from ..pipeline.record import DESIGN_FILES
 
     out = check_folder(args.out, DESIGN_FILES, force=args.force)
+    _no_cache(args)
     catalog = Catalog.load()
     tree = read_checked_tree(args.design, catalog)
     options = EvaluateOptions(points=args.points, turns=not args.no_turns, stl_ascii=args.ascii_stl)
@@ -96,6 +107,7 @@ def _cmd_build(args) -> int:
     from .generate import hub_name
 
     root = check_dataset_folder(args.out)
+    _no_cache(args)
     screen = None
     if args.filter:
         from ..learn.filter import load_filter
@@ -159,6 +171,8 @@ def register(sub) -> None:
     p.add_argument("--ascii-stl", action="store_true", help="write cadfile.stl as ASCII (as the original)")
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files (only the "
                                                         "eight design files are replaced)")
+    p.add_argument("--no-cache", action="store_true",
+                   help="do not read or write the per-machine cache of part shapes (same files either way)")
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("build", help="build an AircraftVerse-format dataset",
@@ -193,6 +207,8 @@ def register(sub) -> None:
     p.add_argument("--recall", type=finite_float(1e-6, 1.0), default=0.9,
                    help="with --filter: the threshold keeps this share of hovering designs of the checkpoint's "
                         "validation split (default 0.9)")
+    p.add_argument("--no-cache", action="store_true",
+                   help="do not read or write the per-machine cache of part shapes (same files either way)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_build)
 

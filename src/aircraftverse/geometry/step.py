@@ -20,10 +20,12 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
+from .._cache import code_tag, shape_cache
 from .._io import write_atomic
 from ..errors import GeometryBuildError
 from .assembly import Assembly, Part
 from .brep import _key, local_solid
+from .partshape import PER_DESIGN_KINDS
 
 STEP_TIMESTAMP = "2023-01-01T00:00:00"
 """Fixed ``FILE_NAME`` time stamp, so that the same design always gives the same bytes."""
@@ -192,16 +194,58 @@ def _blocks_from_occ(solids: list) -> list[ShapeBlock]:
     return out
 
 
+_MISSING = object()
+
+
+def _disk_key(key: tuple) -> str:
+    return f"step:{code_tag()}:{key!r}"
+
+
+def _from_disk(todo: list[tuple[tuple, Part]]) -> list[tuple[tuple, Part]]:
+    """Take the blocks of ``todo`` that the shape cache holds into the process cache; return the others."""
+    cache = shape_cache()
+    if cache is None:
+        return todo
+    left = []
+    for k, p in todo:
+        try:
+            got = cache.get(_disk_key(k), default=_MISSING) if p.kind not in PER_DESIGN_KINDS else _MISSING
+        except Exception:  # noqa: BLE001 - a busy or damaged cache is a miss, never an error
+            got = _MISSING
+        if got is None or (isinstance(got, tuple) and len(got) == 2 and isinstance(got[0], str)):
+            _BLOCK_CACHE[k] = None if got is None else ShapeBlock(got[0], tuple(got[1]))
+        else:
+            left.append((k, p))
+    return left
+
+
+def _to_disk(made: list[tuple[tuple, Part]]) -> None:
+    """Keep the blocks just translated in the shape cache (the kinds that repeat across designs)."""
+    cache = shape_cache()
+    if cache is None:
+        return
+    for k, p in made:
+        if p.kind in PER_DESIGN_KINDS:
+            continue
+        block = _BLOCK_CACHE.get(k)
+        try:
+            cache.set(_disk_key(k), None if block is None else (block.text, block.items))
+        except Exception:  # noqa: BLE001 - a full disk or a busy cache only costs the next build the time
+            return
+
+
 def shape_blocks(parts: list[Part], prop_blades: bool = False) -> list[ShapeBlock | None]:
-    """The STEP block of each part's local solid (None: no geometry), from the cache or translated now."""
+    """The STEP block of each part's local solid (None: no geometry): from the process cache, the shape
+    cache on disk (:func:`aircraftverse._cache.shape_cache`) or translated now."""
     keys = [_key(p, prop_blades) for p in parts]
-    todo = [(k, p) for k, p in zip(keys, parts) if k not in _BLOCK_CACHE]
+    todo = _from_disk([(k, p) for k, p in zip(keys, parts) if k not in _BLOCK_CACHE])
     solids = [(k, local_solid(p, prop_blades, k)) for k, p in todo]
     with_geometry = [(k, s) for k, s in solids if s is not None]
     new = dict(zip([k for k, _ in with_geometry], _blocks_from_occ([s for _, s in with_geometry]))) \
         if with_geometry else {}
     for k, _ in solids:
         _BLOCK_CACHE[k] = new.get(k)
+    _to_disk(todo)
     out = []
     for k in keys:
         _BLOCK_CACHE.move_to_end(k)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._cache import cache_folder
 from ..errors import AircraftVerseError
 from ..physics.outputs import FlightMetrics
 from ..design.load import DESIGN_FOLDER as _FOLDER
@@ -141,16 +142,6 @@ SCAN_VERSION = 2
 #: the files a scan reads; a design is scanned again when one of them changes (size, mtime, inode)
 _SCANNED_FILES = (TREE, LOW_LEVEL, "output.json", "trims.npy")
 _STAMP = "_stamp"
-
-
-def cache_folder() -> Path:
-    """The user's cache folder of this project: ``$AIRCRAFTVERSE_CACHE``, else ``$XDG_CACHE_HOME/aircraftverse``,
-    else ``~/.cache/aircraftverse``. Caches of what is read from a dataset live here, never in the dataset
-    folder itself (it may be read-only, and it is the user's)."""
-    base = os.environ.get("AIRCRAFTVERSE_CACHE")
-    if base:
-        return Path(base)
-    return Path(os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")) / "aircraftverse"
 
 
 def scan_cache_path(root: Path, confined: bool, kind: str = "scans", version: int = SCAN_VERSION) -> Path:
