@@ -10,11 +10,17 @@ git revision REV (a temporary worktree), in the same run, and both columns are p
 The projection is given twice: from the wall-clock rate (what this machine did, other jobs included)
 and from the CPU time of the build and its workers divided over the workers (what an otherwise idle
 machine needs; the CPU time hardly depends on what else runs).
+With ``--cold`` it builds the same designs three times, each in a fresh process with the kernels compiled
+(as after ``make setup``): with an empty shape cache (cold: the first build after the install), with the
+cache that a build of other designs left (warm), and again with its own shapes cached (repeat), and prints
+the three columns; ``--compile`` also times ``aircraftverse compile`` with an empty numba cache.
 Targets (issue 15): median <= 0.2 s and p95 <= 0.6 s per design; <= 1 MiB per design; 27,714
-designs with 2 workers in <= 60 min.
+designs with 2 workers in <= 60 min. Issue 31: a 40-design build median <= 0.2 s, p95 <= 0.6 s; a
+200-design build median <= 0.15 s.
 
     python benchmarks/bench_pipeline.py --n 200 --before 399c4d2
     python benchmarks/bench_pipeline.py --n 2000 --memory --no-baseline
+    python benchmarks/bench_pipeline.py --n 40 --cold --compile
 """
 
 from __future__ import annotations
@@ -119,8 +125,42 @@ def measure_at(rev: str, args) -> dict:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], capture_output=True)
 
 
-def _report(now: dict, before: dict | None) -> None:
-    cols = [("now", now)] + ([(f"at {before['rev']}", before)] if before else [])
+def _run_json(args, env: dict, seed: int) -> dict:
+    """:func:`measure` in a fresh process (``--json``) with ``env`` added to this one's environment."""
+    cmd = [sys.executable, __file__, "--json", "--n", str(args.n), "--workers", str(args.workers), "--seed", str(seed),
+           "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
+    done = subprocess.run(cmd, env={**os.environ, **env}, check=True, capture_output=True, text=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def measure_cold_warm(args) -> list[tuple[str, dict]]:
+    """The same build three times, each in a fresh process, kernels compiled (as after ``make setup``): with an
+    empty shape cache (cold: the first build after the install), with the cache a build of other designs
+    (seed + 1) left (warm), and again with its own shapes cached (repeat)."""
+    from aircraftverse.physics.warmup import compile_kernels
+
+    compile_kernels()
+    with tempfile.TemporaryDirectory(prefix="av-cache-") as tmp:
+        first, other = {"AIRCRAFTVERSE_CACHE": f"{tmp}/a"}, {"AIRCRAFTVERSE_CACHE": f"{tmp}/b"}
+        cold = _run_json(args, first, args.seed)
+        _run_json(args, other, args.seed + 1)
+        warm = _run_json(args, other, args.seed)
+        repeat = _run_json(args, first, args.seed)
+    return [("cold", cold), ("warm", warm), ("repeat", repeat)]
+
+
+def compile_seconds() -> float:
+    """Seconds ``aircraftverse compile`` takes with an empty numba cache (a fresh process)."""
+    with tempfile.TemporaryDirectory(prefix="av-numba-") as tmp:
+        code = "from aircraftverse.physics.warmup import compile_kernels\nif __name__ == '__main__':\n" \
+               "    print(compile_kernels())"
+        done = subprocess.run([sys.executable, "-c", code], env={**os.environ, "NUMBA_CACHE_DIR": tmp}, check=True,
+                              capture_output=True, text=True)
+        return float(done.stdout.strip().splitlines()[-1])
+
+
+def _report(now: dict, before: dict | None, columns: list[tuple[str, dict]] | None = None) -> None:
+    cols = columns or [("now", now)] + ([(f"at {before['rev']}", before)] if before else [])
     print(now["summary"])
     print(f"\n{'':34}" + "".join(f"{name:>16}" for name, _ in cols) + ("  ratio now/before" if before else ""))
     rows = [("designs/h (2 workers)", "designs_per_h", "{:,.0f}"), ("median s per design", "median_s", "{:.3f}"),
@@ -146,7 +186,9 @@ def _report(now: dict, before: dict | None) -> None:
     print("median seconds per design and stage:")
     for stage, sec in now["stages_median_s"].items():
         old = before["stages_median_s"].get(stage) if before else None
-        print(f"  {stage:<26} {sec:8.3f}" + (f"   (before {old:.3f})" if old is not None else ""))
+        others = "".join(f"   ({name} {c['stages_median_s'].get(stage, float('nan')):.3f})" for name, c in cols[1:]) \
+            if columns else ""
+        print(f"  {stage:<26} {sec:8.3f}" + (f"   (before {old:.3f})" if old is not None else "") + others)
     print("status:", ", ".join(f"{k} {v}" for k, v in now["status"].items()))
 
 
@@ -160,7 +202,17 @@ def main() -> None:
     ap.add_argument("--no-baseline", action="store_true")
     ap.add_argument("--before", metavar="REV", help="also measure the package at this git revision, same run")
     ap.add_argument("--json", action="store_true", help="print the figures as one JSON line (no report)")
+    ap.add_argument("--cold", action="store_true",
+                    help="cold and warm side by side: the build with an empty shape cache, with the cache of a build "
+                         "of other designs, and again with its own (each in a fresh process, kernels compiled)")
+    ap.add_argument("--compile", action="store_true", help="also time `aircraftverse compile`, empty numba cache")
     args = ap.parse_args()
+    if args.compile:
+        print(f"aircraftverse compile, empty numba cache: {compile_seconds():.1f} s")
+    if args.cold:
+        columns = measure_cold_warm(args)
+        _report(columns[0][1], None, columns)
+        return
     before = None
     if args.before:
         before = measure_at(args.before, args)

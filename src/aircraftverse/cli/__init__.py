@@ -12,7 +12,9 @@ import argparse
 import importlib
 import os
 import pkgutil
+import signal
 import sys
+import threading
 
 from .. import __version__
 from ..errors import AircraftVerseError
@@ -82,6 +84,8 @@ def main(argv: list[str] | None = None) -> int:
         # what was written is whole (atomic files, per-design folders) and the workers are stopped already
         # (pipeline.workers): leave now, without the interpreter's exit handlers, which may wait on a pool's
         # manager thread or a Dask client for a long time after a Ctrl-C
+        if args.command in _LEAVE_AT_ONCE and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C now must not escape this handler
         print("interrupted", file=sys.stderr)
         sys.stdout.flush()
         sys.stderr.flush()

@@ -12,6 +12,7 @@ import math
 import sys
 import time
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
 
 from ..design.generator import DEFAULT_CONFIG, MAX_DESIGNS
@@ -119,6 +120,26 @@ def evaluate_design(spec: BuildSpec, k: int) -> DesignRecord:
     rec.timings_s["total"] = rec.timings_s.get("total", 0.0) + t_gen
     rec.timings_s["cpu"] = time.process_time() - cpu0  # this worker's CPU time: what the design costs on an idle core
     return rec
+
+
+#: the generator draw (default configuration) a pool worker evaluates when it starts: it trims, with turns
+WARM_DRAW = (0, 175)
+
+
+def warm_worker(options: EvaluateOptions) -> None:
+    """A build worker's start: evaluate one fixed design with the build's options and drop the result, so that
+    what a process pays once (imports, OpenCascade's set-up, loading the compiled kernels: ~6 s of CPU) is not
+    counted in the first design it builds. The process caches it fills hold exactly what a fresh
+    evaluation computes, so no file depends on it."""
+    from ..catalog import Catalog
+    from ..design.generator import Generator
+
+    catalog = Catalog.load()
+    seed, k = WARM_DRAW
+    try:
+        evaluate(Generator(DEFAULT_CONFIG, catalog).design(seed, k), catalog, options)
+    except Exception:  # noqa: BLE001 - a missing extra is reported by the designs themselves
+        pass
 
 
 def run_batch(spec: BuildSpec, ks: list[int], root: str) -> list[tuple[int, str]]:
@@ -306,14 +327,11 @@ def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, re
 
         if not kernels_compiled():  # once per machine (`make setup` does it): two processes compile at once
             compile_kernels(processes=2, quiet=quiet)
-    if todo and (workers > 1 or scheduler != "local"):
-        # the first design runs here: it fills the on-disk caches (catalog tables) before the workers start
-        on_done(run_batch(spec, todo[:1], str(root)))
-        todo = todo[1:]
     progress = Progress(len(todo), quiet)
     batches = _batches(todo, workers)
     try:
-        with Workers(workers, scheduler) as pool:
+        # each pool worker pays its one-time costs when it starts (warm_worker), not in its first design
+        with Workers(workers, scheduler, warm=partial(warm_worker, spec.options())) as pool:
             for rows in pool.map_unordered(run_batch, [(spec, batch, str(root)) for batch in batches]):
                 on_done(rows)
     finally:

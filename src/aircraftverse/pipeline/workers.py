@@ -52,6 +52,13 @@ def _leave_interrupts_to_the_parent() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _start_worker(warm: Callable | None) -> None:
+    """Pool worker initializer: leave Ctrl-C to the parent, then run ``warm`` (the imports a task needs)."""
+    _leave_interrupts_to_the_parent()
+    if warm is not None:
+        warm()
+
+
 class Workers:
     """Runs tasks ``fn(*args)`` and yields their results as they finish; a context manager.
 
@@ -61,9 +68,11 @@ class Workers:
     client starts at the first call that needs it and serves every later call until :meth:`close`.
     """
 
-    def __init__(self, workers: int = 1, scheduler: str = "local"):
+    def __init__(self, workers: int = 1, scheduler: str = "local", warm: Callable | None = None):
         self.workers = max(1, int(workers))
         self.scheduler = scheduler
+        #: run by each local pool worker when it starts (picklable: a module-level function or a partial of one)
+        self.warm = warm
         self._pool = None
         self._client = None
         self._cluster = None
@@ -87,7 +96,7 @@ class Workers:
     def _local(self, fn, tasks) -> Iterator:
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"),
-                                             initializer=_leave_interrupts_to_the_parent)
+                                             initializer=_start_worker, initargs=(self.warm,))
         it = iter(tasks)
         pending = set()
         for args in it:   # at most two tasks per worker in flight: later ones are submitted as these finish
@@ -141,10 +150,12 @@ class Workers:
 
 def _terminate(pool: ProcessPoolExecutor) -> None:
     """Stop a pool's worker processes now and reap them (a design they were writing is dropped whole: the store
-    writes each design folder atomically). A second Ctrl-C meanwhile waits until they are gone."""
+    writes each design folder atomically). A second Ctrl-C meanwhile is ignored: they are stopped whatever it does."""
     main = threading.current_thread() is threading.main_thread()
-    if main:
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    # ignored, not blocked: a blocked SIGINT is still taken by another thread of this process (the pool's
+    # manager thread), whose handler makes the main thread raise KeyboardInterrupt here, and the workers
+    # not yet stopped would outlive the build (holding its stderr open)
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         # ProcessPoolExecutor has no public way to stop running tasks before Python 3.14's terminate_workers()
         processes = list((getattr(pool, "_processes", None) or {}).values())
@@ -158,4 +169,4 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
                 proc.join()
     finally:
         if main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            signal.signal(signal.SIGINT, before)
