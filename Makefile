@@ -13,12 +13,13 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 	$(PY) -m pip install -q --upgrade pip
 	@# what the flight-dynamics kernels need comes first: they compile (`aircraftverse compile`, once per
 	@# machine, else the first build does it) while torch (first and pinned: the CPU wheel, see pyproject's
-	@# learn extra) and the rest install
-	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) numpy numba scipy manifold3d
-	$(PY) -m pip install -q --no-deps -e .
+	@# learn extra) and the rest install; --no-compile: Python writes the bytecode of what is imported when it is
+	@# first imported, instead of pip compiling every installed file up front (install 119 s -> 64 s)
+	$(PY) -m pip install -q --no-compile $$($(PY) tools/lock.py constraints) numpy numba scipy manifold3d
+	$(PY) -m pip install -q --no-compile --no-deps -e .
 	$(VENV)/bin/aircraftverse compile & compiling=$$!; \
-	$(PY) -m pip install -q torch==2.13.0 && \
-	$(PY) -m pip install -q $$($(PY) tools/lock.py constraints) -e '.[all,dev]'; installed=$$?; \
+	$(PY) -m pip install -q --no-compile torch==2.13.0 && \
+	$(PY) -m pip install -q --no-compile $$($(PY) tools/lock.py constraints) -e '.[all,dev]'; installed=$$?; \
 	wait $$compiling && exit $$installed
 	touch $@
 
@@ -49,7 +50,7 @@ lock:
 	rm -rf .venv-lock
 	$(PYTHON) -m venv .venv-lock
 	.venv-lock/bin/python -m pip install -q --upgrade pip
-	.venv-lock/bin/python -m pip install -q torch==2.13.0
+	.venv-lock/bin/python -m pip install -q --no-compile torch==2.13.0
 	.venv-lock/bin/python -m pip install -q -e '.[all,dev]'
 	.venv-lock/bin/python tools/lock.py write
 	rm -rf .venv-lock
