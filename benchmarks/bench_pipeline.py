@@ -12,7 +12,7 @@ and from the CPU time of the build and its workers divided over the workers (wha
 machine needs; the CPU time hardly depends on what else runs).
 With ``--cold`` it builds the same designs three times, each in a fresh process with the kernels compiled
 (as after ``make setup``): with an empty shape cache (cold: the first build after the install), with the
-cache that a build of other designs left (warm), and again with its own shapes cached (repeat), and prints
+cache that a 200-design build of other designs left (warm), and again with its own shapes cached (repeat), and prints
 the three columns; ``--compile`` also times ``aircraftverse compile`` with an empty numba cache.
 Targets (issue 15): median <= 0.2 s and p95 <= 0.6 s per design; <= 1 MiB per design; 27,714
 designs with 2 workers in <= 60 min. Issue 31: a 40-design build median <= 0.2 s, p95 <= 0.6 s; a
@@ -125,25 +125,30 @@ def measure_at(rev: str, args) -> dict:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], capture_output=True)
 
 
-def _run_json(args, env: dict, seed: int) -> dict:
+#: designs of the build that fills the shape cache before the warm column (the size of ``make run``'s)
+PREFILL_DESIGNS = 200
+
+
+def _run_json(args, env: dict, seed: int, n: int | None = None) -> dict:
     """:func:`measure` in a fresh process (``--json``) with ``env`` added to this one's environment."""
-    cmd = [sys.executable, __file__, "--json", "--n", str(args.n), "--workers", str(args.workers), "--seed", str(seed),
-           "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
+    cmd = [sys.executable, __file__, "--json", "--n", str(n or args.n), "--workers", str(args.workers),
+           "--seed", str(seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
     done = subprocess.run(cmd, env={**os.environ, **env}, check=True, capture_output=True, text=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def measure_cold_warm(args) -> list[tuple[str, dict]]:
     """The same build three times, each in a fresh process, kernels compiled (as after ``make setup``): with an
-    empty shape cache (cold: the first build after the install), with the cache a build of other designs
-    (seed + 1) left (warm), and again with its own shapes cached (repeat)."""
+    empty shape cache (cold: the first build after the install), with the cache that a build of
+    ``PREFILL_DESIGNS`` other designs (seed + 1, the size of ``make run``'s) left (warm), and again with its
+    own shapes cached (repeat)."""
     from aircraftverse.physics.warmup import compile_kernels
 
     compile_kernels()
     with tempfile.TemporaryDirectory(prefix="av-cache-") as tmp:
         first, other = {"AIRCRAFTVERSE_CACHE": f"{tmp}/a"}, {"AIRCRAFTVERSE_CACHE": f"{tmp}/b"}
         cold = _run_json(args, first, args.seed)
-        _run_json(args, other, args.seed + 1)
+        _run_json(args, other, args.seed + 1, max(args.n, PREFILL_DESIGNS))
         warm = _run_json(args, other, args.seed)
         repeat = _run_json(args, first, args.seed)
     return [("cold", cold), ("warm", warm), ("repeat", repeat)]
