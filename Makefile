@@ -17,7 +17,7 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 	@# first imported, instead of pip compiling every installed file up front (install 119 s -> 64 s)
 	$(PY) -m pip install -q --no-compile $$($(PY) tools/lock.py constraints) numpy numba scipy manifold3d
 	$(PY) -m pip install -q --no-compile --no-deps -e .
-	$(VENV)/bin/aircraftverse compile & compiling=$$!; \
+	trap 'kill $$compiling 2>/dev/null' INT TERM; $(VENV)/bin/aircraftverse compile & compiling=$$!; \
 	$(PY) -m pip install -q --no-compile torch==2.13.0 && \
 	$(PY) -m pip install -q --no-compile $$($(PY) tools/lock.py constraints) -e '.[all,dev]'; installed=$$?; \
 	wait $$compiling && exit $$installed

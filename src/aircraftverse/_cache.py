@@ -8,8 +8,9 @@
 every hub and fuselage again. It is safe with many workers and builds writing at once (SQLite
 transactions), bounded (:data:`SHAPE_CACHE_BYTES`, the least recently stored entries go first), and off
 with ``AIRCRAFTVERSE_NO_CACHE=1`` (``build --no-cache``). Keys carry :func:`code_tag`: the geometry code
-and the versions of what computes a shape, so that an entry is only ever read by the code that wrote it,
-and a cached value is exactly the one computed now (the output bytes never depend on the cache).
+and the versions of what computes a shape (OCP's distribution included), so that an entry is only ever
+read by the code that wrote it, and a cached value is exactly the one computed now (the output bytes never
+depend on the cache). A busy database (``timeout`` 2 s) is a miss.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import os
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["NO_CACHE_ENV", "SHAPE_CACHE_BYTES", "cache_folder", "code_tag", "shape_cache"]
+__all__ = ["NO_CACHE_ENV", "SHAPE_CACHE_BYTES", "cache_folder", "code_tag", "shape_cache", "shape_package_versions"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -29,8 +30,8 @@ logger.addHandler(logging.NullHandler())
 NO_CACHE_ENV = "AIRCRAFTVERSE_NO_CACHE"
 #: the shape cache's bound on disk [bytes]; a full 27,714-design build stores ~100 MB
 SHAPE_CACHE_BYTES = 512 * 2**20
-#: the distributions whose versions a cached shape depends on
-_SHAPE_PACKAGES = ("build123d", "cadquery-ocp", "ocp", "numpy", "manifold3d")
+#: the modules whose distributions' versions a cached shape depends on (OCP comes as cadquery-ocp-novtk, …)
+_SHAPE_MODULES = ("OCP", "build123d", "numpy", "manifold3d")
 
 
 def cache_folder() -> Path:
@@ -46,18 +47,28 @@ def cache_folder() -> Path:
 @lru_cache(maxsize=1)
 def code_tag() -> str:
     """A digest of the geometry code and of the versions of the packages that compute shapes."""
-    from importlib import metadata
-
     here = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for path in sorted([*(here / "geometry").glob("*.py"), here / "_libm.py", here / "_linalg.py"]):
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    for name in _SHAPE_PACKAGES:
-        try:
-            h.update(f"{name}={metadata.version(name)}\0".encode())
-        except metadata.PackageNotFoundError:
-            h.update(f"{name}=-\0".encode())
+    for entry in shape_package_versions():
+        h.update(entry.encode() + b"\0")
     return h.hexdigest()[:16]
+
+
+def shape_package_versions() -> list[str]:
+    """``module:distribution=version`` of each module shapes are computed with (``-``: not installed)."""
+    from importlib import metadata
+
+    providers = metadata.packages_distributions()
+    out = []
+    for module in _SHAPE_MODULES:
+        for dist in sorted(providers.get(module) or [module]):
+            try:
+                out.append(f"{module}:{dist}={metadata.version(dist)}")
+            except metadata.PackageNotFoundError:
+                out.append(f"{module}:{dist}=-")
+    return out
 
 
 _OPEN: dict = {}
@@ -73,7 +84,7 @@ def shape_cache():
         try:
             import diskcache
 
-            _OPEN[key] = diskcache.Cache(str(folder), size_limit=SHAPE_CACHE_BYTES, timeout=60)
+            _OPEN[key] = diskcache.Cache(str(folder), size_limit=SHAPE_CACHE_BYTES, timeout=2)
         except Exception as err:  # noqa: BLE001 - no diskcache, an unwritable folder, a damaged database
             logger.warning("the shape cache under %s is not used: %s", folder, err)
             _OPEN[key] = None

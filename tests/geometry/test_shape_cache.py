@@ -93,8 +93,9 @@ def test_off_means_off(cache_dir, assemblies, uncached, monkeypatch):
 def test_damaged_or_foreign_entries_are_misses(cache_dir, assemblies, uncached):
     _step_files(assemblies)
     cache = _cache.shape_cache()
-    for key in list(cache.iterkeys()):
-        cache.set(key, ("text only",) if hash(key) % 2 else 42)
+    damaged = [("text only",), 42, ("text", 42), ("text", "12"), ("text", (1.5,)), ("text", [1, 2])]
+    for n, key in enumerate(list(cache.iterkeys())):
+        cache.set(key, damaged[n % len(damaged)])
     assert _step_files(assemblies) == uncached
 
 
@@ -137,7 +138,16 @@ def test_processes_writing_at_once_get_the_uncached_bytes(tmp_path, uncached):
 def test_build_no_cache_leaves_the_cache_alone(cache_dir, tmp_path, monkeypatch):
     from aircraftverse.cli import main
 
+    monkeypatch.setenv(_cache.NO_CACHE_ENV, "")  # on; and monkeypatch puts back what was there after --no-cache
+
     assert main(["build", "--n", "2", "--workers", "1", "--out", str(tmp_path / "d"), "--no-cache", "-q",
                  "--artifacts", "tree,step"]) == 0
     assert (tmp_path / "d" / "design_1" / "Geom.stp").is_file()
     assert not (cache_dir / "shapes").exists()
+
+
+def test_the_code_tag_knows_the_versions_of_opencascade_and_friends():
+    versions = _cache.shape_package_versions()
+    ocp = [v for v in versions if v.startswith("OCP:")]
+    assert ocp and all(not v.endswith("=-") for v in ocp), versions  # OCP ships as cadquery-ocp-novtk & co
+    assert any(v.startswith("build123d:build123d=") and not v.endswith("=-") for v in versions)

@@ -95,6 +95,28 @@ def test_a_build_compiles_the_kernels_first_only_when_they_are_not(tmp_path, mon
     assert calls == [{"processes": 2, "quiet": True}]
 
 
+def test_a_compile_that_fails_only_costs_the_build_time(tmp_path, monkeypatch, capsys):
+    from aircraftverse.pipeline.build import BuildSpec, build
+
+    def broken(**kw):
+        raise RuntimeError("no processes here")
+
+    monkeypatch.setattr(warmup, "kernels_compiled", lambda: False)
+    monkeypatch.setattr(warmup, "compile_kernels", broken)
+    result = build(BuildSpec(n=1, seed=0, geometry=False), tmp_path / "d", workers=1, finalize=False)
+    assert result.built == 1 and result.failed == 0
+    assert "not compiled ahead (RuntimeError: no processes here)" in capsys.readouterr().err
+
+
+def test_a_read_only_package_keeps_its_stamp_in_the_users_cache(tmp_path, monkeypatch):
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("AIRCRAFTVERSE_CACHE", str(tmp_path / "cache"))
+    real = warmup._writable
+    monkeypatch.setattr(warmup, "_writable", lambda folder: folder.name != "__pycache__" and real(folder))
+    path = warmup.stamp_path()
+    assert path.parent == tmp_path / "cache" / "kernels" and path.name.endswith("aircraftverse-kernels.json")
+
+
 def test_the_compile_command_says_when_there_is_nothing_to_do(monkeypatch, capsys):
     from aircraftverse.cli import main
 

@@ -201,6 +201,12 @@ def _disk_key(key: tuple) -> str:
     return f"step:{code_tag()}:{key!r}"
 
 
+def _is_block(value) -> bool:
+    """Whether a cached value is a block as :func:`_to_disk` stores it: (text, tuple of item ids)."""
+    return (type(value) is tuple and len(value) == 2 and type(value[0]) is str and type(value[1]) is tuple
+            and all(type(i) is int for i in value[1]))
+
+
 def _from_disk(todo: list[tuple[tuple, Part]]) -> list[tuple[tuple, Part]]:
     """Take the blocks of ``todo`` that the shape cache holds into the process cache; return the others."""
     cache = shape_cache()
@@ -212,8 +218,8 @@ def _from_disk(todo: list[tuple[tuple, Part]]) -> list[tuple[tuple, Part]]:
             got = cache.get(_disk_key(k), default=_MISSING) if p.kind not in PER_DESIGN_KINDS else _MISSING
         except Exception:  # noqa: BLE001 - a busy or damaged cache is a miss, never an error
             got = _MISSING
-        if got is None or (isinstance(got, tuple) and len(got) == 2 and isinstance(got[0], str)):
-            _BLOCK_CACHE[k] = None if got is None else ShapeBlock(got[0], tuple(got[1]))
+        if got is None or _is_block(got):
+            _BLOCK_CACHE[k] = None if got is None else ShapeBlock(got[0], got[1])
         else:
             left.append((k, p))
     return left

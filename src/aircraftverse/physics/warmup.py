@@ -53,16 +53,30 @@ def _fingerprint() -> dict:
             "cache_dir": os.environ.get("NUMBA_CACHE_DIR", ""), "sources": sources}
 
 
-def stamp_path() -> Path | None:
-    """Where the stamp of compiled kernels lives: next to numba's cache of the kernels, or None when
-    that folder cannot be written (then every process compiles or loads lazily, as without the stamp)."""
-    base = os.environ.get("NUMBA_CACHE_DIR")
-    folder = Path(base) if base else Path(__file__).resolve().parent / "__pycache__"
+def _writable(folder: Path) -> bool:
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:
-        return None
-    return folder / _STAMP_NAME if os.access(folder, os.W_OK) else None
+        return False
+    return os.access(folder, os.W_OK)
+
+
+def stamp_path() -> Path | None:
+    """Where the stamp of compiled kernels lives: next to numba's cache of the kernels (``NUMBA_CACHE_DIR``,
+    else the package's ``__pycache__``); for a package installed read-only, where numba caches in the user's
+    folder, under this project's cache folder. None when ``NUMBA_CACHE_DIR`` cannot be written (numba cannot
+    cache there either: every process compiles, as without the stamp)."""
+    base = os.environ.get("NUMBA_CACHE_DIR")
+    if base:
+        return Path(base) / _STAMP_NAME if _writable(Path(base)) else None
+    here = Path(__file__).resolve().parent
+    if _writable(here / "__pycache__"):
+        return here / "__pycache__" / _STAMP_NAME
+    from .._cache import cache_folder
+
+    folder = cache_folder() / "kernels"
+    digest = hashlib.sha256(str(here).encode()).hexdigest()[:16]
+    return folder / f"{digest}-{_STAMP_NAME}" if _writable(folder) else None
 
 
 def kernels_compiled() -> bool:
@@ -139,7 +153,35 @@ def _roots_compiled() -> bool:
     return bool(getattr(roots._solve_rows, "signatures", None))
 
 
-def _run_half(name: str) -> float:
+def _serialise_cache_saves(lock_path: str) -> None:
+    """Make numba's cache saves in this process take an exclusive lock on ``lock_path`` first.
+
+    numba saves an entry by reading the function's index, adding the new signature and writing the index
+    before the data, without a lock: two processes saving two signatures of one function at once (``_solve``
+    has two) could both pick data file 1, and the index would then name the other signature's code."""
+    import fcntl
+
+    from numba.core import caching
+
+    save = caching.IndexDataCacheFile.save
+    if getattr(save, "_aircraftverse_locked", False):
+        return
+
+    def locked_save(self, key, data):
+        with open(lock_path, "a") as handle:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            try:
+                return save(self, key, data)
+            finally:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+
+    locked_save._aircraftverse_locked = True
+    caching.IndexDataCacheFile.save = locked_save
+
+
+def _run_half(name: str, lock_path: str | None = None) -> float:
+    if lock_path is not None:
+        _serialise_cache_saves(lock_path)
     return {"solver": _solver_half, "canonical": _canonical_half}[name]()
 
 
@@ -160,10 +202,13 @@ def compile_kernels(*, processes: int = 2, quiet: bool = True) -> float:
     with ProgressBar(len(HALVES), "half", quiet=quiet, desc=desc) as bar:
         if processes > 1:
             import multiprocessing as mp
+            import tempfile
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            with ProcessPoolExecutor(len(HALVES), mp_context=mp.get_context("spawn")) as pool:
-                futures = [pool.submit(_run_half, name) for name in HALVES]
+            with tempfile.TemporaryDirectory(prefix="aircraftverse-compile-") as tmp, \
+                    ProcessPoolExecutor(len(HALVES), mp_context=mp.get_context("spawn")) as pool:
+                lock = os.path.join(tmp, "numba-cache.lock")  # the two halves save to numba's cache in turn
+                futures = [pool.submit(_run_half, name, lock) for name in HALVES]
                 for fut in as_completed(futures):
                     fut.result()
                     bar.update(1)

@@ -266,6 +266,22 @@ def build(spec: BuildSpec, root, *, workers: int = 1, scheduler: str = "local", 
                            finalize=finalize, screen=screen)
 
 
+def _compile_kernels_once(quiet: bool) -> None:
+    """The flight-dynamics kernels compiled ahead (once per machine; `make setup` does it): two processes at
+    once. If that fails (no process may be started here, a cache that cannot be written), the designs
+    compile them as they need them, as before."""
+    from ..physics.warmup import compile_kernels, kernels_compiled
+
+    if kernels_compiled():
+        return
+    try:
+        compile_kernels(processes=2, quiet=quiet)
+    except Exception as err:  # noqa: BLE001 - only a cost: each worker then compiles on its first design
+        if not quiet:
+            print(f"note: the flight-dynamics kernels were not compiled ahead ({type(err).__name__}: {err}); "
+                  "the first designs compile them", file=sys.stderr, flush=True)
+
+
 def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, resume: bool, quiet: bool,
                 finalize: bool, screen) -> BuildResult:
     """The body of :func:`build`, with the folder locked and the options checked."""
@@ -322,11 +338,8 @@ def _build_into(root: Path, spec: BuildSpec, *, workers: int, scheduler: str, re
         if progress is not None:
             progress.update(len(rows), result.failed)
 
-    if todo:
-        from ..physics.warmup import compile_kernels, kernels_compiled
-
-        if not kernels_compiled():  # once per machine (`make setup` does it): two processes compile at once
-            compile_kernels(processes=2, quiet=quiet)
+    if todo and spec.physics:
+        _compile_kernels_once(quiet)
     progress = Progress(len(todo), quiet)
     batches = _batches(todo, workers)
     try:

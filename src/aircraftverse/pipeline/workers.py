@@ -168,5 +168,5 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
                 proc.kill()
                 proc.join()
     finally:
-        if main:
+        if main and before is not None:  # None: a handler not set from Python, left as it is
             signal.signal(signal.SIGINT, before)
