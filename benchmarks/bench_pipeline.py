@@ -108,6 +108,15 @@ def measure(n: int, workers: int, seed: int, turns: bool, memory: bool, baseline
     return out
 
 
+def _run_json(args, env: dict, seed: int, n: int | None = None) -> dict:
+    """:func:`measure` in a fresh process (``--json``) with ``env`` added to this one's environment."""
+    cmd = [sys.executable, __file__, "--json", "--n", str(n or args.n), "--workers", str(args.workers),
+           "--seed", str(seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else []) \
+        + (["--memory"] if args.memory else [])
+    done = subprocess.run(cmd, env={**os.environ, **env}, check=True, capture_output=True, text=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def measure_at(rev: str, args) -> dict:
     """The same measurement on the package as it was at git revision ``rev`` (temporary worktree)."""
     with tempfile.TemporaryDirectory(prefix="av-before-") as tmp:
@@ -115,26 +124,13 @@ def measure_at(rev: str, args) -> dict:
         subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(tree), rev],
                        check=True, capture_output=True)
         try:
-            env = {**os.environ, "PYTHONPATH": str(tree / "src")}
-            cmd = [sys.executable, __file__, "--json", "--n", str(args.n), "--workers", str(args.workers),
-                   "--seed", str(args.seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else []) \
-                + (["--memory"] if args.memory else [])
-            done = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
-            return json.loads(done.stdout.strip().splitlines()[-1])
+            return _run_json(args, {"PYTHONPATH": str(tree / "src")}, args.seed)
         finally:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], capture_output=True)
 
 
 #: designs of the build that fills the shape cache before the warm column (the size of ``make run``'s)
 PREFILL_DESIGNS = 200
-
-
-def _run_json(args, env: dict, seed: int, n: int | None = None) -> dict:
-    """:func:`measure` in a fresh process (``--json``) with ``env`` added to this one's environment."""
-    cmd = [sys.executable, __file__, "--json", "--n", str(n or args.n), "--workers", str(args.workers),
-           "--seed", str(seed), "--no-baseline"] + (["--no-turns"] if args.no_turns else [])
-    done = subprocess.run(cmd, env={**os.environ, **env}, check=True, capture_output=True, text=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def measure_cold_warm(args) -> list[tuple[str, dict]]:

@@ -30,8 +30,9 @@ logger.addHandler(logging.NullHandler())
 NO_CACHE_ENV = "AIRCRAFTVERSE_NO_CACHE"
 #: the shape cache's bound on disk [bytes]; a full 27,714-design build stores ~100 MB
 SHAPE_CACHE_BYTES = 512 * 2**20
-#: the modules whose distributions' versions a cached shape depends on (OCP comes as cadquery-ocp-novtk, …)
-_SHAPE_MODULES = ("OCP", "build123d", "numpy", "manifold3d")
+#: the modules a cached shape depends on, and the distributions that may provide each (the first installed counts)
+_SHAPE_MODULES = {"OCP": ("cadquery-ocp-novtk", "cadquery-ocp", "ocp"), "build123d": ("build123d",),
+                  "numpy": ("numpy",), "manifold3d": ("manifold3d",)}
 
 
 def cache_folder() -> Path:
@@ -60,14 +61,16 @@ def shape_package_versions() -> list[str]:
     """``module:distribution=version`` of each module shapes are computed with (``-``: not installed)."""
     from importlib import metadata
 
-    providers = metadata.packages_distributions()
     out = []
-    for module in _SHAPE_MODULES:
-        for dist in sorted(providers.get(module) or [module]):
+    for module, dists in _SHAPE_MODULES.items():
+        for dist in dists:
             try:
                 out.append(f"{module}:{dist}={metadata.version(dist)}")
+                break
             except metadata.PackageNotFoundError:
-                out.append(f"{module}:{dist}=-")
+                continue
+        else:
+            out.append(f"{module}:-=-")
     return out
 
 

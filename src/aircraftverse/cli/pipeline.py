@@ -13,6 +13,11 @@ from ..physics.outputs import HEADLINE_KEYS, HOVER_TIME
 
 
 
+def _add_no_cache(p) -> None:
+    p.add_argument("--no-cache", action="store_true",
+                   help="do not read or write the per-machine cache of part shapes (same files either way)")
+
+
 def _no_cache(args) -> None:
     """``--no-cache``: the shape cache off for this process and the workers it spawns (they inherit it)."""
     if args.no_cache:
@@ -171,8 +176,7 @@ def register(sub) -> None:
     p.add_argument("--ascii-stl", action="store_true", help="write cadfile.stl as ASCII (as the original)")
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files (only the "
                                                         "eight design files are replaced)")
-    p.add_argument("--no-cache", action="store_true",
-                   help="do not read or write the per-machine cache of part shapes (same files either way)")
+    _add_no_cache(p)
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("build", help="build an AircraftVerse-format dataset",
@@ -207,8 +211,7 @@ def register(sub) -> None:
     p.add_argument("--recall", type=finite_float(1e-6, 1.0), default=0.9,
                    help="with --filter: the threshold keeps this share of hovering designs of the checkpoint's "
                         "validation split (default 0.9)")
-    p.add_argument("--no-cache", action="store_true",
-                   help="do not read or write the per-machine cache of part shapes (same files either way)")
+    _add_no_cache(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_build)
 

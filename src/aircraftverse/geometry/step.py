@@ -214,8 +214,11 @@ def _from_disk(todo: list[tuple[tuple, Part]]) -> list[tuple[tuple, Part]]:
         return todo
     left = []
     for k, p in todo:
+        if p.kind in PER_DESIGN_KINDS:
+            left.append((k, p))
+            continue
         try:
-            got = cache.get(_disk_key(k), default=_MISSING) if p.kind not in PER_DESIGN_KINDS else _MISSING
+            got = cache.get(_disk_key(k), default=_MISSING)
         except Exception:  # noqa: BLE001 - a busy or damaged cache is a miss, never an error
             got = _MISSING
         if got is None or _is_block(got):

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from . import _kernels
 
-__all__ = ["HALVES", "compile_kernels", "kernels_compiled", "stamp_path"]
+__all__ = ["compile_kernels", "kernels_compiled", "stamp_path"]
 
 #: the generator draws (seed, k) the solver half sweeps: a hovering 4-rotor design with turns, a winged one,
 #: a design that does not trim (its rounds run their longest)
@@ -33,8 +33,6 @@ _SWEPT_DRAWS = ((0, 175), (0, 56), (0, 1))
 _SCREEN_SEED = 3
 _KERNEL_SOURCES = ("_kernels.py", "_canonical.py", "lp.py", "roots.py")
 _STAMP_NAME = "aircraftverse-kernels.json"
-#: the two halves of the work, compiled at the same time
-HALVES = ("solver", "canonical")
 
 
 def _fingerprint() -> dict:
@@ -109,26 +107,24 @@ def _models(draws):
             yield model
 
 
-def _solver_half() -> float:
+def _solver_half() -> None:
     """Sweep a few built-in designs with turns, as the physics stage does: compiles the solver's kernels."""
     from .sweep import sweep
 
-    t0 = time.perf_counter()
     for model in _models(_SWEPT_DRAWS):
         sweep(model, turns=True)
-    return time.perf_counter() - t0
 
 
-def _canonical_half() -> float:
+def _canonical_half() -> None:
     """The canonical chain, the projection and the screen's LPs and roots, called as production calls
     them (compiled while the other half compiles the solver's kernels)."""
     import numpy as np
 
     from . import _canonical
     from .screen import screen
+    from .roots import _solve_rows
     from .trim import TrimProblem
 
-    t0 = time.perf_counter()
     model = next(_models(_SWEPT_DRAWS))
     for radius in (None, 300.0):
         p = TrimProblem(model, radius_m=radius)
@@ -142,15 +138,8 @@ def _canonical_half() -> float:
     # the screen solves for trim roots only near a trim: screen designs until one of them did
     for model in _models((_SCREEN_SEED, k) for k in range(1, 61)):
         screen(model)
-        if not _kernels.AVAILABLE or _roots_compiled():
+        if _solve_rows.signatures:
             break
-    return time.perf_counter() - t0
-
-
-def _roots_compiled() -> bool:
-    from . import roots
-
-    return bool(getattr(roots._solve_rows, "signatures", None))
 
 
 def _serialise_cache_saves(lock_path: str) -> None:
@@ -179,10 +168,13 @@ def _serialise_cache_saves(lock_path: str) -> None:
     caching.IndexDataCacheFile.save = locked_save
 
 
-def _run_half(name: str, lock_path: str | None = None) -> float:
-    if lock_path is not None:
-        _serialise_cache_saves(lock_path)
-    return {"solver": _solver_half, "canonical": _canonical_half}[name]()
+#: the two halves of the work, compiled at the same time
+_HALVES = (_solver_half, _canonical_half)
+
+
+def _run_half(half, lock_path: str) -> None:
+    _serialise_cache_saves(lock_path)
+    half()
 
 
 def compile_kernels(*, processes: int = 2, quiet: bool = True) -> float:
@@ -199,22 +191,22 @@ def compile_kernels(*, processes: int = 2, quiet: bool = True) -> float:
     if not quiet and not sys.stderr.isatty():
         print(f"{desc} ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
-    with ProgressBar(len(HALVES), "half", quiet=quiet, desc=desc) as bar:
+    with ProgressBar(len(_HALVES), "half", quiet=quiet, desc=desc) as bar:
         if processes > 1:
             import multiprocessing as mp
             import tempfile
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
             with tempfile.TemporaryDirectory(prefix="aircraftverse-compile-") as tmp, \
-                    ProcessPoolExecutor(len(HALVES), mp_context=mp.get_context("spawn")) as pool:
+                    ProcessPoolExecutor(len(_HALVES), mp_context=mp.get_context("spawn")) as pool:
                 lock = os.path.join(tmp, "numba-cache.lock")  # the two halves save to numba's cache in turn
-                futures = [pool.submit(_run_half, name, lock) for name in HALVES]
+                futures = [pool.submit(_run_half, half, lock) for half in _HALVES]
                 for fut in as_completed(futures):
                     fut.result()
                     bar.update(1)
         else:
-            for name in HALVES:
-                _run_half(name)
+            for half in _HALVES:
+                half()
                 bar.update(1)
     path = stamp_path()
     if path is not None:

@@ -53,7 +53,7 @@ def _leave_interrupts_to_the_parent() -> None:
 
 
 def _start_worker(warm: Callable | None) -> None:
-    """Pool worker initializer: leave Ctrl-C to the parent, then run ``warm`` (the imports a task needs)."""
+    """Pool worker initializer: leave Ctrl-C to the parent, then run ``warm`` (a process's one-time costs)."""
     _leave_interrupts_to_the_parent()
     if warm is not None:
         warm()
