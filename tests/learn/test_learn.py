@@ -310,3 +310,71 @@ def test_a_damaged_point_cloud_is_one_clear_error(small_dataset, damage, words, 
     _one_line_error(capsys, ["train", "--data", copy, "--task", "hover", "--model", "pointnet", "--profile", "quick",
                              "--out", tmp_path / "ck"], f"{cloud}: {words}")
     assert not (tmp_path / "ck").exists()
+
+
+def test_the_protocol_final_set_seeds_splits_and_stored_predictions(small_dataset, tmp_path, capsys):
+    """benchmark --final: every (split, task, model, seed) cell, predictions that reproduce each figure, whole
+    topology groups on one side, resumed without retraining, benchmark.md led by the final set."""
+    import pandas as pd
+
+    from aircraftverse.learn.data import load_learning_set
+    from aircraftverse.learn.metrics import task_metrics
+    from aircraftverse.learn.splits import _trees, assign, topology_key
+    from aircraftverse.learn.tasks import TASKS
+
+    final = tmp_path / "final"
+    shutil.copytree(small_dataset, final)  # stands for a dataset of another seed
+    bench = tmp_path / "bench"
+    argv = ["benchmark", "--data", str(small_dataset), "--final", str(final), "--out", str(bench), "--profile",
+            "quick", "--seeds", "2", "--splits", "random", "topology", "hub:ConnectedHub4", "--models", "trivial",
+            "gbm_physics", "ours", "--tasks", "hover", "hover_time", "-q"]
+    assert main(argv) == 0
+    rows = [json.loads(line) for line in (bench / "protocol.jsonl").read_text().splitlines()]
+    assert len(rows) == 2 * 3 * 3 * 2
+    assert {(r["split"], r["seed"]) for r in rows} == {(s, k) for s in ("random", "topology", "hub:ConnectedHub4")
+                                                       for k in (0, 1)}
+    for r in rows:
+        assert ("final" in r["metrics"]) == (r["split"] == "random")
+        pred = pd.read_parquet(bench / r["predictions"])
+        truth = pd.read_parquet(bench / "predictions" / r["split"].replace(":", "-") / "truth.parquet")
+        for set_name, metrics in r["metrics"].items():
+            if set_name == "val":
+                continue
+            both = pred[pred["set"] == set_name].merge(truth, on=["set", "design"])
+            assert len(both) == r["counts"][set_name]
+            again = task_metrics(TASKS[r["task"]], both[r["task"]].to_numpy(), both["prediction"].to_numpy())
+            for name, value in again.items():
+                assert metrics[name] is None or value == pytest.approx(metrics[name], abs=2e-6), (r, name)
+            for name, ci in r["intervals"][set_name].items():
+                assert ci is None or ci[0] <= ci[1]
+    ours = [r for r in rows if r["model"] == "ours" and r["task"] == "hover" and r["split"] == "random"]
+    assert ours[0]["metrics"]["final"]["filter_recall"] >= 0.0
+    # the seeds differ (bagging), the trivial model does not
+    assert ours[0]["metrics"]["test"] != ours[1]["metrics"]["test"] or ours[0]["metrics"]["test"]["roc_auc"] == 1.0
+    data = load_learning_set(small_dataset)
+    keys = np.array([topology_key(t) for t in _trees(data)])
+    sides = assign(data, "topology")
+    assert not set(keys[sides == "test"]) & set(keys[sides == "train"])
+    hub = assign(data, "hub:ConnectedHub4")
+    assert (hub == "test").sum() == sum(t["hub"]["node_type"].startswith("ConnectedHub4_") for t in _trees(data))
+    summary = json.loads((bench / "protocol.json").read_text())
+    assert summary["cells"] == len(rows) and summary["seeds"] == [0, 1]
+    md = (bench / "benchmark.md").read_text()
+    assert md.index("## Untouched final set") < md.index("## Out-of-distribution splits")
+    assert (bench / "reliability_hover.png").read_bytes()[:4] == b"\x89PNG"
+    lines = (bench / "protocol.jsonl").read_text()
+    assert main(argv) == 0 and (bench / "protocol.jsonl").read_text() == lines  # resumed: nothing retrained
+    assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick", "--cv", "3",
+                 "--models", "gbm", "--tasks", "mass", "-q"]) == 0
+    cv = [json.loads(line) for line in (bench / "cv.jsonl").read_text().splitlines()]
+    assert [r["fold"] for r in cv] == [0, 1, 2]
+    assert sum(r["counts"]["test"] for r in cv) == int(np.isin(data.split, ("train", "val")).sum())
+    assert "## Cross-validation inside train + validation (3 folds" in (bench / "benchmark.md").read_text()
+    capsys.readouterr()
+    _one_line_error(capsys, ["benchmark", "--data", small_dataset, "--final", small_dataset, "--out",
+                             tmp_path / "b2", "-q"], "the final set must be one no choice looked at")
+    _one_line_error(capsys, ["benchmark", "--data", small_dataset, "--final", final, "--splits", "bogus", "--out",
+                             tmp_path / "b2", "-q"], "unknown split 'bogus'")
+    _one_line_error(capsys, ["benchmark", "--data", small_dataset, "--final", final, "--splits", "hub:NoSuchHub",
+                             "--tasks", "hover", "--models", "trivial", "--out", tmp_path / "b3", "-q"],
+                    "no design of the hub family 'NoSuchHub'")

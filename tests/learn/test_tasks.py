@@ -34,10 +34,11 @@ def test_task_attributes():
 
 
 def test_model_registry_attributes():
-    assert MODEL_NAMES == tuple(MODEL_CLASSES) == ("trivial", "gbm", "transformer", "lstm", "pointnet", "dgcnn", "ours")
+    assert MODEL_NAMES == tuple(MODEL_CLASSES) == ("trivial", "gbm", "gbm_physics", "transformer", "lstm",
+                                                  "pointnet", "dgcnn", "ours")
     assert [m for m in MODEL_NAMES if MODEL_CLASSES[m].needs_points] == ["pointnet", "dgcnn"]
     assert [m for m in MODEL_NAMES if is_torch_model(m)] == ["transformer", "lstm", "pointnet", "dgcnn"]
-    assert [m for m in MODEL_NAMES if MODEL_CLASSES[m].is_tabular] == ["gbm", "ours"]
+    assert [m for m in MODEL_NAMES if MODEL_CLASSES[m].is_tabular] == ["gbm", "gbm_physics", "ours"]
     assert not is_torch_model("no-such-model") and applies_to("no-such-model", TASKS["mass"])
     assert applies_to("dgcnn", TASKS["interference"]) and not applies_to("pointnet", TASKS["mass"])
     assert applies_to("transformer", TASKS["mass"])

@@ -12,7 +12,8 @@ from ._output import check_file, check_folder
 
 CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "direct.txt", "state_dict.pt", "metrics.json", "curve.png")
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
-                   "learning_curve.png")
+                   "learning_curve.png", "protocol.jsonl", "protocol.json", "cv.jsonl", "predictions",
+                   "reliability_hover.png")
 
 
 def _epoch_printer(total: int):
@@ -102,7 +103,14 @@ def _cmd_predict(args) -> int:
 
 def _command(args) -> str:
     """The benchmark command line that reproduces a report (without report-only or restart flags)."""
-    return f"aircraftverse benchmark --data {Path(args.data).name} --out {args.out} --profile {args.profile}"
+    words = [f"aircraftverse benchmark --data {Path(args.data).name}"]
+    if args.final:
+        words.append(f"--final {Path(args.final).name} --seeds {args.seeds} --splits {' '.join(args.splits)}")
+        if args.models:
+            words.append("--models " + " ".join(args.models))
+    if args.cv:
+        words.append(f"--cv {args.cv}")
+    return " ".join(words + [f"--out {args.out} --profile {args.profile}"])
 
 
 def _is_saved_model(entry: Path) -> bool:
@@ -121,6 +129,7 @@ def _cmd_benchmark(args) -> int:
     from ..learn.benchmark import BENCHMARK_TASKS, run_benchmark
     from ..learn.data import load_learning_set
     from ..learn.models import MODEL_NAMES, get_profile
+    from ..learn.splits import check_split
     from ..learn.tasks import get_task
 
     out = check_folder(args.out, BENCHMARK_FILES, force=args.force)
@@ -128,22 +137,60 @@ def _cmd_benchmark(args) -> int:
         check_folder(args.save_models, _is_saved_model, force=args.force, option="--save-models")
     profile = get_profile(args.profile)
     if args.report_only:
-        from ..learn.benchmark import rewrite_report
-
-        report = rewrite_report(out, Path(args.data), profile, seed=args.seed, command=_command(args))
-        print(_benchmark_line(report, out))
-        return 0
-    models = tuple(args.models or MODEL_NAMES)
+        return _report_only(args, out, profile)
+    protocol = bool(args.final or args.cv)
+    models = tuple(args.models or (_FAST_MODELS if protocol else MODEL_NAMES))
     for m in models:
         if m not in MODEL_NAMES:
             raise AircraftVerseError(f"--models: unknown model {m!r}; expected some of: {', '.join(MODEL_NAMES)}")
     tasks = tuple(get_task(t).name for t in (args.tasks or BENCHMARK_TASKS))
+    splits = tuple(check_split(s) for s in args.splits)
+    if args.final and Path(args.final).resolve() == Path(args.data).resolve():
+        raise AircraftVerseError("--final: is the --data dataset; the final set must be one no choice looked at "
+                                 "(e.g. build --seed 1)", file=str(args.final))
     data = load_learning_set(args.data, limit=args.limit, quiet=args.quiet)
+    final = load_learning_set(args.final, quiet=args.quiet) if args.final else None
     command = _command(args)
     say = None if args.quiet else (lambda text: print(text, file=sys.stderr, flush=True))
+    if protocol:
+        from ..learn.benchmark import _build_command
+        from ..learn.protocol import cross_validate, run_protocol, write_summary
+
+        if args.cv:
+            cross_validate(data, out, profile, models=models, tasks=tasks, k=args.cv, seed=args.seed, progress=say)
+        builds = [_build_command(Path(args.data))] + ([_build_command(Path(args.final))] if args.final else [])
+        if final is not None:
+            summary = run_protocol(data, final, out, profile, models=models, tasks=tasks, splits=splits,
+                                   seeds=args.seeds, resume=not args.restart, progress=say, command=command,
+                                   build_commands=builds)
+        else:
+            summary = write_summary(out)
+        print(f"{summary['cells']} protocol cells, {len(summary['cross_validation'])} cross-validated metrics "
+              f"-> {out}/benchmark.md")
+        return 0
     report = run_benchmark(data, out, profile, models=models, tasks=tasks, seed=args.seed, resume=not args.restart,
                            progress=say, command=command, save_models=args.save_models)
     print(_benchmark_line(report, out))
+    return 0
+
+
+#: the models a protocol or cross-validation run takes by default (the torch ones take hours here: name them)
+_FAST_MODELS = ("trivial", "gbm", "gbm_physics", "ours")
+
+
+def _report_only(args, out: Path, profile) -> int:
+    """Rewrite the report files from the results files alone (no training, no data loading)."""
+    from ..learn.benchmark import RESULTS, rewrite_report
+    from ..learn.protocol import CROSS_VALIDATION, PROTOCOL, write_summary
+
+    line = None
+    if (out / RESULTS).is_file() or not ((out / PROTOCOL).is_file() or (out / CROSS_VALIDATION).is_file()):
+        line = _benchmark_line(rewrite_report(out, Path(args.data), profile, seed=args.seed,
+                                              command=_command(args)), out)
+    if (out / PROTOCOL).is_file() or (out / CROSS_VALIDATION).is_file():
+        summary = write_summary(out)
+        line = line or f"{summary['cells']} protocol cells -> {out}/benchmark.md"
+    print(line)
     return 0
 
 
@@ -157,6 +204,7 @@ def _benchmark_line(report: dict, out: Path) -> str:
 def register(sub) -> None:
     """Add the ``train``, ``predict`` and ``benchmark`` subcommands."""
     from ..learn.models import MODEL_NAMES, PROFILES
+    from ..learn.splits import DEFAULT_SPLITS
     from ..learn.tasks import TASKS
 
     p = sub.add_parser("train", help="train a surrogate model of one task on a dataset",
@@ -199,6 +247,14 @@ def register(sub) -> None:
     p.add_argument("--tasks", nargs="+", metavar="TASK", help="tasks to run (default all)")
     p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
     p.add_argument("--limit", type=positive_int(10**7), default=None, help="use only the first N designs")
+    p.add_argument("--final", metavar="DIR", default=None,
+                   help="the untouched final set (a dataset of another seed): run the protocol instead, every model "
+                        "with --seeds training seeds on each of --splits, scored on validation, test and this set")
+    p.add_argument("--seeds", type=positive_int(20), default=3, help="with --final: training seeds (default 3)")
+    p.add_argument("--splits", nargs="+", metavar="SPLIT", default=list(DEFAULT_SPLITS),
+                   help="with --final: random, topology, hub:<family> (default: random topology hub:ConnectedHub6)")
+    p.add_argument("--cv", type=positive_int(20, minimum=3), default=None, metavar="K",
+                   help="K-fold cross-validation inside train + validation (the development harness)")
     p.add_argument("--restart", action="store_true", help="forget finished cells and start over")
     p.add_argument("--report-only", action="store_true",
                    help="rewrite benchmark.md/json and the figures from results.jsonl without training")

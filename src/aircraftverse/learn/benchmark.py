@@ -175,8 +175,10 @@ def _run_cell(run: Run, data, profile, seed, done, key, results_path, progress, 
 def _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model) -> dict:
     """Write benchmark.json, benchmark.md and the figures from the cells done so far."""
     report = _report(data, profile, done, key, command, seed)
+    report["curve_model"] = learning_curve_model
+    report["curves"] = {t: [[s, v] for s, v in c] for t, c in curves.items() if c}
     write_atomic(out / "benchmark.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
-    write_atomic(out / "benchmark.md", markdown(report, curves, learning_curve_model))
+    write_markdown(out)
     for t in (name for name, spec in TASKS.items() if spec.is_classification):
         rows = [r for (task, _, size), r in done.items() if task == t and size is None and "test_probability" in r]
         if rows:
@@ -184,6 +186,38 @@ def _write_report(data, profile, done, key, command, seed, out, curves, learning
     if any(curves.values()):
         write_atomic(out / "learning_curve.png", learning_curve_png(curves, learning_curve_model))
     return report
+
+
+def write_markdown(out) -> None:
+    """Write ``benchmark.md`` from ``protocol.json`` (the untouched final set, the out-of-distribution splits: it
+    leads) and ``benchmark.json`` (the in-dataset run in the paper's Table 1 layout), whichever exist."""
+    from .protocol import SUMMARY
+    from .protocol_report import final_name, markdown as protocol_markdown
+
+    out = Path(out)
+    report = json.loads((out / "benchmark.json").read_text(encoding="utf-8")) if (out / "benchmark.json").is_file() \
+        else None
+    summary = json.loads((out / SUMMARY).read_text(encoding="utf-8")) if (out / SUMMARY).is_file() else None
+    in_dataset = ""
+    if report is not None:
+        curves = {t: [tuple(p) for p in c] for t, c in report.get("curves", {}).items()}
+        in_dataset = markdown(report, curves, report.get("curve_model", "ours"))
+    if summary is None:
+        write_atomic(out / "benchmark.md", in_dataset)
+        return
+    commands = [c for c in summary.get("build_commands", []) if c] + [summary.get("command") or ""]
+    lines = ["# AircraftVerse benchmark", "", "Produced by:", "", "```", *[c for c in commands if c], "```", "",
+             protocol_markdown(summary, final_name=final_name(summary),
+                               data_name=Path(summary["dataset"]).name if summary.get("dataset") else "")]
+    if in_dataset:
+        body = in_dataset.splitlines()
+        body[0] = "## In-dataset benchmark, the paper's Table 1 layout" + body[0][len("# AircraftVerse benchmark"):]
+        if report.get("labels") != summary.get("labels"):
+            body[1:1] = ["", f"**Stale:** this section was trained on other labels than the section above "
+                             f"(labels {report.get('labels') or 'unrecorded'}, {report.get('date', '')}; the dataset "
+                             f"was rebuilt since, labels {summary.get('labels')}); its cells have not been rerun."]
+        lines += ["\n".join(("#" + line) if line.startswith("##") else line for line in body)]
+    write_atomic(out / "benchmark.md", "\n".join(lines).rstrip("\n") + "\n")
 
 
 def rewrite_report(out, dataset_root, profile: Profile, *, seed: int = 0, command: str = "",
@@ -260,7 +294,7 @@ def _report(data, profile, done, key, command, seed) -> dict:
     counts = next((r["counts"] for r in done.values() if r.get("counts")), {})
     build = _build_command(Path(data.root))
     rule = "aircraftverse.pipeline.index.split_of (sha256 of seed 0 and the design id; 70/10/20)"
-    return {"dataset": str(Path(data.root).resolve()), "split": {"rule": rule, **counts},
+    return {"dataset": str(Path(data.root).resolve()), "labels": key.get("labels"), "split": {"rule": rule, **counts},
             "profile": profile.name, "seed": seed, "n_designs": len(data), "command": command,
             "build_command": build,
             "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, CPU only",

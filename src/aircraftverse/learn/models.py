@@ -247,6 +247,22 @@ class GBMModel(Surrogate):
         self.booster = _load_booster(folder / "booster.txt")
 
 
+class GBMPhysicsModel(GBMModel):
+    """LightGBM with the ``gbm`` baseline's settings and plain targets on all features, physics screen included:
+    the ablation between ``gbm`` (what the physics features add) and ``ours`` (what the target shaping adds)."""
+
+    name = "gbm_physics"
+
+    def _fit(self, train, y_train, val, y_val):
+        log = TrainLog()
+        self.booster = _train_booster(train.features, y_train, val.features, y_val, self.task.kind, self.profile,
+                                      self.seed, log)
+        return log
+
+    def predict(self, inputs):
+        return np.asarray(self.booster.predict(inputs.features), dtype=np.float64)
+
+
 #: weights of the hurdle product tried against the direct regression (on the validation split)
 _BLEND_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 #: the hurdle gate's fewest training rows per leaf, as a share of the training split (at least 5): 50 leaves
@@ -521,8 +537,8 @@ class DGCNNModel(PointModel):
 
 
 #: the model registry: name → class (its class attributes say what it reads; see :class:`Surrogate`)
-MODEL_CLASSES = {m.name: m for m in (TrivialModel, GBMModel, TransformerModel, LSTMModel, PointNetModel, DGCNNModel,
-                                     OursModel)}
+MODEL_CLASSES = {m.name: m for m in (TrivialModel, GBMModel, GBMPhysicsModel, TransformerModel, LSTMModel,
+                                     PointNetModel, DGCNNModel, OursModel)}
 MODEL_NAMES = tuple(MODEL_CLASSES)
 
 

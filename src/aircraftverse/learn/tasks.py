@@ -31,7 +31,9 @@ class Task:
     unit
         Unit of a regression target (original units: s, kg, m, m/s, count).
     metrics
-        The metrics reported, the first being the headline one.
+        The metrics reported, the first being the headline one (:mod:`aircraftverse.learn.metrics`): ``*_flying``
+        ones are over the designs whose true value is > 0; ``f1_rare`` takes the rarer class as positive (for
+        interference: no interference; balanced accuracy and AUC do not depend on which class is positive).
     description
         One line for reports.
     max_label
@@ -82,21 +84,27 @@ class Task:
         return y, keep
 
 
+#: the metrics of a target that is 0 unless the design trims: over all designs, and over those that fly (truth > 0)
+_ZERO_INFLATED_METRICS = ("r2", "r2_flying", "mae", "mae_flying")
+
 TASKS = {t.name: t for t in (
-    Task("hover", "classification", HOVER_TIME, "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1"),
+    Task("hover", "classification", HOVER_TIME, "-", ("accuracy", "balanced_accuracy", "roc_auc", "f1", "brier", "ece"),
          "airworthy: Hover_Time > 0", is_point_task=True),
-    Task("hover_time", "regression", HOVER_TIME, "s", ("r2", "r2_hovering"),
+    Task("hover_time", "regression", HOVER_TIME, "s", _ZERO_INFLATED_METRICS,
          "Hover_Time [s] over all designs (non-hovering ones are 0), as the paper", is_zero_inflated=True,
          gated_by="hover", scale_feature="battery_energy_Wh"),
-    Task("mass", "regression", MASS, "kg", ("r2",), "Mass [kg] of the designs under 35 kg, as the paper",
+    Task("mass", "regression", MASS, "kg", ("r2", "mae"), "Mass [kg] of the designs under 35 kg, as the paper",
          max_label=MAX_MASS_KG, estimate_feature="mass_estimate_kg"),
-    Task("max_distance", "regression", MAX_DISTANCE, "m", ("r2",), "Max_Distance [m] (0 when nothing trims)",
+    Task("max_distance", "regression", MAX_DISTANCE, "m", _ZERO_INFLATED_METRICS,
+         "Max_Distance [m] (0 when nothing trims)",
          is_zero_inflated=True, scale_feature="battery_energy_Wh"),
-    Task("max_speed", "regression", MAX_SPEED, "m/s", ("r2",), "Max_Speed [m/s] (0 when nothing trims)",
+    Task("max_speed", "regression", MAX_SPEED, "m/s", _ZERO_INFLATED_METRICS,
+         "Max_Speed [m/s] (0 when nothing trims)",
          is_zero_inflated=True),
-    Task("interference", "classification", INTERFERENCES, "-", ("f1", "balanced_accuracy", "accuracy", "roc_auc"),
+    Task("interference", "classification", INTERFERENCES, "-",
+         ("f1", "balanced_accuracy", "accuracy", "roc_auc", "f1_rare", "brier"),
          "any interference between parts", is_point_task=True),
-    Task("interference_count", "regression", INTERFERENCES, "count", ("r2",), "number of interferences"),
+    Task("interference_count", "regression", INTERFERENCES, "count", ("r2", "mae"), "number of interferences"),
 )}
 #: the tasks a point-cloud model is trained for (the paper's GCNN: hover and interference only)
 POINT_TASKS: tuple[str, ...] = tuple(name for name, t in TASKS.items() if t.is_point_task)
