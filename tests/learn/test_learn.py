@@ -378,3 +378,31 @@ def test_the_protocol_final_set_seeds_splits_and_stored_predictions(small_datase
     _one_line_error(capsys, ["benchmark", "--data", small_dataset, "--final", final, "--splits", "hub:NoSuchHub",
                              "--tasks", "hover", "--models", "trivial", "--out", tmp_path / "b3", "-q"],
                     "no design of the hub family 'NoSuchHub'")
+
+
+def test_the_paper_profile_trains_the_baselines_with_the_papers_settings(learning_set, tmp_path):
+    from aircraftverse.learn.models import PROFILES, load_model
+    from aircraftverse.learn.tasks import TASKS
+    from aircraftverse.learn.train import train, write_checkpoint
+
+    profile = dataclasses.replace(PROFILES["paper"], torch_epochs=3,
+                                  transformer=dict(d_model=16, nhead=2, d_hid=16, nlayers=1, dropout=0.1),
+                                  lstm=dict(emsize=8, hidden=8), point_points=64,
+                                  dgcnn=dict(k=40, emb_dims=16, widths=(8, 8, 8, 8)))
+    lstm = train(learning_set, TASKS["hover"], "lstm", profile)
+    assert "batch 512, sgd lr 0.01" in lstm.log.note
+    progress = tmp_path / "progress.pt"
+    dist = train(learning_set, TASKS["max_distance"], "transformer", profile, progress_file=progress)
+    assert "batch 512, sgd lr 0.1" in dist.log.note and progress.is_file()
+    assert dist.model.selu and dist.model.scale.mean == 0.0  # min-max: the distance's minimum is 0
+    test = learning_set.inputs.subset(learning_set.indices("test"))
+    again = load_model(write_checkpoint(dist, tmp_path / "ck", learning_set, curve=False))
+    np.testing.assert_allclose(again.predict(test), dist.model.predict(test), rtol=1e-6, atol=1e-6)
+    assert (dist.model.predict(test) >= -1.7581 * dist.model.scale.std - 1e-6).all()  # selu's floor
+    # the same fit found its finished progress file: the same weights, no training
+    resumed = train(learning_set, TASKS["max_distance"], "transformer", profile, progress_file=progress)
+    np.testing.assert_array_equal(resumed.model.predict(test), dist.model.predict(test))
+    dg = train(learning_set, TASKS["hover"], "dgcnn", profile)
+    assert "batch 32, adam lr 0.001" in dg.log.note
+    points = dg.model.data(test).inputs[0]
+    assert float(points.mean(dim=1).abs().max()) < 1e-5  # centred clouds

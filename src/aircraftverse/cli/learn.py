@@ -13,7 +13,7 @@ from ._output import check_file, check_folder
 CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "direct.txt", "state_dict.pt", "metrics.json", "curve.png")
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
                    "learning_curve.png", "protocol.jsonl", "protocol.json", "cv.jsonl", "predictions",
-                   "reliability_hover.png")
+                   "reliability_hover.png", "partial")
 
 
 def _epoch_printer(total: int):

@@ -39,6 +39,8 @@ TARGETS = {"hover": [("accuracy", 0.95), ("roc_auc", 0.98)], "hover_time": [("r2
            "max_distance": [("r2", 0.90)], "interference": [("f1", 0.98)]}
 LEARNING_CURVE_SIZES = (1000, 3000, 10000)
 RESULTS = "results.jsonl"
+#: the folder of unfinished torch cells' progress files
+PARTIAL = "partial"
 
 
 @dataclass(frozen=True)
@@ -156,7 +158,10 @@ def _run_cell(run: Run, data, profile, seed, done, key, results_path, progress, 
     task = TASKS[run.task]
     if progress:
         progress(f"{run.model} on {run.task}")
-    outcome = train(data, task, run.model, profile, seed=seed)
+    # a torch cell can outlast a session: it keeps its progress epoch by epoch and resumes from it
+    partial = results_path.parent / PARTIAL / f"{run.model}-{run.task}-seed{seed}.pt" if is_torch_model(run.model) \
+        else None
+    outcome = train(data, task, run.model, profile, seed=seed, progress_file=partial)
     if save_models is not None:
         from .train import write_checkpoint
 
@@ -170,6 +175,8 @@ def _run_cell(run: Run, data, profile, seed, done, key, results_path, progress, 
         row["test_probability"] = [round(float(p), 5) for p in outcome.test_prediction]
     _append(results_path, row)
     done[(run.task, run.model, None)] = row
+    if partial is not None:
+        partial.unlink(missing_ok=True)
 
 
 def _write_report(data, profile, done, key, command, seed, out, curves, learning_curve_model) -> dict:
@@ -372,8 +379,11 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
         lines += ["", f"Budget (profile `{prof.name}`, this machine): boosting up to {prof.gbm_rounds:,} trees with "
                   f"early stopping on the validation split; each torch model {prof.torch_seconds:.0f} s per task at "
                   f"{prof.threads} threads (transformer {prof.transformer}, LSTM {prof.lstm}, point models on "
-                  f"{prof.point_points} points), keeping the epoch with the best validation loss. The paper trained "
-                  "its baselines for 200-2,000 epochs on a GPU."]
+                  f"{prof.point_points} points), keeping the epoch with the best validation loss"
+                  + (f", stopping after {prof.patience} epochs without a better one" if prof.patience else "")
+                  + (" (the paper's optimisers, batch sizes and target scalings; length-bucketed batches; centred "
+                     "point clouds)" if prof.paper else "")
+                  + ". The paper trained its baselines for 200-2,000 epochs on a GPU."]
         torch_rows = [r for r in report.get("training", []) if is_torch_model(r["model"])]
         if torch_rows:
             lines += ["", "| torch model | task | training | best epoch |", "|---|---|---|---|"]

@@ -45,6 +45,14 @@ class Profile:
     point_batch_size: int
     threads: int = 1
     gbm_learning_rate: float = 0.03
+    #: the torch baselines with the paper's optimisers, batch sizes and target scalings (App. D, ``code/ssm.py``)
+    paper: bool = False
+    #: stop a torch fit after this many epochs without a better validation loss (None: the time budget only)
+    patience: int | None = None
+    #: length-bucketed batches for the sequence models (``TrainConfig.bucket``)
+    bucket: bool = False
+    #: point clouds moved to their centroid (the DGCNN reference code's input)
+    center_points: bool = False
 
 
 PROFILES = {
@@ -62,6 +70,14 @@ PROFILES = {
                     dgcnn=dict(k=20, emb_dims=512, widths=(64, 64, 128, 256)),
                     batch_size=256, point_batch_size=32, threads=2),
 }
+#: the paper's baselines trained to a plateau on this machine: their settings (batch 512, SGD lr 0.1 transformer /
+#: 0.01 LSTM, clip 0.5, Adam 1e-3 batch 32 and k = 40 on centred clouds for the point models, min-max + selu for the
+#: distance), early stopping after 5 epochs without a better validation loss, one hour per cell, resumable epoch
+#: by epoch
+PROFILES["paper"] = Profile(**{**asdict(PROFILES["full"]), "name": "paper", "torch_epochs": 2000,
+                               "torch_seconds": 3600.0, "batch_size": 512,
+                               "dgcnn": dict(k=40, emb_dims=512, widths=(64, 64, 128, 256)), "paper": True,
+                               "patience": 5, "bucket": True, "center_points": True})
 #: the shipped predictors: the full profile's boosting with fewer, smaller trees (the package stays small)
 PROFILES["ship"] = Profile(**{**asdict(PROFILES["full"]), "name": "ship", "gbm_rounds": 300, "gbm_leaves": 15,
                               "gbm_learning_rate": 0.1})
@@ -401,6 +417,8 @@ class TorchModel(Surrogate):
 
     is_torch = True
     optimizer = dict(optimizer="sgd", lr=0.1, grad_clip=0.5)
+    #: the network computes padded positions (so length-bucketed batches save time; the LSTM packs its input)
+    pads = False
 
     #: the network class in :mod:`aircraftverse.learn.nets`; its config is the profile field named like the model
     net_name = ""
@@ -426,21 +444,37 @@ class TorchModel(Surrogate):
         from . import trainer
 
         self._prepare(train)
+        self.selu = self.profile.paper and self.task.name == "max_distance"
         if self.task.is_classification:
             self.scale = None
             z, zv, loss = y_train, y_val, trainer.bce_with_logits_loss
         else:
-            self.scale = trainer.TargetScale.from_values(y_train)
-            z, zv, loss = self.scale.transform(y_train), self.scale.transform(y_val), trainer.mse_loss
+            if self.selu:  # the paper's distance target: min-max scaled, MSE of selu(output)
+                low, high = float(np.min(y_train)), float(np.max(y_train))
+                self.scale = trainer.TargetScale(low, high - low if high > low else 1.0)
+            else:
+                self.scale = trainer.TargetScale.from_values(y_train)
+            z, zv = self.scale.transform(y_train), self.scale.transform(y_val)
+            loss = trainer.selu_mse_loss if self.selu else trainer.mse_loss
         self.net = trainer.build_model(self.net_class(), self.net_config(), seed=self.seed)
         batch = self.profile.point_batch_size if self.needs_points else self.profile.batch_size
+        settings = dict(self.optimizer)
+        if self.profile.paper:
+            paper = trainer.PAPER_CONFIGS[self.name if self.name in trainer.PAPER_CONFIGS else "dgcnn"]
+            settings = dict(optimizer=paper.optimizer, lr=paper.lr, grad_clip=paper.grad_clip)
+            batch = paper.batch_size
         config = trainer.TrainConfig(epochs=self.profile.torch_epochs, batch_size=batch, seed=self.seed,
                                      max_seconds=self.profile.torch_seconds, threads=self.profile.threads,
-                                     eval_batch_size=512, **self.optimizer)
+                                     eval_batch_size=512, patience=self.profile.patience,
+                                     bucket=self.profile.bucket and self.pads, **settings)
         result = trainer.fit(self.net, self.data(train, z), self.data(val, zv) if len(val) else None, loss, config,
-                             on_epoch=getattr(self, "on_epoch", None))
+                             on_epoch=getattr(self, "on_epoch", None),
+                             progress_file=getattr(self, "progress_file", None))
+        why = (f"plateau (no better validation loss in {config.patience} epochs)"
+               if result.stop_reason == "patience" else result.stop_reason)
         return TrainLog(result.train_loss, result.val_loss, result.best_epoch, step_name="epoch",
-                        note=f"stopped: {result.stop_reason}, {len(result.train_loss)} epochs")
+                        note=f"stopped: {why}, {len(result.train_loss)} epochs, {result.seconds:,.0f} s, "
+                             f"batch {batch}, {config.optimizer} lr {config.lr:g}")
 
     def predict(self, inputs):
         from . import trainer
@@ -448,10 +482,15 @@ class TorchModel(Surrogate):
         out = trainer.predict(self.net, self.data(inputs), batch_size=512)[:, 0]
         if self.task.is_classification:
             return 1.0 / (1.0 + libm.exp(-out.astype(np.float64)))
+        if getattr(self, "selu", False):
+            import torch
+
+            out = torch.nn.functional.selu(torch.from_numpy(out)).numpy()
         return self.scale.inverse(out)
 
     def config(self):
-        return {"net": self.net_config(), "scale": None if self.scale is None else [self.scale.mean, self.scale.std]}
+        return {"net": self.net_config(), "scale": None if self.scale is None else [self.scale.mean, self.scale.std],
+                **({"output": "selu"} if getattr(self, "selu", False) else {})}
 
     def _save(self, folder):
         from . import trainer
@@ -462,6 +501,7 @@ class TorchModel(Surrogate):
         from . import trainer
 
         self.scale = None if config.get("scale") is None else trainer.TargetScale(*config["scale"])
+        self.selu = config.get("output") == "selu"
         self.net = trainer.load_state(self.net_class(), _tuples(config["net"]), folder / "state_dict.pt")
 
 
@@ -501,6 +541,7 @@ class TransformerModel(SequenceModel):
 
     name = "transformer"
     net_name = "SequenceTransformer"
+    pads = True
 
 
 class LSTMModel(SequenceModel):
@@ -519,7 +560,10 @@ class PointModel(TorchModel):
     def data(self, inputs, target=None):
         from .trainer import TensorData
 
-        return TensorData((inputs.point_clouds(self.profile.point_points, self.seed),), target)
+        points = inputs.point_clouds(self.profile.point_points, self.seed)
+        if self.profile.center_points:
+            points = points - points.mean(axis=1, keepdims=True)
+        return TensorData((points,), target)
 
 
 class PointNetModel(PointModel):

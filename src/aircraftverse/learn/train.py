@@ -63,8 +63,9 @@ def split_indices(data: LearningSet, task: Task, train_idx=None) -> tuple[np.nda
 
 
 def train(data: LearningSet, task: Task, model_name: str, profile: Profile, *, seed: int = 0, train_idx=None,
-          on_epoch=None) -> TrainOutcome:
-    """Fit ``model_name`` for ``task`` on the training split (selecting on validation) and score val and test."""
+          on_epoch=None, progress_file=None) -> TrainOutcome:
+    """Fit ``model_name`` for ``task`` on the training split (selecting on validation) and score val and test;
+    a torch model saves its progress to ``progress_file`` after every epoch and resumes from it."""
     check_model_task(model_name, task)
     y, idx = split_indices(data, task, train_idx)
     if task.is_classification and len(np.unique(y[idx["train"]])) < 2:
@@ -73,6 +74,8 @@ def train(data: LearningSet, task: Task, model_name: str, profile: Profile, *, s
     model = make_model(model_name, task, profile, seed)
     if on_epoch is not None:
         model.on_epoch = on_epoch
+    if progress_file is not None:
+        model.progress_file = Path(progress_file)
     inputs = {s: data.inputs.subset(i) for s, i in idx.items()}
     t0 = time.perf_counter()
     log = model.fit(inputs["train"], y[idx["train"]], inputs["val"], y[idx["val"]])

@@ -88,6 +88,11 @@ class TrainConfig:
         Torch intra-op threads during the fit (restored afterwards); None keeps the current setting.
     eval_batch_size
         Batch size of validation passes [examples].
+    bucket
+        Form each epoch's batches of sequences of similar length (data holders with ``lengths()``): the training
+        set is shuffled, cut into pools of :data:`BUCKET_POOL` batches, each pool sorted by length and cut into
+        batches, and the batches shuffled. Less padding (random batches of 512 av20k designs are ~1/3 real
+        tokens); the same examples per epoch, other batches.
     """
 
     epochs: int = 300
@@ -102,6 +107,7 @@ class TrainConfig:
     patience: int | None = None
     threads: int | None = None
     eval_batch_size: int = 512
+    bucket: bool = False
 
     def __post_init__(self):
         positive = {"epochs": self.epochs, "batch_size": self.batch_size, "eval_batch_size": self.eval_batch_size}
@@ -259,6 +265,10 @@ class SequenceData:
     def __len__(self) -> int:
         return len(self.sequences)
 
+    def lengths(self) -> Tensor:
+        """``(N,)`` int64 number of tokens of each sequence."""
+        return torch.tensor([s.shape[0] for s in self.sequences], dtype=torch.int64)
+
     def batch(self, index: Tensor) -> tuple[tuple[Tensor, ...], Target]:
         """Padded tokens, lengths, extra arrays and target of the examples ``index``."""
         tokens, lengths = pad_sequences([self.sequences[i] for i in index.tolist()])
@@ -388,6 +398,23 @@ def _index_batches(n: int, batch_size: int, order: Tensor | None = None) -> Iter
         yield order[start:start + batch_size]
 
 
+#: batches per pool of a length-bucketed epoch (see ``TrainConfig.bucket``)
+BUCKET_POOL = 50
+
+
+def bucketed_order(order: Tensor, lengths: Tensor, batch_size: int, generator: torch.Generator) -> Tensor:
+    """``order`` rearranged so that its consecutive ``batch_size`` slices hold sequences of similar length, in a
+    shuffled batch order (see ``TrainConfig.bucket``)."""
+    pool = batch_size * BUCKET_POOL
+    batches = []
+    for start in range(0, len(order), pool):
+        part = order[start:start + pool]
+        part = part[torch.sort(lengths[part], stable=True).indices]
+        batches += list(torch.split(part, batch_size))
+    pick = torch.randperm(len(batches), generator=generator)
+    return torch.cat([batches[i] for i in pick.tolist()]) if batches else order
+
+
 def _copy_state(model: nn.Module) -> dict[str, Tensor]:
     """A detached copy of the model's state_dict."""
     return {name: value.detach().clone() for name, value in model.state_dict().items()}
@@ -430,9 +457,30 @@ def _train_epoch(model, data, loss_fn, optimizer, config, order, deadline) -> tu
     return total / max(count, 1), deadline is not None and time.perf_counter() > deadline
 
 
+def _save_progress(path: Path, state: dict) -> None:
+    """Write a fit's progress atomically (a run cut off mid-write leaves the previous epoch's file)."""
+    from .._io import write_atomic
+
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    write_atomic(path, buf.getvalue())
+
+
+def _load_progress(path: Path | None, fingerprint: str) -> dict | None:
+    """The saved progress of the same fit (same config and data sizes), or None."""
+    if path is None or not Path(path).is_file():
+        return None
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception:  # damaged (cut off by a crash): start over
+        return None
+    return state if isinstance(state, dict) and state.get("fingerprint") == fingerprint else None
+
+
 def fit(model: nn.Module, train: Batches, val: Batches | None = None, loss_fn: LossFn = mse_loss,
         config: TrainConfig = TrainConfig(),
-        on_epoch: Callable[[int, float, float, float], None] | None = None) -> FitResult:
+        on_epoch: Callable[[int, float, float, float], None] | None = None,
+        progress_file: Path | str | None = None) -> FitResult:
     """Train ``model`` in place on ``train``, restore the state with the best loss on ``val``, leave it in eval mode.
 
     Parameters
@@ -451,6 +499,11 @@ def fit(model: nn.Module, train: Batches, val: Batches | None = None, loss_fn: L
     on_epoch
         Called after every epoch as ``on_epoch(epoch, train_loss, val_loss, elapsed_s)`` (epoch 0-based,
         val_loss NaN without validation data, elapsed in [s]).
+    progress_file
+        Where the fit's state (weights, optimiser, best state, curves, random generators, time spent) is saved
+        after every epoch; a fit with the same config and data sizes that finds it continues from there and
+        ends with the same weights as an uninterrupted one. The time budget counts the time of every run.
+        The caller deletes it once the result is kept.
 
     Returns
     -------
@@ -461,14 +514,32 @@ def fit(model: nn.Module, train: Batches, val: Batches | None = None, loss_fn: L
         raise ValueError("fit: the training data is empty")
     result = FitResult()
     start = time.perf_counter()
-    deadline = None if config.max_seconds is None else start + config.max_seconds
-    best_state, since_best = None, 0
+    fingerprint = (f"{config!r} {len(train)} {0 if val is None else len(val)} {type(model).__name__} "
+                   f"{sum(p.numel() for p in model.parameters())}")
+    saved = _load_progress(progress_file, fingerprint)
+    spent = 0.0 if saved is None else float(saved["seconds"])
+    deadline = None if config.max_seconds is None else start + config.max_seconds - spent
+    best_state, since_best, first = None, 0, 0
+    lengths = train.lengths() if config.bucket and hasattr(train, "lengths") else None
     with _threads(config.threads), torch.random.fork_rng(devices=[]):
         torch.manual_seed(config.seed)
         shuffle = torch.Generator().manual_seed(config.seed)
         optimizer = _optimizer(model, config)
-        for epoch in range(config.epochs):
+        if saved is not None:
+            model.load_state_dict(saved["model"])
+            optimizer.load_state_dict(saved["optimizer"])
+            best_state, since_best, first = saved["best_state"], int(saved["since_best"]), int(saved["epoch"]) + 1
+            shuffle.set_state(saved["shuffle"])
+            torch.set_rng_state(saved["rng"])
+            result.train_loss, result.val_loss = list(saved["train_loss"]), list(saved["val_loss"])
+            result.best_epoch, result.best_val_loss = int(saved["best_epoch"]), float(saved["best_val_loss"])
+            if saved.get("stop_reason"):
+                result.stop_reason, result.stopped_early = saved["stop_reason"], bool(saved["stopped_early"])
+                first = config.epochs  # the fit had ended: only its result is restored
+        for epoch in range(first, config.epochs):
             order = torch.randperm(len(train), generator=shuffle)
+            if lengths is not None:
+                order = bucketed_order(order, lengths, config.batch_size, shuffle)
             train_loss, out_of_time = _train_epoch(model, train, loss_fn, optimizer, config, order, deadline)
             diverged = not math.isfinite(train_loss)
             val_loss = math.nan if val is None or diverged else evaluate_loss(model, val, loss_fn,
@@ -484,18 +555,27 @@ def fit(model: nn.Module, train: Batches, val: Batches | None = None, loss_fn: L
             else:
                 since_best += 1
             if on_epoch is not None:
-                on_epoch(epoch, train_loss, val_loss, time.perf_counter() - start)
+                on_epoch(epoch, train_loss, val_loss, spent + time.perf_counter() - start)
             reason = ("diverged" if diverged else "time" if out_of_time
                       else "patience" if val is not None and config.patience and since_best >= config.patience
                       else None)
             if reason is not None:
                 result.stopped_early = epoch + 1 < config.epochs or reason == "diverged"
                 result.stop_reason = reason
+            if progress_file is not None:
+                _save_progress(Path(progress_file), {
+                    "fingerprint": fingerprint, "epoch": epoch, "model": model.state_dict(),
+                    "optimizer": optimizer.state_dict(), "best_state": best_state, "since_best": since_best,
+                    "shuffle": shuffle.get_state(), "rng": torch.get_rng_state(),
+                    "train_loss": result.train_loss, "val_loss": result.val_loss, "best_epoch": result.best_epoch,
+                    "best_val_loss": result.best_val_loss, "seconds": spent + time.perf_counter() - start,
+                    "stop_reason": reason, "stopped_early": result.stopped_early})
+            if reason is not None:
                 break
         if best_state is not None:
             model.load_state_dict(best_state)
     model.eval()
-    result.seconds = time.perf_counter() - start
+    result.seconds = spent + time.perf_counter() - start
     return result
 
 
