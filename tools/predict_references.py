@@ -23,8 +23,9 @@ def main() -> int:
         return 2
     frame = predict_designs(folders)
     print("| design | hovers (reference) | P(hover) | hover right | Hover_Time ref / predicted [s] | "
-          "Mass ref / predicted [kg] | mass error |")
-    print("|---|---|---|---|---|---|---|")
+          "Mass ref / predicted [kg] | mass error | Max_Distance ref / predicted [km] | "
+          "Max_Speed ref / predicted [m/s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
     right = within = 0
     for folder, row in zip(folders, frame.itertuples()):
         ref = json.loads((folder / "output.json").read_text())
@@ -35,7 +36,8 @@ def main() -> int:
         within += abs(err) <= 0.05
         print(f"| {folder.name} | {'yes' if hovers else 'no'} | {row.hover_probability:.3f} | {'yes' if ok else 'NO'} "
               f"| {ref['Hover_Time']:.1f} / {row.hover_time_s:.1f} | {ref['Mass']:.3f} / {row.mass_kg:.3f} "
-              f"| {err:+.1%} |")
+              f"| {err:+.1%} | {ref['Max_Distance'] / 1000:.2f} / {row.max_distance_m / 1000:.2f} "
+              f"| {ref['Max_Speed']:.1f} / {row.max_speed_mps:.1f} |")
     print(f"\nhover right on {right} of {len(folders)}; mass within 5 % on {within} of {len(folders)}")
     return 0
 

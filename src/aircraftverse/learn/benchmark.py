@@ -389,7 +389,10 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
             lines += ["", "| torch model | task | training | best epoch |", "|---|---|---|---|"]
             lines += [f"| {r['model']} | {r['task']} | {r['note']} | {r['best_step']} |" for r in torch_rows]
     lines += ["", "Paper Table 1 rows for reference: "
-              + "; ".join(f"{t}: " + ", ".join(f"{m} {k} {v}" for m, k, v in rows) for t, rows in PAPER.items()), ""]
+              + "; ".join(f"{t}: " + ", ".join(f"{m} {k} {v}" for m, k, v in rows) for t, rows in PAPER.items())
+              + ". The paper's figures are on another dataset (its 27,714 designs of the original generator) with "
+              "another labeller (Creo and SwRI's flight dynamics), so the row compares architectures' reach, not "
+              "the same test designs.", ""]
     lines += ["## Targets (best model on the test split)", "", "| task | metric | target | best | model | met |",
               "|---|---|---|---|---|---|"]
     missed = False

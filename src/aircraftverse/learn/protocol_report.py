@@ -46,6 +46,8 @@ def _index(summary: dict) -> dict:
 
 def markdown(summary: dict, *, final_name: str, data_name: str) -> str:
     """The protocol's report section (Markdown, starting with a level-2 heading)."""
+    if not summary.get("cells"):
+        return "\n".join(_cross_validation(summary)).lstrip("\n") + "\n"
     idx = _index(summary)
     models = summary["models"]
     seeds = len(summary["seeds"])
