@@ -359,6 +359,7 @@ def test_the_protocol_final_set_seeds_splits_and_stored_predictions(small_datase
     assert (hub == "test").sum() == sum(t["hub"]["node_type"].startswith("ConnectedHub4_") for t in _trees(data))
     summary = json.loads((bench / "protocol.json").read_text())
     assert summary["cells"] == len(rows) and summary["seeds"] == [0, 1]
+    assert summary["test_topology_seen"]["topology"] == 0.0 and summary["test_topology_seen"]["hub:ConnectedHub4"] == 0
     md = (bench / "benchmark.md").read_text()
     assert md.index("## Untouched final set") < md.index("## Out-of-distribution splits")
     assert (bench / "reliability_hover.png").read_bytes()[:4] == b"\x89PNG"

@@ -135,7 +135,7 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
         path.unlink()
     done = _load(path, key, ("split", "task", "model", "seed"))
     cells = plan(models, tasks, splits, seeds)
-    sides = {}
+    sides, seen = {}, {}
     for cell in cells:
         if (cell.split, cell.task, cell.model, cell.seed) in done:
             continue
@@ -145,13 +145,24 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
             if cell.split == RANDOM and final is not None:
                 sets[FINAL] = (final, np.arange(len(final)))
             _write_truth(out, cell.split, sets, tasks)
+            seen[cell.split] = topology_seen_share(sides[cell.split])
         if progress:
             progress(f"{cell.model} on {cell.task}, {cell.split} split, seed {cell.seed}")
         row = run_cell(cell, sides[cell.split], final if cell.split == RANDOM else None, profile, out)
-        row = {**key, **row}
+        row = {**key, **row, "test_topology_seen": seen[cell.split]}
         _append(path, row)
         done[(cell.split, cell.task, cell.model, cell.seed)] = row
     return write_summary(out, command=command, build_commands=build_commands)
+
+
+def topology_seen_share(data: LearningSet) -> float:
+    """The share of the test side's designs whose topology (:func:`~aircraftverse.learn.splits.topology_key`) some
+    training design has: what a model could have memorised."""
+    from .splits import _trees, topology_key
+
+    keys = np.array([topology_key(t) for t in _trees(data)])
+    test = keys[np.asarray(data.split) == "test"]
+    return round(float(np.isin(test, keys[np.asarray(data.split) == "train"]).mean()), 6) if len(test) else 0.0
 
 
 def run_cell(cell: Cell, data: LearningSet, final: LearningSet | None, profile: Profile, out: Path) -> dict:
@@ -264,8 +275,10 @@ def write_summary(out, *, command: str | None = None, build_commands: list[str] 
     rows = _newest(out / PROTOCOL, _PROTOCOL_KEY)
     rows.sort(key=lambda r: (r["split"], r["task"], r["model"], r["seed"]))
     counts = {}
+    seen = {}
     for r in rows:
         counts.setdefault(r["split"], {})[r["task"]] = r["counts"]
+        seen[r["split"]] = r.get("test_topology_seen")
     summary = {"dataset": rows[0]["dataset"] if rows else None, "labels": rows[0]["labels"] if rows else None,
                "final": rows[0].get("final") if rows else None,
                "profile": rows[0]["profile"] if rows else None,
@@ -275,6 +288,7 @@ def write_summary(out, *, command: str | None = None, build_commands: list[str] 
                "seeds": sorted({r["seed"] for r in rows}),
                "splits": _ordered((r["split"] for r in rows), DEFAULT_SPLITS),
                "models": _ordered((r["model"] for r in rows), MODEL_NAMES), "counts": counts,
+               "test_topology_seen": seen,
                "results": aggregate(rows), "cross_validation": aggregate_cv(_newest(out / CROSS_VALIDATION, _CV_KEY)),
                "date": time.strftime("%Y-%m-%d")}
     write_atomic(out / SUMMARY, json.dumps(summary, indent=1, allow_nan=False) + "\n")

@@ -151,10 +151,13 @@ def _ood(summary, idx, models) -> list[str]:
              "to train (70 % of the groups' hash range), validation (10 %) or test (20 %). `hub:<family>`: every "
              "design of the hub family is the test side; the rest keep their random train / validation sides (their "
              "random test side is not used). Designs per side (hover task):", ""]
+    seen = summary.get("test_topology_seen", {})
     for s in splits:
         c = counts.get(s, {}).get("hover", {})
+        share = seen.get(s)
         lines.append(f"- `{s}`: train {c.get('train', 0):,}, validation {c.get('val', 0):,}, "
-                     f"test {c.get('test', 0):,}")
+                     f"test {c.get('test', 0):,}" + (f"; {share:.1%} of the test designs have a training design of "
+                                                    "their topology" if share is not None else ""))
     lines += ["", "| task | metric | model | " + " | ".join(f"{s}" for s in splits) + " |",
               "|---|---|---|" + "---|" * len(splits)]
     for task, metrics in HEADLINE.items():
