@@ -23,7 +23,7 @@ import numpy as np
 
 from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
-from .benchmark import BENCHMARK_TASKS, _append, _clean, _result_rows, labels_digest
+from .benchmark import BENCHMARK_TASKS, PARTIAL, _append, _clean, _result_rows, labels_digest
 from .data import LearningSet
 from .filter import recall_threshold
 from .metrics import bootstrap_intervals, reliability, task_metrics
@@ -71,6 +71,11 @@ class Cell:
     def predictions(self) -> str:
         """The cell's predictions file, relative to the report folder."""
         return f"{PREDICTIONS}/{split_folder(self.split)}/{self.model}/{self.task}-seed{self.seed}.parquet"
+
+    @property
+    def progress(self) -> str:
+        """The progress file of the cell's torch fit while it trains, relative to the report folder."""
+        return f"{PARTIAL}/{split_folder(self.split)}-{self.model}-{self.task}-seed{self.seed}.pt"
 
 
 def split_folder(split: str) -> str:
@@ -152,6 +157,7 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
         row = {**key, **row, "test_topology_seen": seen[cell.split]}
         _append(path, row)
         done[(cell.split, cell.task, cell.model, cell.seed)] = row
+        (out / cell.progress).unlink(missing_ok=True)
     return write_summary(out, command=command, build_commands=build_commands)
 
 
@@ -174,6 +180,8 @@ def run_cell(cell: Cell, data: LearningSet, final: LearningSet | None, profile: 
         raise AircraftVerseError(f"the training side of the {cell.split} split has one class for {task.name}",
                                  file=str(data.root))
     model = make_model(cell.model, task, profile, cell.seed)
+    if model.is_torch:  # a torch cell can outlast a session: it resumes epoch by epoch (deleted with its row)
+        model.progress_file = out / cell.progress
     t0 = time.perf_counter()
     log = model.fit(data.inputs.subset(idx["train"]), y[idx["train"]], data.inputs.subset(idx["val"]), y[idx["val"]])
     seconds = time.perf_counter() - t0
