@@ -92,3 +92,30 @@ def test_topology_keys_ignore_numbers_names_and_catalog_choices():
         with pytest.raises(AircraftVerseError, match="unknown split"):
             check_split(bad)
     assert check_split("hub:ConnectedHub6") == "hub:ConnectedHub6"
+
+
+def test_the_report_leads_with_the_final_set_and_flags_stale_in_dataset_cells(tmp_path):
+    import json
+
+    from aircraftverse.learn.benchmark import write_markdown
+
+    summary = {"cells": 1, "models": ["ours"], "seeds": [0], "splits": ["random"], "cross_validation": [],
+               "counts": {"random": {"hover": {"train": 10, "val": 2, "test": 3, "final": 4}}},
+               "results": [{"split": "random", "task": "hover", "model": "ours", "set": "final", "metric": "roc_auc",
+                            "mean": 0.99, "std": 0.0, "seeds": 1, "interval": [0.98, 1.0]}],
+               "final": "/x/av5k_seed1", "dataset": "/x/av20k", "labels": "b", "command": "the protocol command",
+               "build_commands": ["the build command"]}
+    report = {"n_designs": 5, "profile": "quick", "command": "the in-dataset command", "build_command": "",
+              "dataset": "/x/av20k", "split": {}, "machine": "m", "date": "2026-12-22", "results": [], "labels": "a"}
+    (tmp_path / "protocol.json").write_text(json.dumps(summary))
+    (tmp_path / "benchmark.json").write_text(json.dumps(report))
+    write_markdown(tmp_path)
+    md = (tmp_path / "benchmark.md").read_text()
+    assert md.startswith("# AircraftVerse benchmark\n") and md.count("\n# ") == 0
+    assert md.index("the build command") < md.index("## Untouched final set (av5k_seed1, 4 designs)")
+    assert md.index("| hover | roc_auc | ours | 0.9900 [0.9800, 1.000000] |") < md.index("## In-dataset benchmark")
+    assert "**Stale:**" in md
+    report["labels"] = "b"
+    (tmp_path / "benchmark.json").write_text(json.dumps(report))
+    write_markdown(tmp_path)
+    assert "**Stale:**" not in (tmp_path / "benchmark.md").read_text()

@@ -20,9 +20,7 @@ LOWER_IS_BETTER = {"brier", "ece", "mae", "mae_flying"}
 def _digits(metric: str, value: float) -> str:
     if metric.startswith("mae"):
         return f"{value:,.3g}" if abs(value) < 100 else f"{value:,.0f}"
-    if value == 1.0:
-        return "> 0.999999"  # stored to 6 decimals: a value that rounds to 1
-    return f"{value:.6f}" if 0.9999 <= abs(value) < 1.0 else f"{value:.4f}"
+    return f"{value:.6f}" if 0.9999 <= abs(value) <= 1.0 else f"{value:.4f}"  # stored to 6 decimals
 
 
 def _cell(entry: dict | None, interval: bool = True) -> str:
