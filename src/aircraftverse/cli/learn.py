@@ -163,8 +163,8 @@ def _cmd_benchmark(args) -> int:
             summary = run_protocol(data, final, out, profile, models=models, tasks=tasks, splits=splits,
                                    seeds=args.seeds, resume=not args.restart, progress=say, command=command,
                                    build_commands=builds)
-        else:
-            summary = write_summary(out)
+        if args.cv or final is None:
+            summary = write_summary(out, cv_command=command if args.cv else None)
         print(f"{summary['cells']} protocol cells, {len(summary['cross_validation'])} cross-validated metrics "
               f"-> {out}/benchmark.md")
         return 0

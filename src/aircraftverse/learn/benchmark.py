@@ -212,18 +212,21 @@ def write_markdown(out) -> None:
     if summary is None:
         write_atomic(out / "benchmark.md", in_dataset)
         return
-    commands = [c for c in summary.get("build_commands", []) if c] + [summary.get("command") or ""]
-    lines = ["# AircraftVerse benchmark", "", "Produced by:", "", "```", *[c for c in commands if c], "```", "",
-             protocol_markdown(summary, final_name=final_name(summary),
-                               data_name=Path(summary["dataset"]).name if summary.get("dataset") else "")]
+    commands = [c for c in [*summary.get("build_commands", []), summary.get("command"), summary.get("cv_command")]
+                if c]
+    lines = ["# AircraftVerse benchmark", ""]
+    if commands:
+        lines += ["Produced by:", "", "```", *commands, "```", ""]
+    lines.append(protocol_markdown(summary, final_name=final_name(summary),
+                                   data_name=Path(summary["dataset"]).name if summary.get("dataset") else ""))
     if in_dataset:
-        body = in_dataset.splitlines()
+        body = [("#" + line) if line.startswith("##") else line for line in in_dataset.splitlines()]
         body[0] = "## In-dataset benchmark, the paper's Table 1 layout" + body[0][len("# AircraftVerse benchmark"):]
-        if report.get("labels") != summary.get("labels"):
+        if report.get("labels") and summary.get("labels") and report["labels"] != summary["labels"]:
             body[1:1] = ["", f"**Stale:** this section was trained on other labels than the section above "
-                             f"(labels {report.get('labels') or 'unrecorded'}, {report.get('date', '')}; the dataset "
-                             f"was rebuilt since, labels {summary.get('labels')}); its cells have not been rerun."]
-        lines += ["\n".join(("#" + line) if line.startswith("##") else line for line in body)]
+                             f"(labels {report['labels']}, {report.get('date', '')}; the dataset was rebuilt since, "
+                             f"labels {summary['labels']}); its cells have not been rerun."]
+        lines += ["\n".join(body)]
     write_atomic(out / "benchmark.md", "\n".join(lines).rstrip("\n") + "\n")
 
 

@@ -272,10 +272,11 @@ def _ordered(names, order) -> list[str]:
     return [n for n in order if n in seen] + [n for n in seen if n not in order]
 
 
-def write_summary(out, *, command: str | None = None, build_commands: list[str] | None = None) -> dict:
+def write_summary(out, *, command: str | None = None, build_commands: list[str] | None = None,
+                  cv_command: str | None = None) -> dict:
     """Write ``protocol.json``, the reliability figure and ``benchmark.md`` from the newest data's rows of
     ``protocol.jsonl`` and ``cv.jsonl``; returns ``protocol.json``'s data. ``command``/``build_commands`` None
-    keep those of the previous ``protocol.json``."""
+    (and ``cv_command``, the cross-validation's) keep those of the previous ``protocol.json``."""
     from .benchmark import write_markdown
 
     out = Path(out)
@@ -292,6 +293,7 @@ def write_summary(out, *, command: str | None = None, build_commands: list[str] 
                "profile": rows[0]["profile"] if rows else None,
                "command": old.get("command", "") if command is None else command,
                "build_commands": old.get("build_commands", []) if build_commands is None else build_commands,
+               "cv_command": old.get("cv_command", "") if cv_command is None else cv_command,
                "cells": len(rows), "train_seconds": round(sum(r["train_seconds"] for r in rows), 1),
                "seeds": sorted({r["seed"] for r in rows}),
                "splits": _ordered((r["split"] for r in rows), DEFAULT_SPLITS),
