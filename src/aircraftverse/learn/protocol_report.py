@@ -153,9 +153,11 @@ def _ood(summary, idx, models) -> list[str]:
     for s in splits:
         c = counts.get(s, {}).get("hover", {})
         share = seen.get(s)
+        trained = sorted({r["seeds"] for r in summary["results"] if r["split"] == s and r["set"] == TEST})
         lines.append(f"- `{s}`: train {c.get('train', 0):,}, validation {c.get('val', 0):,}, "
                      f"test {c.get('test', 0):,}" + (f"; {share:.1%} of the test designs have a training design of "
-                                                    "their topology" if share is not None else ""))
+                                                    "their topology" if share is not None else "")
+                     + f"; seeds per cell: {_span(trained)}")
     lines += ["", "| task | metric | model | " + " | ".join(f"{s}" for s in splits) + " |",
               "|---|---|---|" + "---|" * len(splits)]
     for task, metrics in HEADLINE.items():
@@ -170,6 +172,13 @@ def _ood(summary, idx, models) -> list[str]:
                   "| task | metric | target | ours (mean over seeds) | met |", "|---|---|---|---|---|"]
         lines += [_target_line(t, k, v, idx.get((TOPOLOGY, t, "ours", TEST, k))) for t, k, v in TOPOLOGY_TARGETS]
     return lines
+
+
+def _span(values: list[int]) -> str:
+    """``3``, or ``1-3`` where cells have different counts (a run still going)."""
+    if not values:
+        return "0"
+    return str(values[0]) if values[0] == values[-1] else f"{values[0]}-{values[-1]}"
 
 
 def _cross_validation(summary) -> list[str]:
