@@ -140,7 +140,7 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
         path.unlink()
     done = _load(path, key, ("split", "task", "model", "seed"))
     cells = plan(models, tasks, splits, seeds)
-    sides, seen = {}, {}
+    sides, seen, keys = {}, {}, None
     for cell in cells:
         if (cell.split, cell.task, cell.model, cell.seed) in done:
             continue
@@ -150,7 +150,9 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
             if cell.split == RANDOM and final is not None:
                 sets[FINAL] = (final, np.arange(len(final)))
             _write_truth(out, cell.split, sets, tasks)
-            seen[cell.split] = topology_seen_share(sides[cell.split])
+            if keys is None:  # read the design trees once for every split
+                keys = topology_keys(data)
+            seen[cell.split] = topology_seen_share(keys, sides[cell.split].split)
         if progress:
             progress(f"{cell.model} on {cell.task}, {cell.split} split, seed {cell.seed}")
         row = run_cell(cell, sides[cell.split], final if cell.split == RANDOM else None, profile, out)
@@ -161,14 +163,19 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
     return write_summary(out, command=command, build_commands=build_commands)
 
 
-def topology_seen_share(data: LearningSet) -> float:
-    """The share of the test side's designs whose topology (:func:`~aircraftverse.learn.splits.topology_key`) some
-    training design has: what a model could have memorised."""
+def topology_keys(data: LearningSet) -> np.ndarray:
+    """Each design's :func:`~aircraftverse.learn.splits.topology_key`."""
     from .splits import _trees, topology_key
 
-    keys = np.array([topology_key(t) for t in _trees(data)])
-    test = keys[np.asarray(data.split) == "test"]
-    return round(float(np.isin(test, keys[np.asarray(data.split) == "train"]).mean()), 6) if len(test) else 0.0
+    return np.array([topology_key(t) for t in _trees(data)])
+
+
+def topology_seen_share(keys: np.ndarray, sides: np.ndarray) -> float:
+    """The share of the test side's designs whose topology some training design has: what a model could have
+    memorised."""
+    sides = np.asarray(sides)
+    test = keys[sides == "test"]
+    return round(float(np.isin(test, keys[sides == "train"]).mean()), 6) if len(test) else 0.0
 
 
 def run_cell(cell: Cell, data: LearningSet, final: LearningSet | None, profile: Profile, out: Path) -> dict:
