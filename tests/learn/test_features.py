@@ -33,7 +33,7 @@ def reference(catalog):
 
 
 def test_columns_are_documented():
-    assert len(FEATURE_NAMES) == len(FEATURES) == 145
+    assert len(FEATURE_NAMES) == len(FEATURES) == 189
     assert len(set(FEATURE_NAMES)) == len(FEATURE_NAMES)
     assert set(FEATURE_UNITS) == set(FEATURE_NAMES)
     assert all(desc for _n, _u, desc in FEATURES)

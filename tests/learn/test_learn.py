@@ -365,6 +365,20 @@ def test_the_protocol_final_set_seeds_splits_and_stored_predictions(small_datase
     assert (bench / "reliability_hover.png").read_bytes()[:4] == b"\x89PNG"
     lines = (bench / "protocol.jsonl").read_text()
     assert main(argv) == 0 and (bench / "protocol.jsonl").read_text() == lines  # resumed: nothing retrained
+    # ours' rows trained on other columns are retrained; rows written before rows named their columns count as
+    # reading none (the trivial model's stay); the report takes each cell's newest row
+    edited = []
+    for r in rows:
+        if r["model"] == "ours":
+            r = {**r, "features": "other-columns"}
+        elif r["model"] == "trivial":
+            r = {k: v for k, v in r.items() if k != "features"}
+        edited.append(json.dumps(r))
+    (bench / "protocol.jsonl").write_text("\n".join(edited) + "\n")
+    assert main(argv) == 0
+    again = [json.loads(line) for line in (bench / "protocol.jsonl").read_text().splitlines()]
+    assert len(again) == len(rows) + sum(r["model"] == "ours" for r in rows)
+    assert json.loads((bench / "protocol.json").read_text())["cells"] == len(rows)
     assert main(["benchmark", "--data", str(small_dataset), "--out", str(bench), "--profile", "quick", "--cv", "3",
                  "--models", "gbm", "--tasks", "mass", "-q"]) == 0
     cv = [json.loads(line) for line in (bench / "cv.jsonl").read_text().splitlines()]

@@ -20,7 +20,7 @@ from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
 from ..pipeline.store import BUILD_INFO
 from .data import LearningSet
-from .models import MODEL_NAMES, Profile, applies_to, is_torch_model
+from .models import MODEL_NAMES, NO_FEATURES, Profile, applies_to, features_digest, is_torch_model
 from .tasks import TASKS, Task
 from .train import split_indices, train
 
@@ -92,9 +92,15 @@ def _load_results(path: Path, key: dict) -> dict:
     done = {}
     if path.is_file():
         for row in _result_rows(path):
-            if all(row.get(k) == v for k, v in key.items()):
+            if all(row.get(k) == v for k, v in key.items()) and same_features(row):
                 done[(row["task"], row["model"], row.get("train_size"))] = row
     return done
+
+
+def same_features(row: dict) -> bool:
+    """Whether a results row's model read the tabular columns that model reads today (a row written before
+    rows recorded them counts as reading none: right for the torch and trivial models)."""
+    return row.get("features", NO_FEATURES) == features_digest(row["model"])
 
 
 def _append(path: Path, row: dict) -> None:
@@ -166,7 +172,7 @@ def _run_cell(run: Run, data, profile, seed, done, key, results_path, progress, 
         from .train import write_checkpoint
 
         write_checkpoint(outcome, Path(save_models) / run.model / run.task, data)
-    row = {**key, "task": run.task, "model": run.model, "train_size": None,
+    row = {**key, "task": run.task, "model": run.model, "features": features_digest(run.model), "train_size": None,
            "metrics": _clean(outcome.metrics.get("test", {})), "val_metrics": _clean(outcome.metrics.get("val", {})),
            "train_seconds": round(outcome.train_seconds, 3), "counts": outcome.counts, "note": outcome.log.note,
            "best_step": outcome.log.best_step}
@@ -280,7 +286,7 @@ def _learning_curve(data, task: Task, model: str, profile, seed, done, key, resu
             except AircraftVerseError:
                 continue
             outcome = train(data, task, model, profile, seed=seed, train_idx=subset)
-            row = {**key, "task": task.name, "model": model, "train_size": size,
+            row = {**key, "task": task.name, "model": model, "features": features_digest(model), "train_size": size,
                    "metrics": _clean(outcome.metrics.get("test", {})), "train_seconds": round(outcome.train_seconds, 3)}
             _append(results_path, row)
             done[cell] = row

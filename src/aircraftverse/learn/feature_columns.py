@@ -11,6 +11,16 @@ TRIM_MARGIN_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0, 30.0, 40.0)
 #: the speeds whose FDM-tolerance margins are features of their own (0: the hover the FDM judges, body pitch free)
 TRIM_FDM_SPEEDS = (0.0, 2.0, 5.0, 10.0, 20.0)
 
+#: part kinds → the classes whose pairwise overlaps are features (parts without geometry have none)
+OVERLAP_CLASSES = {"propeller": "prop", "motor": "drive", "axial_flange": "drive", "side_flange": "drive",
+                   "tube": "frame", "hub": "frame", "fuselage": "body", "battery": "payload", "sensor": "payload",
+                   "cargo": "payload", "cargo_case": "payload", "wing": "wing", "servo": "wing"}
+_OVERLAP_ORDER = ("prop", "drive", "frame", "body", "payload", "wing")
+#: the (class, class) pairs, each once
+OVERLAP_GROUPS = tuple((a, b) for i, a in enumerate(_OVERLAP_ORDER) for b in _OVERLAP_ORDER[i:])
+#: the depth of a pair group without a pair within reach [m] (the floor of the depth features)
+OVERLAP_FLOOR_M = 0.1
+
 FEATURES: tuple = (
     ("hub_type_code", "-", "index of the hub node type in design.nodes.HUB_TYPES"),
     ("hub_arms", "-", "arm connectors of the main hub"),
@@ -93,6 +103,13 @@ FEATURES: tuple = (
     ("n_prop_fuselage_overlaps", "-", "discs whose bounding box meets the fuselage's"),
     ("n_prop_wing_overlaps", "-", "(disc, wing) pairs whose bounding boxes meet"),
     ("n_prop_tube_hits", "-", "(disc, tube) pairs where the tube axis pierces the disc"),
+    *((f"overlap_{a}_{b}_depth_m", "m", f"deepest penetration of a {a} part into a {b} part not meant to touch "
+       f"(oriented boxes of the primitives, geometry.overlaps; negative: the gap, floored at {-OVERLAP_FLOOR_M} m)")
+      for a, b in OVERLAP_GROUPS),
+    *((f"overlap_{a}_{b}_n", "-", f"({a}, {b}) part pairs not meant to touch whose boxes overlap")
+      for a, b in OVERLAP_GROUPS),
+    ("overlap_n", "-", "part pairs not meant to touch whose boxes overlap (all classes)"),
+    ("overlap_depth_max_m", "m", "deepest penetration over all those pairs"),
     ("hover_margin", "-", "largest multiple of the weight the rotors can hold level with near-zero (1 %) moments "
                           "about the estimated CG, each within its current/power-capped static thrust (LP; 0 if none)"),
     ("hover_margin_exact", "-", "the same with exactly zero moments and sideways force"),
@@ -167,6 +184,8 @@ FEATURE_NAMES: tuple = tuple(name for name, _u, _d in FEATURES)
 #: the balance-LP features (hover allocation, trim grid): "ours" uses them, the ``gbm`` baseline does not
 PHYSICS_FEATURES: tuple = tuple(n for n in FEATURE_NAMES
                                 if n.startswith(("hover_margin", "hover_moment", "hover_alloc_", "trim_")))
+#: the part-overlap features (geometry.overlaps): "ours" uses them, the ``gbm`` baseline does not
+OVERLAP_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n.startswith("overlap_"))
 #: the plain tabular features (counts, totals, catalog figures, static propulsion, layout) of the baseline
-BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES)
+BASIC_FEATURES: tuple = tuple(n for n in FEATURE_NAMES if n not in PHYSICS_FEATURES and n not in OVERLAP_FEATURES)
 FEATURE_UNITS: dict = {name: unit for name, unit, _d in FEATURES}

@@ -19,6 +19,9 @@ What is estimated (documented so that nobody mistakes it for the pipeline's labe
 * Interference proxies: pairs of propeller discs that intersect (thin discs; parallel discs within
   half their hub thicknesses), discs whose bounding box meets the fuselage's or a wing's, and tube
   segments that pierce a propeller disc.
+* ``overlap_*``: the pairwise part overlaps of :mod:`aircraftverse.geometry.overlaps` (oriented boxes of each
+  part's primitives, the fuselage's hollow capsule sampled), grouped by part class: the deepest penetration and
+  the number of overlapping pairs per group.
 """
 
 from __future__ import annotations
@@ -34,11 +37,13 @@ from .. import _linalg as la
 from ..design.nodes import HUB_TYPES, DesignTree, DualBatteryFuselageWithComponents, iter_segments
 from ..geometry.drag import estimate_drag_areas
 from ..geometry.massprops import PRINTED_KINDS, estimate
+from ..geometry.overlaps import pair_overlaps
 from ..physics.constants import DEFAULT_SETTINGS as FDM_SETTINGS
 from ..physics.designs import battery_voltage_V, propeller_models, thrust_axis
 from ..physics.screen import HOVER_PITCHES_DEG, NO_HOVER_FRACTION, SCREEN_SPEEDS, estimated_model, screen
 from .feature_columns import (BASIC_FEATURES, FEATURE_NAMES, FEATURE_UNITS, FEATURES,  # noqa: F401 (re-exported)
-                              PHYSICS_FEATURES, TRIM_FDM_SPEEDS, TRIM_MARGIN_SPEEDS)
+                              OVERLAP_CLASSES, OVERLAP_FEATURES, OVERLAP_FLOOR_M, OVERLAP_GROUPS, PHYSICS_FEATURES,
+                              TRIM_FDM_SPEEDS, TRIM_MARGIN_SPEEDS)
 
 __all__ = [
     "FEATURES",
@@ -223,7 +228,7 @@ def _compute(tree, netlist, catalog, asm) -> dict:
                 np.array([pu.diameter_mm for pu in pus], dtype=float) * 5e-4)
     f: dict = {}
     for section in (_topology, _masses, _battery, _motors_and_propellers, _propulsion, _layout, _cg_inertia_drag,
-                    _interference_proxies, _physics):
+                    _interference_proxies, _part_overlaps, _physics):
         section(f, d)
     return f
 
@@ -424,6 +429,23 @@ def _interference_proxies(f: dict, d: _Design) -> None:
         f["n_prop_tube_hits"] = _tube_hits(centres, eff, radii, p0, p1)
     else:
         f["n_prop_tube_hits"] = 0
+
+
+def _part_overlaps(f: dict, d: _Design) -> None:
+    """The deepest penetration and the number of overlapping pairs per (class, class) group of parts not meant
+    to touch (:func:`aircraftverse.geometry.overlaps.pair_overlaps`)."""
+    depth = {g: -OVERLAP_FLOOR_M for g in OVERLAP_GROUPS}
+    count = dict.fromkeys(OVERLAP_GROUPS, 0)
+    order = {c: i for i, c in enumerate(dict.fromkeys(a for a, _b in OVERLAP_GROUPS))}
+    for o in pair_overlaps(d.asm):
+        g = tuple(sorted((OVERLAP_CLASSES[o.kind1], OVERLAP_CLASSES[o.kind2]), key=order.__getitem__))
+        depth[g] = max(depth[g], o.depth_mm * 1e-3)
+        count[g] += o.depth_mm > 0
+    for a, b in OVERLAP_GROUPS:
+        f[f"overlap_{a}_{b}_depth_m"] = depth[(a, b)]
+        f[f"overlap_{a}_{b}_n"] = count[(a, b)]
+    f["overlap_n"] = sum(count.values())
+    f["overlap_depth_max_m"] = max(depth.values())
 
 
 def _physics(f: dict, d: _Design) -> None:

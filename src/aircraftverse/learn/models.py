@@ -9,6 +9,7 @@ checkpoint folder without pickled code (LightGBM text models, torch state dicts,
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from enum import StrEnum
@@ -108,7 +109,7 @@ class Surrogate:
     The class attributes describe the model: ``name`` (its registry key), ``needs_points`` (it reads point
     clouds, so it is trained only for the tasks with ``Task.is_point_task``), ``needs_tokens`` (it reads the
     sequence tokens), ``is_tabular`` (it reads the tabular features, so its checkpoint records their names) and
-    ``is_torch`` (a torch network: the slow models).
+    ``is_torch`` (a torch network: the slow models); ``feature_columns`` names the tabular columns it reads.
     """
 
     name = "base"
@@ -116,6 +117,7 @@ class Surrogate:
     needs_tokens = False
     is_tabular = False
     is_torch = False
+    feature_columns: tuple = ()
 
     def __init__(self, task: Task, profile: Profile, seed: int = 0):
         self.task, self.profile, self.seed = task, profile, seed
@@ -246,6 +248,7 @@ class GBMModel(Surrogate):
 
     name = "gbm"
     is_tabular = True
+    feature_columns = BASIC_FEATURES
 
     def _fit(self, train, y_train, val, y_val):
         log = TrainLog()
@@ -268,6 +271,7 @@ class GBMPhysicsModel(GBMModel):
     the ablation between ``gbm`` (what the physics features add) and ``ours`` (what the target shaping adds)."""
 
     name = "gbm_physics"
+    feature_columns = FEATURE_NAMES
 
     def _fit(self, train, y_train, val, y_val):
         log = TrainLog()
@@ -313,6 +317,7 @@ class OursModel(Surrogate):
 
     name = "ours"
     is_tabular = True
+    feature_columns = FEATURE_NAMES
     #: the hurdle regressor's scale feature (``Task.scale_feature``), or None
     scale_feature: str | None = None
 
@@ -597,6 +602,20 @@ def applies_to(model_name: str, task: Task) -> bool:
     """Whether a model is trained for a task: a point-cloud model only for the tasks with ``is_point_task``."""
     cls = MODEL_CLASSES.get(model_name)
     return cls is None or not cls.needs_points or task.is_point_task
+
+
+def _columns_digest(columns) -> str:
+    return hashlib.sha256(",".join(columns).encode()).hexdigest()[:12]
+
+
+#: :func:`features_digest` of a model that reads no tabular column
+NO_FEATURES = _columns_digest(())
+
+
+def features_digest(model_name: str) -> str:
+    """A short hash of the tabular columns a model reads (:data:`NO_FEATURES` for the models that read none): a
+    benchmark reuses a finished cell only when its model read these columns."""
+    return _columns_digest(MODEL_CLASSES[model_name].feature_columns)
 
 
 def is_torch_model(model_name: str) -> bool:

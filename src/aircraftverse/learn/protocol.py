@@ -23,11 +23,11 @@ import numpy as np
 
 from .._io import figure_bytes, write_atomic
 from ..errors import AircraftVerseError
-from .benchmark import BENCHMARK_TASKS, PARTIAL, _append, _clean, _result_rows, labels_digest
+from .benchmark import BENCHMARK_TASKS, PARTIAL, _append, _clean, _result_rows, labels_digest, same_features
 from .data import LearningSet
 from .filter import recall_threshold
 from .metrics import bootstrap_intervals, reliability, task_metrics
-from .models import MODEL_NAMES, Profile, applies_to, make_model
+from .models import MODEL_NAMES, Profile, applies_to, features_digest, make_model
 from .splits import DEFAULT_SPLITS, RANDOM, assign
 from .tasks import TASKS, Task
 from .train import split_indices
@@ -121,10 +121,11 @@ def _key(data: LearningSet, final: LearningSet | None, profile: Profile) -> dict
 
 
 def _load(path: Path, key: dict, fields: tuple[str, ...]) -> dict:
+    """The rows of ``path`` made on ``key``'s data whose model read the columns it reads today, by ``fields``."""
     done = {}
     if path.is_file():
         for row in _result_rows(path):
-            if all(row.get(k) == v for k, v in key.items()):
+            if all(row.get(k) == v for k, v in key.items()) and same_features(row):
                 done[tuple(row.get(f) for f in fields)] = row
     return done
 
@@ -156,7 +157,7 @@ def run_protocol(data: LearningSet, final: LearningSet | None, out, profile: Pro
         if progress:
             progress(f"{cell.model} on {cell.task}, {cell.split} split, seed {cell.seed}")
         row = run_cell(cell, sides[cell.split], final if cell.split == RANDOM else None, profile, out)
-        row = {**key, **row, "test_topology_seen": seen[cell.split]}
+        row = {**key, **row, "features": features_digest(cell.model), "test_topology_seen": seen[cell.split]}
         _append(path, row)
         done[(cell.split, cell.task, cell.model, cell.seed)] = row
         (out / cell.progress).unlink(missing_ok=True)
@@ -262,15 +263,19 @@ _PROTOCOL_KEY = ("dataset", "labels", "profile", "final", "final_labels")
 _CV_KEY = ("dataset", "labels", "profile", "folds", "seed")
 
 
-def _newest(path: Path, fields: tuple[str, ...]) -> list[dict]:
-    """The rows of a results file that share the newest row's data (an earlier dataset's rows are not reported)."""
+def _newest(path: Path, fields: tuple[str, ...], cell: tuple[str, ...]) -> list[dict]:
+    """The rows of a results file that share the newest row's data (an earlier dataset's rows are not reported)
+    and whose model read the columns it reads today (a cell not yet rerun after its columns changed is left out
+    until it is), the last of each ``cell``."""
     if not path.is_file():
         return []
     rows = _result_rows(path)
     if not rows:
         return []
     key = {f: rows[-1].get(f) for f in fields}
-    return [r for r in rows if all(r.get(f) == v for f, v in key.items())]
+    last = {tuple(r.get(f) for f in cell): r for r in rows
+            if all(r.get(f) == v for f, v in key.items()) and same_features(r)}
+    return list(last.values())
 
 
 def _ordered(names, order) -> list[str]:
@@ -288,7 +293,7 @@ def write_summary(out, *, command: str | None = None, build_commands: list[str] 
 
     out = Path(out)
     old = json.loads((out / SUMMARY).read_text(encoding="utf-8")) if (out / SUMMARY).is_file() else {}
-    rows = _newest(out / PROTOCOL, _PROTOCOL_KEY)
+    rows = _newest(out / PROTOCOL, _PROTOCOL_KEY, ("split", "task", "model", "seed"))
     rows.sort(key=lambda r: (r["split"], r["task"], r["model"], r["seed"]))
     counts = {}
     seen = {}
@@ -306,7 +311,8 @@ def write_summary(out, *, command: str | None = None, build_commands: list[str] 
                "splits": _ordered((r["split"] for r in rows), DEFAULT_SPLITS),
                "models": _ordered((r["model"] for r in rows), MODEL_NAMES), "counts": counts,
                "test_topology_seen": seen,
-               "results": aggregate(rows), "cross_validation": aggregate_cv(_newest(out / CROSS_VALIDATION, _CV_KEY)),
+               "results": aggregate(rows), "cross_validation": aggregate_cv(_newest(out / CROSS_VALIDATION, _CV_KEY,
+                                                                              ("task", "model", "fold"))),
                "date": time.strftime("%Y-%m-%d")}
     write_atomic(out / SUMMARY, json.dumps(summary, indent=1, allow_nan=False) + "\n")
     figure = reliability_png(out, rows)
@@ -384,7 +390,7 @@ def cross_validate(data: LearningSet, out, profile: Profile, *, models, tasks=BE
                 sides = np.where(fold == i, "test", np.where(fold == (i + 1) % k, "val",
                                                              np.where(fold >= 0, "train", ""))).astype(object)
                 row = run_cv_fold(task, model_name, dataclasses.replace(data, split=sides), profile, seed)
-                row = {**key, "task": t, "model": model_name, "fold": i, **row}
+                row = {**key, "task": t, "model": model_name, "fold": i, "features": features_digest(model_name), **row}
                 _append(path, row)
                 done[(t, model_name, i)] = row
     return list(done.values())
