@@ -11,6 +11,8 @@ from ._options import positive_int
 from ._output import check_file, check_folder
 
 CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "direct.txt", "state_dict.pt", "metrics.json", "curve.png")
+GENERATIVE_FILES = ("model.json", "weights.npz", "progress.pt")
+SAMPLE_MANIFEST = "sample.json"
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
                    "learning_curve.png", "protocol.jsonl", "protocol.json", "cv.jsonl", "predictions",
                    "reliability_hover.png", "partial")
@@ -41,6 +43,10 @@ def _cmd_train(args) -> int:
     from ..learn.tasks import get_task
     from ..learn.train import check_model_task, train, write_checkpoint
 
+    if args.model == "generative":
+        return _train_generative(args)
+    if args.task is None:
+        raise AircraftVerseError(f"--task is needed for the {args.model} model (one of the surrogate tasks)")
     out = check_folder(args.out, CHECKPOINT_FILES, force=args.force)
     task, profile = get_task(args.task), get_profile(args.profile)
     check_model_task(args.model, task)
@@ -56,6 +62,49 @@ def _cmd_train(args) -> int:
     shown = ", ".join(f"{s} {k} {v:.4f}" for s in ("val", "test") for k, v in m.get(s, {}).items())
     print(f"{args.model} on {task.name}: {shown} ({outcome.train_seconds:.1f} s; {outcome.counts['train']} training "
           f"designs) -> {out}")
+    return 0
+
+
+def _train_generative(args) -> int:
+    """``train --model generative``: the policy over the generator's decisions, resumable epoch by epoch."""
+    from ..learn import generative as gm
+
+    out = check_folder(args.out, GENERATIVE_FILES, force=args.force)
+    ts = gm.training_set(args.data, limit=args.limit)
+    config = gm.GenerativeConfig(seed=args.seed, epochs=args.epochs or gm.GenerativeConfig.epochs)
+    printer = None if args.quiet else _epoch_printer(config.epochs)
+    try:
+        model = gm.fit(ts, config, progress_file=out / gm.PROGRESS_FILE, on_epoch=printer)
+    finally:
+        if printer is not None:
+            printer.close()
+    gm.save(model, out)
+    (out / gm.PROGRESS_FILE).unlink(missing_ok=True)
+    print(f"generative model: validation loss {min(model.val_loss):.4f} nats per decision (uniform "
+          f"{gm.UNIFORM_LOSS:.4f}) at epoch {model.best_epoch} of {len(model.val_loss)} ({model.seconds:.0f} s; "
+          f"{model.n_train} training designs) -> {out}")
+    return 0
+
+
+def _cmd_sample(args) -> int:
+    """``sample``: designs drawn by a generative model, written as design folders."""
+    import json
+
+    from .._io import write_atomic, write_folder
+    from ..design.load import design_files
+    from ..learn import generative as gm
+
+    conditions = [gm.parse_condition(c) for c in args.condition or []]
+    model = gm.load(args.model) if args.model else gm.load_default()
+    out = check_folder(args.out, lambda p: p.name == SAMPLE_MANIFEST or (p.name.startswith("design_") and p.is_dir()),
+                       force=args.force)
+    draws = gm.sample(model, args.n, conditions=conditions, seed=args.seed, guidance=args.guidance)
+    for d in draws:
+        write_folder(out / d.tree.name, design_files(d.tree, d.netlist), replace=True)
+    manifest = {"model": str(args.model) if args.model else "default", "n": args.n, "seed": args.seed,
+                "guidance": args.guidance, "conditions": args.condition or []}
+    write_atomic(out / SAMPLE_MANIFEST, json.dumps(manifest, indent=1) + "\n")
+    print(f"wrote {len(draws)} designs to {out}", file=sys.stderr)
     return 0
 
 
@@ -212,8 +261,11 @@ def register(sub) -> None:
                                    "on the dataset's training split, pick the best epoch on the validation split, "
                                    "and write the checkpoint, metrics.json and curve.png.")
     p.add_argument("--data", required=True, metavar="DIR", help="dataset folder (ours or the original layout)")
-    p.add_argument("--task", required=True, choices=list(TASKS), help="what to predict")
-    p.add_argument("--model", required=True, choices=list(MODEL_NAMES), help="which model")
+    p.add_argument("--task", choices=list(TASKS), default=None, help="what to predict (not for --model generative)")
+    p.add_argument("--model", required=True, choices=[*MODEL_NAMES, "generative"],
+                   help="which model (generative: the design generator's learned policy, docs/generative.md)")
+    p.add_argument("--epochs", type=positive_int(10**5), default=None,
+                   help="--model generative: most epochs (default 60; early stopping on validation)")
     p.add_argument("--profile", choices=list(PROFILES), default="quick",
                    help="training budget: quick (seconds) or full (the benchmark's) (default quick)")
     p.add_argument("--out", required=True, metavar="CKPT_DIR", help="checkpoint folder to write")
@@ -222,6 +274,22 @@ def register(sub) -> None:
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("sample", help="draw designs from a generative model, optionally conditioned on metrics",
+                       description="Draw designs with a generative model (default: the one shipped in the package): "
+                                   "every design is one the generator could draw, so it parses, validates and "
+                                   "compiles. Conditions: hover_time, max_distance (m), mass (kg) with =, <= or >=.")
+    p.add_argument("--model", metavar="CKPT_DIR", default=None,
+                   help="a checkpoint of `train --model generative` (default: the shipped model)")
+    p.add_argument("-n", type=positive_int(10**6), default=10, help="number of designs (default 10)")
+    p.add_argument("--condition", action="append", metavar="COND",
+                   help="e.g. hover_time=300, mass<=8 (repeatable)")
+    p.add_argument("--guidance", type=float, default=1.0,
+                   help="classifier-free guidance factor (1: none; default 1)")
+    p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder of design folders to write")
+    p.add_argument("--force", action="store_true", help="write into a folder that holds other files")
+    p.set_defaults(func=_cmd_sample)
 
     p = sub.add_parser("predict", help="predict hover, hover time, mass, distance, speed and interference of designs",
                        description="Predict the performance of designs with the surrogate models (default: the "

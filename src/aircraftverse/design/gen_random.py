@@ -55,13 +55,20 @@ class RandomStream:
     True
     """
 
-    __slots__ = ("rng", "_buf", "_i", "_block")
+    __slots__ = ("rng", "_buf", "_i", "_block", "site")
 
     def __init__(self, rng: np.random.Generator, block: int = _BLOCK):
         self.rng = rng
         self._block = int(block)
         self._buf: list[float] = []
         self._i = 0
+        #: what the next draws decide (``"Wing.span"``, ``"hub"``, …), set by the generator before each decision;
+        #: a stream that records or steers the draws (the generative model's) reads it, this one ignores it
+        self.site = ""
+
+    def attempt(self) -> None:
+        """A new draw of the tree begins (rejection sampling redraws): a no-op here; a stream that records or
+        steers the draws starts its record over."""
 
     def random(self) -> float:
         """The next U[0, 1) double."""

@@ -284,9 +284,12 @@ class GrammarSegmentGenerator:
     def __call__(self, ctx: "DrawContext") -> n.MainSegment:
         """Draw one segment: terminal/recursive, its type, then the node with default parameters."""
         s = ctx.stream
+        s.site = "segment"
         if s.random() < self.p_terminal:
+            s.site = "segment.terminal"
             node_type = categorical_pick(s, self.terminals)
         else:
+            s.site = "segment.recursive"
             node_type = s.pick(self.recursive)
         return ctx.node(node_type, self.children, **self._sources.get(node_type, _NO_OVERRIDES))
 
@@ -601,6 +604,7 @@ class DrawContext:
 
     def param(self, key: str) -> Any:
         """Draw the parameter ``key`` (e.g. ``"armLength"`` or ``"Wing.span"``)."""
+        self.stream.site = key
         if key == "prop_motor_pair":
             return self._sampler.pair.sample(self.stream)
         cls_name, _, fname = key.rpartition(".")
@@ -670,7 +674,7 @@ class _Sampler:
         plan = []
         for f in cls.FIELDS:
             if f.kind in ("float", "str", "bool"):
-                plan.append((f.name, 0, self.distribution(cls.__name__, f.name)))
+                plan.append((f.name, 0, (f"{cls.__name__}.{f.name}", self.distribution(cls.__name__, f.name))))
             elif f.kind == "leaf" and f.name == "motor" and "prop" in names:
                 plan.append((f.name, 2, None))  # draws the (propeller, motor) pair
             elif f.kind == "leaf" and f.name == "prop" and "motor" in names:
@@ -689,10 +693,12 @@ class _Sampler:
         values = {}
         for name, kind, what in self.plan(cls):
             if kind == 0:
-                values[name] = what.sample(stream)
+                stream.site = what[0]
+                values[name] = what[1].sample(stream)
             elif kind == 1:
                 values[name] = self.build(ctx, what, children, overrides)
             elif kind == 2:
+                stream.site = "prop_motor_pair"
                 prop, motor = self.pair.sample(stream)
                 values["motor"] = n.Motor(motor)
                 values["prop"] = n.Prop(prop)
@@ -704,8 +710,10 @@ class _Sampler:
 
     def tree(self, stream: RandomStream, name: str) -> n.DesignTree:
         ctx = DrawContext(self, stream)
+        stream.site = "hub"
         hub_cls = stream.pick(self._hub_classes)
         hub = self.build(ctx, hub_cls, "general", self._hub_sources[hub_cls.__name__])
+        stream.site = "fuselage"
         fwc_cls = stream.pick(self._fuselage_classes)
         fwc = self.build(ctx, fwc_cls, "general")
         return n.DesignTree(n.GENERATOR_VERSION, name, hub, fwc)
@@ -796,13 +804,19 @@ class Generator:
             If no draw was accepted within ``max_attempts``.
         """
         hex_digits, rng = design_streams(seed, k)
-        name = f"design_{k}_{hex_digits}"
-        stream = RandomStream(rng)
+        return self.draw_from(RandomStream(rng), f"design_{k}_{hex_digits}", k, compile=compile,
+                              where=f"seed {seed}, k {k}")
+
+    def draw_from(self, stream: RandomStream, name: str, k: int = 0, *, compile: bool = False,
+                  where: str = "") -> Draw:
+        """:meth:`draw` from a given stream (a recording or steered one: the generative model's), named ``name``;
+        each attempt starts with ``stream.attempt()``."""
         cfg = self.config
         compile_netlist = None
         if compile:
             from .compile import compile_netlist
         for attempt in range(1, cfg.max_attempts + 1):
+            stream.attempt()
             try:
                 tree = self._sampler.tree(stream, name)
             except _Rejected:
@@ -816,11 +830,11 @@ class Generator:
                 try:
                     netlist = compile_netlist(tree)
                 except NetlistError as err:
-                    logger.debug("design %d of seed %d: draw %d is illegal (%s); redrawing", k, seed, attempt, err)
+                    logger.debug("design %s (%s): draw %d is illegal (%s); redrawing", name, where, attempt, err)
                     continue
             return Draw(tree, k, attempt, netlist)
         raise GenerationError(
-            f"no design within the limits after {cfg.max_attempts} draws (seed {seed}, k {k}); "
+            f"no design within the limits after {cfg.max_attempts} draws ({where or name}); "
             f"props {cfg.min_props}–{cfg.max_props}, wings {cfg.min_wings}–{cfg.max_wings}: "
             "widen the limits or raise max_attempts"
         )
