@@ -421,3 +421,13 @@ def test_the_paper_profile_trains_the_baselines_with_the_papers_settings(learnin
     assert "batch 32, adam lr 0.001" in dg.log.note
     points = dg.model.data(test).inputs[0]
     assert float(points.mean(dim=1).abs().max()) < 1e-5  # centred clouds
+
+
+def test_a_report_names_the_models_trained_on_other_columns():
+    from aircraftverse.learn.benchmark import stale_models
+    from aircraftverse.learn.models import NO_FEATURES, features_digest
+
+    report = {"features": {"ours": "0ba40e31faac", "gbm": features_digest("gbm"), "transformer": NO_FEATURES,
+                           "gbm_physics": features_digest("gbm_physics")}}
+    assert stale_models(report) == ["ours"]
+    assert stale_models({}) == []

@@ -6,7 +6,8 @@ a :class:`~.partshape.Hollow` and of a cavity :class:`~.partshape.Cut` are kept 
 each pair of parts that is not meant to touch (:func:`.interference.allowed_contacts`) gets a *penetration
 depth*: the smallest overlap of their boxes over the 15 separating axes (negative: the gap along the best
 separating axis), the deepest over the two parts' box pairs. A part inside another's void counts by how far
-it reaches out of the void instead. Boxes are loose around round parts (a disc's corners, a capsule's caps),
+it reaches out of the void instead, and the fuselage's hollow capsule is tested on sample points of the other
+part's boxes (how deep they sit in its wall). Boxes are loose around round parts (a disc's corners),
 so a depth is a feature for a learned model, not a verdict; the learning features group them by part kinds
 (:mod:`aircraftverse.learn.features`).
 """

@@ -232,6 +232,12 @@ def write_markdown(out) -> None:
             body[1:1] = ["", f"**Stale:** this section was trained on other labels than the section above "
                              f"(labels {report['labels']}, {report.get('date', '')}; the dataset was rebuilt since, "
                              f"labels {summary['labels']}); its cells have not been rerun."]
+        stale = stale_models(report)
+        if stale:
+            body[1:1] = ["", f"**Stale for {', '.join(f'`{m}`' for m in stale)}:** these rows were trained on other "
+                             f"tabular columns than the models read today (before the part-overlap columns, issue "
+                             f"#32; {report.get('date', '')}); the section above is current. Rerun: "
+                             f"`{report.get('command', 'aircraftverse benchmark')}`."]
         lines += ["\n".join(body)]
     write_atomic(out / "benchmark.md", "\n".join(lines).rstrip("\n") + "\n")
 
@@ -319,7 +325,14 @@ def _report(data, profile, done, key, command, seed) -> dict:
                                 for (t, m, s), r in done.items() if s is not None],
             "training": [{"task": t, "model": m, "note": r.get("note", ""), "best_step": r.get("best_step"),
                           "train_seconds": r["train_seconds"]} for (t, m, s), r in done.items() if s is None],
-            "total_train_seconds": round(sum(r.get("train_seconds", 0.0) for r in done.values()), 1)}
+            "total_train_seconds": round(sum(r.get("train_seconds", 0.0) for r in done.values()), 1),
+            "features": {m: r.get("features", NO_FEATURES) for (_t, m, s), r in sorted(done.items()) if s is None}}
+
+
+def stale_models(report: dict) -> list[str]:
+    """The models of a report whose cells read other tabular columns than the model reads today."""
+    return sorted(m for m, digest in report.get("features", {}).items()
+                  if m in MODEL_NAMES and digest != features_digest(m))
 
 
 def _build_command(root: Path) -> str:
