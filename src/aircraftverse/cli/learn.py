@@ -15,7 +15,7 @@ GENERATIVE_FILES = ("model.json", "weights.npz", "progress.pt")
 SAMPLE_MANIFEST = "sample.json"
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
                    "learning_curve.png", "protocol.jsonl", "protocol.json", "cv.jsonl", "predictions",
-                   "reliability_hover.png", "partial")
+                   "reliability_hover.png", "partial", "paper")
 
 
 def _epoch_printer(total: int):
