@@ -29,6 +29,7 @@ from .. import _libm as libm
 from .. import _linalg as la
 from ..design.gen_random import RandomStream
 from ..errors import AircraftVerseError
+from ..physics.outputs import HOVER_TIME, MASS, MAX_DISTANCE
 
 #: bins of a decision's double; the model's output per draw
 BINS = 128
@@ -39,7 +40,7 @@ PROGRESS_FILE = "progress.pt"
 #: the model shipped with the package (``sample`` without ``--model``)
 DEFAULT_MODEL = Path(__file__).resolve().parent / "generative_model"
 #: the metrics a sample can be conditioned on: name → (output.json key, unit)
-CONDITIONS = {"hover_time": ("Hover_Time", "s"), "max_distance": ("Max_Distance", "m"), "mass": ("Mass", "kg")}
+CONDITIONS = {"hover_time": (HOVER_TIME, "s"), "max_distance": (MAX_DISTANCE, "m"), "mass": (MASS, "kg")}
 #: probability of hiding each condition from a training sequence (and of hiding all of them)
 CONDITION_DROPOUT = 0.5
 ALL_DROPOUT = 0.2
