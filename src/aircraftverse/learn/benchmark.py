@@ -326,7 +326,8 @@ def _report(data, profile, done, key, command, seed) -> dict:
             "training": [{"task": t, "model": m, "note": r.get("note", ""), "best_step": r.get("best_step"),
                           "train_seconds": r["train_seconds"]} for (t, m, s), r in done.items() if s is None],
             "total_train_seconds": round(sum(r.get("train_seconds", 0.0) for r in done.values()), 1),
-            "features": {m: r.get("features", NO_FEATURES) for (_t, m, s), r in sorted(done.items()) if s is None}}
+            "features": dict(sorted({m: r.get("features", NO_FEATURES) for (_t, m, s), r in done.items()
+                                     if s is None}.items()))}
 
 
 def stale_models(report: dict) -> list[str]:
