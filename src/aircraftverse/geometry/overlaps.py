@@ -23,6 +23,7 @@ from .. import _linalg as la
 from . import partshape as ps
 from .assembly import Assembly
 from .interference import allowed_contacts
+from .shapes import axis_rotation
 
 NEAR_MM = 100.0
 """Box pairs whose bounding spheres lie further apart than this [mm] are not compared."""
@@ -46,18 +47,6 @@ class PairOverlap:
     kind1: str
     kind2: str
     depth_mm: float
-
-
-def _turn(axis) -> np.ndarray:
-    """The rotation taking local +z to the unit vector ``axis`` (the one :mod:`.shapes` uses)."""
-    axis = np.asarray(axis, float)
-    v = np.array([-axis[1], axis[0], 0.0])  # z × axis
-    s, c = la.norm(v), float(axis[2])
-    if s < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    k = v / s
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + s * kx + (1 - c) * la.matmul(kx, kx)
 
 
 def _leaf_box(s) -> tuple[np.ndarray, np.ndarray]:
@@ -92,7 +81,7 @@ def _boxes(s, rot: np.ndarray, offset: np.ndarray, solid: list, void: list) -> N
         _boxes(s.outer, rot, offset, solid, void)
         _boxes(s.inner, rot, offset, void, [])
     elif isinstance(s, ps.Turned):
-        _boxes(s.shape, la.matmul(rot, _turn(s.axis)), offset, solid, void)
+        _boxes(s.shape, la.matmul(rot, axis_rotation(s.axis)), offset, solid, void)
     elif isinstance(s, ps.Moved):
         _boxes(s.shape, rot, offset + la.matmul(rot, np.asarray(s.offset, float)), solid, void)
     else:

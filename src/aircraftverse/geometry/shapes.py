@@ -42,19 +42,22 @@ def _box(b: ps.Box):
     return mf.Manifold.cube(b.size, True).translate(b.center)
 
 
-def _to_axis(m, axis):
-    """Rotate a manifold built along +z so that +z goes to the unit vector ``axis``."""
+def axis_rotation(axis) -> np.ndarray:
+    """The (3, 3) rotation taking local +z to the unit vector ``axis`` (a half turn about x for −z)."""
     axis = np.asarray(axis, float)
     z = np.array([0.0, 0.0, 1.0])
     v = np.cross(z, axis)
     s, c = norm(v), dot(z, axis)
     if s < 1e-12:
-        r = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    else:
-        k = v / s
-        kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        r = np.eye(3) + s * kx + (1 - c) * matmul(kx, kx)
-    return m.transform(np.hstack([r, np.zeros((3, 1))]))
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    k = v / s
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * kx + (1 - c) * matmul(kx, kx)
+
+
+def _to_axis(m, axis):
+    """Rotate a manifold built along +z so that +z goes to the unit vector ``axis``."""
+    return m.transform(np.hstack([axis_rotation(axis), np.zeros((3, 1))]))
 
 
 def _capsule(c: ps.Capsule):
