@@ -80,3 +80,18 @@ def test_length_buckets_keep_every_example_and_cut_the_padding():
     assert padded(bucketed) < 0.7 * padded(order)
     first = bucketed_order(order, lengths, 64, torch.Generator().manual_seed(5))
     assert torch.equal(first, bucketed_order(order, lengths, 64, torch.Generator().manual_seed(5)))  # seeded
+
+
+def test_bfloat16_training_learns_keeps_float32_weights_and_is_seeded():
+    train, val = _data(), _data(80, seed=1)
+    config = TrainConfig(epochs=8, batch_size=32, optimizer="adam", lr=1e-2, seed=2, precision="bfloat16")
+    first, second, full = _Mean(), _Mean(), _Mean()
+    res = fit(first, train, val, mse_loss, config)
+    assert res.val_loss[res.best_epoch] < 0.5 * res.val_loss[0]
+    assert all(p.dtype == torch.float32 for p in first.parameters())
+    fit(second, train, val, mse_loss, config)
+    assert all(torch.equal(a, b) for a, b in zip(first.state_dict().values(), second.state_dict().values()))
+    fit(full, train, val, mse_loss, TrainConfig(epochs=8, batch_size=32, optimizer="adam", lr=1e-2, seed=2))
+    assert not all(torch.equal(a, b) for a, b in zip(first.state_dict().values(), full.state_dict().values()))
+    with pytest.raises(ValueError, match="precision"):
+        TrainConfig(precision="float16")

@@ -185,6 +185,10 @@ def _cmd_benchmark(args) -> int:
     if args.save_models:
         check_folder(args.save_models, _is_saved_model, force=args.force, option="--save-models")
     profile = get_profile(args.profile)
+    if args.threads:
+        import dataclasses
+
+        profile = dataclasses.replace(profile, threads=args.threads)
     if args.report_only:
         return _report_only(args, out, profile)
     protocol = bool(args.final or args.cv)
@@ -324,6 +328,8 @@ def register(sub) -> None:
     p.add_argument("--cv", type=positive_int(20, minimum=3), default=None, metavar="K",
                    help="K-fold cross-validation inside train + validation (the development harness)")
     p.add_argument("--restart", action="store_true", help="forget finished cells and start over")
+    p.add_argument("--threads", type=positive_int(256), default=None,
+                   help="threads of each torch and LightGBM fit (default: the profile's; 1 leaves a core free)")
     p.add_argument("--report-only", action="store_true",
                    help="rewrite benchmark.md/json and the figures from results.jsonl without training")
     p.add_argument("--save-models", metavar="DIR", default=None,

@@ -73,10 +73,10 @@ PROFILES = {
 }
 #: the paper's baselines trained to a plateau on this machine: their settings (batch 512, SGD lr 0.1 transformer /
 #: 0.01 LSTM, clip 0.5, Adam 1e-3 batch 32 and k = 40 on centred clouds for the point models, min-max + selu for the
-#: distance), early stopping after 5 epochs without a better validation loss, one hour per cell, resumable epoch
-#: by epoch
+#: distance), early stopping after 5 epochs without a better validation loss, resumable epoch by epoch; the time cap
+#: (8 h per cell) is a safety net, not the stopping rule
 PROFILES["paper"] = Profile(**{**asdict(PROFILES["full"]), "name": "paper", "torch_epochs": 2000,
-                               "torch_seconds": 3600.0, "batch_size": 512,
+                               "torch_seconds": 8 * 3600.0, "batch_size": 512,
                                "dgcnn": dict(k=40, emb_dims=512, widths=(64, 64, 128, 256)), "paper": True,
                                "patience": 5, "bucket": True, "center_points": True})
 #: the shipped predictors: the full profile's boosting with fewer, smaller trees (the package stays small)
@@ -466,7 +466,8 @@ class TorchModel(Surrogate):
         settings = dict(self.optimizer)
         if self.profile.paper:
             paper = trainer.PAPER_CONFIGS[self.name if self.name in trainer.PAPER_CONFIGS else "dgcnn"]
-            settings = dict(optimizer=paper.optimizer, lr=paper.lr, grad_clip=paper.grad_clip)
+            settings = dict(optimizer=paper.optimizer, lr=paper.lr, grad_clip=paper.grad_clip,
+                            precision=paper.precision)
             batch = paper.batch_size
         config = trainer.TrainConfig(epochs=self.profile.torch_epochs, batch_size=batch, seed=self.seed,
                                      max_seconds=self.profile.torch_seconds, threads=self.profile.threads,
@@ -479,7 +480,8 @@ class TorchModel(Surrogate):
                if result.stop_reason == "patience" else result.stop_reason)
         return TrainLog(result.train_loss, result.val_loss, result.best_epoch, step_name="epoch",
                         note=f"stopped: {why}, {len(result.train_loss)} epochs, {result.seconds:,.0f} s, "
-                             f"batch {batch}, {config.optimizer} lr {config.lr:g}")
+                             f"batch {batch}, {config.optimizer} lr {config.lr:g}"
+                        + (", bfloat16 mixed precision" if config.precision == "bfloat16" else ""))
 
     def predict(self, inputs):
         from . import trainer
