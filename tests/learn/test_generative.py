@@ -83,14 +83,45 @@ def test_samples_validate_compile_and_repeat(small_model):
     from aircraftverse.design.validate import validate
     from aircraftverse.learn.generative import sample
 
-    draws = sample(small_model, 40, seed=3)
+    draws = [s.draw for s in sample(small_model, 40, seed=3)]
     assert all(d.netlist is not None and not validate(d.tree) for d in draws)
-    again = sample(small_model, 40, seed=3)
+    again = [s.draw for s in sample(small_model, 40, seed=3)]
     assert [dumps_tree(d.tree) for d in draws] == [dumps_tree(d.tree) for d in again]
-    other = sample(small_model, 40, seed=4)
+    other = [s.draw for s in sample(small_model, 40, seed=4)]
     assert [dumps_tree(d.tree) for d in draws] != [dumps_tree(d.tree) for d in other]
     conditioned = sample(small_model, 10, seed=3, conditions=["hover_time=300", "mass<=5"], guidance=2.0)
-    assert all(d.netlist is not None for d in conditioned)
+    assert all(s.draw.netlist is not None and s.met is None for s in conditioned)
+
+
+def test_the_screen_keeps_candidates_the_surrogates_say_meet_the_conditions(small_model):
+    from aircraftverse.design.tree_io import dumps_tree
+    from aircraftverse.learn.generative import Screen, sample
+    from aircraftverse.learn.predict import load_predictors
+
+    models = load_predictors()
+    kept = sample(small_model, 4, seed=5, conditions=["hover_time>=60", "mass<=8"], screen=Screen(models, batch=8))
+    assert all(s.met and s.predicted["hover_time"] >= 60 and s.predicted["mass"] <= 8 for s in kept)
+    assert sum(s.tries for s in kept) > 4  # the generator's designs hover one time in seven
+    # a sample does not depend on the screen's batch size
+    again = sample(small_model, 4, seed=5, conditions=["hover_time>=60", "mass<=8"], screen=Screen(models, batch=3))
+    assert [dumps_tree(s.draw.tree) for s in kept] == [dumps_tree(s.draw.tree) for s in again]
+    assert [s.tries for s in kept] == [s.tries for s in again]
+    # out of tries: the candidate that misses least, marked as not met
+    hard = sample(small_model, 1, seed=5, conditions=["hover_time=5000"], screen=Screen(models, tries=6, batch=4))
+    assert hard[0].met is False and hard[0].tries == 6
+
+
+def test_a_model_that_does_not_beat_the_generator_stays_the_generator():
+    """Labels that say nothing about the decisions: no epoch beats the uniform start on validation, so the start
+    is kept (its last layer zero: the generator's own draws)."""
+    from aircraftverse.learn.generative import UNIFORM_LOSS, GenerativeConfig, fit
+
+    ts = _training_set(120, seed=2)
+    rng = np.random.default_rng(0)
+    ts.labels = {name: rng.permutation(values) for name, values in ts.labels.items()}
+    model = fit(ts, GenerativeConfig(hidden=16, embed=8, epochs=3, batch_size=16, lr=0.05, patience=2))
+    assert min(model.val_loss) > UNIFORM_LOSS + 0.01 and model.best_epoch == -1
+    assert not np.any(model.weights["head.2.weight"]) and not np.any(model.weights["head.2.bias"])
 
 
 def test_training_resumes_to_the_uninterrupted_model(tmp_path):
@@ -120,7 +151,7 @@ def test_checkpoint_round_trip_and_bad_conditions(small_model, tmp_path):
     save(small_model, tmp_path / "gm")
     back = load(tmp_path / "gm")
     assert back.vocab.sites == small_model.vocab.sites
-    assert [d.tree.name for d in sample(back, 3, seed=1)] == ["design_1", "design_2", "design_3"]
+    assert [s.draw.tree.name for s in sample(back, 3, seed=1)] == ["design_1", "design_2", "design_3"]
     assert parse_condition("mass<=8").op == "<="
     for text, words in [("speed=3", "unknown metric 'speed'"), ("mass<=0", "impossible"), ("mass", "expected NAME"),
                         ("hover_time=-5", "impossible")]:
@@ -138,16 +169,43 @@ def test_sample_command(small_model, tmp_path, capsys):
     save(small_model, tmp_path / "gm")
     out = tmp_path / "samples"
     assert main(["sample", "--model", str(tmp_path / "gm"), "-n", "4", "--condition", "hover_time=200",
-                 "--seed", "2", "--out", str(out)]) == 0
+                 "--tries", "20", "--seed", "2", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["design_1", "design_2", "design_3", "design_4", "sample.json"]
+    manifest = json.loads((out / "sample.json").read_text())
+    assert manifest["screen"]["tries"] == 20 and len(manifest["samples"]) == 4
+    assert all(1 <= s["tries"] <= 20 and set(s["predicted"]) == {"hover_time", "max_distance", "mass"}
+               for s in manifest["samples"])
     assert {p.name for p in (out / "design_1").iterdir()} >= {"design_tree.json", "design_low_level.json"}
     capsys.readouterr()
     for argv, words in [
         (["sample", "--model", str(tmp_path / "gm"), "--condition", "mass<=0", "--out", str(tmp_path / "x")],
          "impossible"),
         (["sample", "--model", str(tmp_path / "nowhere"), "--out", str(tmp_path / "x")], "no model.json"),
+        (["sample", "--model", str(tmp_path / "gm"), "--condition", "mass<=5", "--tolerance", "2",
+          "--out", str(tmp_path / "x")], "--tolerance"),
     ]:
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
         assert not (tmp_path / "x").exists()
+
+
+def test_a_surrogate_labelled_corpus_is_made_in_chunks_and_read_back(tmp_path, monkeypatch):
+    import aircraftverse.learn.generative as gm
+    from aircraftverse.design.generator import Generator
+    from aircraftverse.learn.data import inputs_of_trees
+    from aircraftverse.learn.predict import load_predictors, predict_inputs
+
+    monkeypatch.setattr(gm, "CORPUS_CHUNK", 20)
+    models = load_predictors()
+    corpus = gm.surrogate_corpus(tmp_path / "corpus", 30, seed=11, models=models)
+    assert sorted(p.name for p in (tmp_path / "corpus").iterdir()) == ["corpus_s11_1-20.npz", "corpus_s11_21-30.npz"]
+    assert len(corpus.records) == 30 and set(corpus.split) == {"train"}
+    tree, record = gm.decision_record(Generator(), 11, 27)
+    assert corpus.records[26].sites == record.sites and corpus.records[26].values == record.values
+    want = predict_inputs(inputs_of_trees([tree]), models)
+    assert corpus.labels["mass"][26] == pytest.approx(float(want["mass_kg"][0]))
+    again = gm.surrogate_corpus(tmp_path / "corpus", 30, seed=11, models="unused: read from the chunks")
+    assert all(np.array_equal(again.labels[c], corpus.labels[c]) for c in gm.CONDITIONS)
+    both = gm.joined(_training_set(40), corpus)
+    assert len(both.records) == 70 and list(both.split[-30:]) == ["train"] * 30

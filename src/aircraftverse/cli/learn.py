@@ -11,7 +11,7 @@ from ._options import positive_int
 from ._output import check_file, check_folder
 
 CHECKPOINT_FILES = ("model.json", "booster.txt", "gate.txt", "direct.txt", "state_dict.pt", "metrics.json", "curve.png")
-GENERATIVE_FILES = ("model.json", "weights.npz", "progress.pt")
+GENERATIVE_FILES = ("model.json", "weights.npz", "progress.pt", "corpus")
 SAMPLE_MANIFEST = "sample.json"
 BENCHMARK_FILES = ("results.jsonl", "benchmark.json", "benchmark.md", "roc_pr_hover.png", "roc_pr_interference.png",
                    "learning_curve.png", "protocol.jsonl", "protocol.json", "cv.jsonl", "predictions",
@@ -71,6 +71,13 @@ def _train_generative(args) -> int:
 
     out = check_folder(args.out, GENERATIVE_FILES, force=args.force)
     ts = gm.training_set(args.data, limit=args.limit)
+    if args.surrogate_designs:
+        say = None if args.quiet else (lambda k: print(f"\rsurrogate labels: {k}/{args.surrogate_designs}",
+                                                       end="", file=sys.stderr, flush=True))
+        extra = gm.surrogate_corpus(out / "corpus", args.surrogate_designs, gm.corpus_seed(args.data), progress=say)
+        if say is not None:
+            print(file=sys.stderr)
+        ts = gm.joined(ts, extra)
     config = gm.GenerativeConfig(seed=args.seed, epochs=args.epochs or gm.GenerativeConfig.epochs)
     printer = None if args.quiet else _epoch_printer(config.epochs)
     try:
@@ -80,9 +87,13 @@ def _train_generative(args) -> int:
             printer.close()
     gm.save(model, out)
     (out / gm.PROGRESS_FILE).unlink(missing_ok=True)
-    print(f"generative model: validation loss {min(model.val_loss):.4f} nats per decision (uniform "
-          f"{gm.UNIFORM_LOSS:.4f}) at epoch {model.best_epoch} of {len(model.val_loss)} ({model.seconds:.0f} s; "
-          f"{model.n_train} training designs) -> {out}")
+    if model.best_epoch < 0:
+        kept = (f"no epoch beat the generator's own draws on validation (best {min(model.val_loss):.4f}, uniform "
+                f"{gm.UNIFORM_LOSS:.4f} nats per decision): the model keeps the generator's distribution")
+    else:
+        kept = (f"validation loss {model.val_loss[model.best_epoch]:.4f} nats per decision (uniform "
+                f"{gm.UNIFORM_LOSS:.4f}) at epoch {model.best_epoch + 1} of {len(model.val_loss)}")
+    print(f"generative model: {kept} ({model.seconds:.0f} s; {model.n_train} training designs) -> {out}")
     return 0
 
 
@@ -94,17 +105,34 @@ def _cmd_sample(args) -> int:
     from ..design.load import design_files
     from ..learn import generative as gm
 
+    from ..learn.predict import load_predictors
+
     conditions = [gm.parse_condition(c) for c in args.condition or []]
+    if not 0 < args.tolerance < 1:
+        raise AircraftVerseError(f"--tolerance: {args.tolerance!r}; expected a fraction between 0 and 1")
     model = gm.load(args.model) if args.model else gm.load_default()
     out = check_folder(args.out, lambda p: p.name == SAMPLE_MANIFEST or (p.name.startswith("design_") and p.is_dir()),
                        force=args.force)
-    draws = gm.sample(model, args.n, conditions=conditions, seed=args.seed, guidance=args.guidance)
-    for d in draws:
-        write_folder(out / d.tree.name, design_files(d.tree, d.netlist), replace=True)
+    screen = None
+    if conditions and not args.no_screen:
+        screen = gm.Screen(load_predictors(args.predictors) if args.predictors else None, tolerance=args.tolerance,
+                           tries=args.tries)
+    samples = gm.sample(model, args.n, conditions=conditions, seed=args.seed, guidance=args.guidance, screen=screen)
+    for s in samples:
+        write_folder(out / s.draw.tree.name, design_files(s.draw.tree, s.draw.netlist), replace=True)
     manifest = {"model": str(args.model) if args.model else "default", "n": args.n, "seed": args.seed,
-                "guidance": args.guidance, "conditions": args.condition or []}
+                "guidance": args.guidance, "conditions": args.condition or [],
+                "screen": None if screen is None else {"predictors": args.predictors or "shipped",
+                                                       "tolerance": args.tolerance, "tries": args.tries},
+                "samples": [{"design": s.draw.tree.name, "tries": s.tries, "met": s.met,
+                             "predicted": {k: round(v, 6) for k, v in s.predicted.items()}} for s in samples]}
     write_atomic(out / SAMPLE_MANIFEST, json.dumps(manifest, indent=1) + "\n")
-    print(f"wrote {len(draws)} designs to {out}", file=sys.stderr)
+    note = ""
+    if screen is not None:
+        met = sum(bool(s.met) for s in samples)
+        note = (f"; {met} met the conditions by the surrogates' predictions, "
+                f"{sum(s.tries for s in samples) / len(samples):.1f} candidates per design")
+    print(f"wrote {len(samples)} designs to {out}{note}", file=sys.stderr)
     return 0
 
 
@@ -270,6 +298,9 @@ def register(sub) -> None:
                    help="which model (generative: the design generator's learned policy, docs/generative.md)")
     p.add_argument("--epochs", type=positive_int(10**5), default=None,
                    help="--model generative: most epochs (default 60; early stopping on validation)")
+    p.add_argument("--surrogate-designs", type=positive_int(10**7, minimum=0), default=0, metavar="N",
+                   help="--model generative: also train on N new generator designs labelled by the shipped "
+                        "surrogates (kept in OUT/corpus, resumable; validation stays on the dataset's labels)")
     p.add_argument("--profile", choices=list(PROFILES), default="quick",
                    help="training budget: quick (seconds) or full (the benchmark's) (default quick)")
     p.add_argument("--out", required=True, metavar="CKPT_DIR", help="checkpoint folder to write")
@@ -282,7 +313,9 @@ def register(sub) -> None:
     p = sub.add_parser("sample", help="draw designs from a generative model, optionally conditioned on metrics",
                        description="Draw designs with a generative model (default: the one shipped in the package): "
                                    "every design is one the generator could draw, so it parses, validates and "
-                                   "compiles. Conditions: hover_time, max_distance (m), mass (kg) with =, <= or >=.")
+                                   "compiles. Conditions: hover_time, max_distance (m), mass (kg) with =, <= or >=; "
+                                   "with conditions each design is the first of the model's candidates whose "
+                                   "predictions by the surrogates meet them (--no-screen: the model's own draw).")
     p.add_argument("--model", metavar="CKPT_DIR", default=None,
                    help="a checkpoint of `train --model generative` (default: the shipped model)")
     p.add_argument("-n", type=positive_int(10**6), default=10, help="number of designs (default 10)")
@@ -290,6 +323,14 @@ def register(sub) -> None:
                    help="e.g. hover_time=300, mass<=8 (repeatable)")
     p.add_argument("--guidance", type=float, default=1.0,
                    help="classifier-free guidance factor (1: none; default 1)")
+    p.add_argument("--no-screen", action="store_true",
+                   help="keep the model's first draw instead of screening candidates with the surrogates")
+    p.add_argument("--predictors", metavar="DIR", default=None,
+                   help="the surrogates that screen candidates (default: the shipped predictors)")
+    p.add_argument("--tolerance", type=float, default=0.1,
+                   help="screen: an = condition holds within this fraction of its value (default 0.1)")
+    p.add_argument("--tries", type=positive_int(10**5), default=500,
+                   help="screen: most candidates per design; then the one that misses least (default 500)")
     p.add_argument("--seed", type=positive_int(2**31 - 1, minimum=0), default=0, help="seed (default 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder of design folders to write")
     p.add_argument("--force", action="store_true", help="write into a folder that holds other files")

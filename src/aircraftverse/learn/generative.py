@@ -184,6 +184,92 @@ def training_set(root, limit: int | None = None) -> TrainingSet:
     return TrainingSet([str(f) for f in index["folder"]], records, labels, split)
 
 
+#: designs per file of a surrogate-labelled corpus (the unit of resumption)
+CORPUS_CHUNK = 2000
+#: the generator seed of surrogate-labelled designs is the dataset's plus this (never a dataset's own designs)
+CORPUS_SEED_OFFSET = 7919
+
+
+def corpus_seed(root) -> int:
+    """The generator seed of a dataset's surrogate-labelled corpus: its own seed + :data:`CORPUS_SEED_OFFSET`."""
+    import json
+
+    build = Path(root) / "build.json"
+    seed = int(json.loads(build.read_text(encoding="utf-8")).get("spec", {}).get("seed", 0)) if build.is_file() else 0
+    return seed + CORPUS_SEED_OFFSET
+
+
+def surrogate_corpus(folder, n: int, seed: int, models=None, progress=None) -> TrainingSet:
+    """``n`` generator designs of seed ``seed`` labelled by the surrogates' predictions (default: the shipped
+    predictors) as training designs, kept in ``folder`` in chunks of :data:`CORPUS_CHUNK` (a rerun reads the
+    chunks it finds and makes the rest)."""
+    from ..design.generator import Generator
+    from .data import inputs_of_trees
+    from .predict import load_predictors, predict_inputs
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    gen, names, records, labels = Generator(), [], [], {c: [] for c in CONDITIONS}
+    for start in range(0, n, CORPUS_CHUNK):
+        size = min(CORPUS_CHUNK, n - start)
+        path = folder / f"corpus_s{seed}_{start + 1}-{start + size}.npz"
+        if not path.is_file():
+            models = models if models is not None else load_predictors()
+            trees, chunk = [], []
+            for k in range(start + 1, start + size + 1):
+                tree, rec = decision_record(gen, seed, k)
+                trees.append(tree)
+                chunk.append(rec)
+            cols = {}
+            for b in range(0, size, 256):
+                part = predict_inputs(inputs_of_trees(trees[b:b + 256]), models)
+                for c in CONDITIONS:
+                    cols.setdefault(c, []).append(part[SCREEN_COLUMNS[c]])
+            _save_chunk(path, chunk, {c: np.concatenate(v) for c, v in cols.items()})
+        chunk, chunk_labels = _load_chunk(path)
+        records += chunk
+        names += [f"s{seed}_design_{k}" for k in range(start + 1, start + size + 1)]
+        for c in CONDITIONS:
+            labels[c].append(chunk_labels[c])
+        if progress is not None:
+            progress(start + size)
+    return TrainingSet(names, records, {c: np.concatenate(v) if v else np.zeros(0) for c, v in labels.items()},
+                       np.array(["train"] * len(records)))
+
+
+def _save_chunk(path: Path, records: list[DecisionRecord], labels: dict) -> None:
+    import io
+
+    from .._io import write_atomic
+
+    sites = sorted({s for r in records for s in r.sites})
+    index = {s: i for i, s in enumerate(sites)}
+    buf = io.BytesIO()
+    np.savez_compressed(buf, sites=np.array(sites), lengths=np.array([len(r.values) for r in records]),
+                        site=np.array([index[s] for r in records for s in r.sites], dtype=np.int32),
+                        value=np.array([v for r in records for v in r.values], dtype=np.float64),
+                        **{f"label/{c}": v for c, v in labels.items()})
+    write_atomic(path, buf.getvalue())
+
+
+def _load_chunk(path: Path) -> tuple[list[DecisionRecord], dict]:
+    with np.load(path) as z:
+        sites, lengths, site, value = list(z["sites"]), z["lengths"], z["site"], z["value"]
+        labels = {c: z[f"label/{c}"] for c in CONDITIONS}
+    records, at = [], 0
+    for n in lengths.tolist():
+        records.append(DecisionRecord([str(sites[i]) for i in site[at:at + n]], value[at:at + n].tolist()))
+        at += n
+    return records, labels
+
+
+def joined(*sets: TrainingSet) -> TrainingSet:
+    """One training set of several (e.g. a dataset's designs and a surrogate-labelled corpus)."""
+    return TrainingSet([n for t in sets for n in t.names], [r for t in sets for r in t.records],
+                       {c: np.concatenate([t.labels[c] for t in sets]) for c in CONDITIONS},
+                       np.concatenate([t.split for t in sets]))
+
+
 # ----------------------------------------------------------------------------------------------- training
 @dataclass(frozen=True)
 class GenerativeConfig:
@@ -288,6 +374,10 @@ def fit(ts: TrainingSet, config: GenerativeConfig = GenerativeConfig(), progress
             state = saved["state"]
     val_drop = _drop_conditions(cond_val, np.random.default_rng(config.seed + 1))
     lengths = np.array([len(ts.records[i].values) for i in train])
+    if state["best_state"] is None:  # the start (the generator's own uniform draws) is the first candidate: a
+        # tilt is kept only where it beats the generator on the validation designs
+        state["best"] = _loss(net, ts, vocab, val, val_drop, loss_fn)
+        state["best_state"] = {k: v.detach().clone() for k, v in net.state_dict().items()}
     while state["epoch"] < config.epochs and state["epoch"] - state["best_epoch"] <= config.patience:
         t0 = time.perf_counter()
         net.train()
@@ -498,22 +588,116 @@ def _targets(model: GenerativeModel, conditions: list[Condition], rng: np.random
     return cond
 
 
+#: the prediction column (:data:`aircraftverse.learn.predict.PREDICTIONS`) the screen reads for each condition
+SCREEN_COLUMNS = {"hover_time": "hover_time_s", "max_distance": "max_distance_m", "mass": "mass_kg"}
+
+
+@dataclass(frozen=True)
+class Screen:
+    """The surrogates as a critic of the policy's proposals: a sample is the first of its candidates whose
+    predictions meet every condition (an ``=`` within ``tolerance`` of its value), at most ``tries`` candidates
+    (then the one that misses least), predicted ``batch`` at a time.
+
+    ``models`` are predictors as :func:`aircraftverse.learn.predict.load_predictors` gives them (default: the
+    shipped ones).
+    """
+
+    models: dict | None = None
+    tolerance: float = 0.1
+    tries: int = 500
+    batch: int = 16
+
+    def __post_init__(self):
+        if not 0 < self.tolerance < 1:
+            raise AircraftVerseError(f"screen tolerance {self.tolerance!r}: expected a fraction in (0, 1)")
+        if self.tries < 1 or self.batch < 1:
+            raise AircraftVerseError(f"screen tries {self.tries!r} and batch {self.batch!r}: expected >= 1")
+
+
+@dataclass
+class Sample:
+    """One sampled design: the generator's draw, and with a screen the candidates it took (``tries``), whether its
+    predictions met the conditions (``met``) and those predictions (``predicted``: condition name → value)."""
+
+    draw: object
+    tries: int = 1
+    met: bool | None = None
+    predicted: dict = field(default_factory=dict)
+
+
+def miss(conditions, predicted: dict) -> float:
+    """How far predictions are from meeting the conditions: 0 when they all hold, else the largest miss relative
+    to the condition's value (an ``=`` condition holds within its tolerance, already taken off by the caller)."""
+    worst = 0.0
+    for c, tol in conditions:
+        p, v = predicted[c.name], c.value
+        if c.op == "=":
+            gap = max(abs(p - v) - tol * v, 0.0)
+        elif c.op == "<=":
+            gap = max(p - v, 0.0)
+        else:
+            gap = max(v - p, 0.0)
+        worst = max(worst, gap / max(v, 1.0))
+    return worst
+
+
+def _candidate(model, policy, generator, conditions, seed: int, k: int, j: int, guidance, temperature, compile):
+    """Candidate ``j`` of sample ``k`` (candidate 0 is the unscreened sample ``k``)."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), k, 0x6E4] + ([j] if j else [])))
+    cond = _targets(model, conditions, rng)
+    stream = PolicyStream(model, cond, rng, guidance=guidance, temperature=temperature, policy=policy)
+    return generator.draw_from(stream, f"design_{k}", k, compile=compile, where=f"sample {k}")
+
+
 def sample(model: GenerativeModel, n: int, *, conditions=(), seed: int = 0, guidance: float = 1.0,
-           temperature: float = 1.0, compile: bool = True, generator=None) -> list:
-    """``n`` designs drawn by the model (:class:`~aircraftverse.design.generator.Draw` records, named
-    ``design_<k>``): sample ``k`` depends on the model, the conditions, ``seed`` and ``k`` only."""
+           temperature: float = 1.0, compile: bool = True, generator=None, screen: Screen | None = None,
+           progress=None) -> list[Sample]:
+    """``n`` designs drawn by the model (named ``design_<k>``), each the first candidate the ``screen`` keeps when
+    one is given and there are conditions: sample ``k`` depends on the model, the conditions, ``seed``, ``k`` and
+    the screen only (not on ``n`` or the screen's batch)."""
     from ..design.generator import Generator
 
     conditions = [parse_condition(c) if isinstance(c, str) else c for c in conditions]
     generator = generator or Generator()
     policy = _Policy(model)
-    draws = []
+    models = None
+    if screen is not None and conditions:
+        from .predict import load_predictors
+
+        models = screen.models if screen.models is not None else load_predictors()
+    out = []
     for k in range(1, n + 1):
-        rng = np.random.default_rng(np.random.SeedSequence([int(seed), k, 0x6E4]))
-        cond = _targets(model, conditions, rng)
-        stream = PolicyStream(model, cond, rng, guidance=guidance, temperature=temperature, policy=policy)
-        draws.append(generator.draw_from(stream, f"design_{k}", k, compile=compile, where=f"sample {k}"))
-    return draws
+        if models is None:
+            draw = _candidate(model, policy, generator, conditions, seed, k, 0, guidance, temperature, compile)
+            out.append(Sample(draw))
+        else:
+            out.append(_screened(model, policy, generator, conditions, seed, k, guidance, temperature, compile,
+                                 screen, models))
+        if progress is not None:
+            progress(k)
+    return out
+
+
+def _screened(model, policy, generator, conditions, seed, k, guidance, temperature, compile, screen, models):
+    """Sample ``k``: candidates in batches until the surrogates say one meets the conditions."""
+    from .data import inputs_of_trees
+    from .predict import predict_inputs
+
+    with_tol = [(c, screen.tolerance if c.op == "=" else 0.0) for c in conditions]
+    best = None
+    for start in range(0, screen.tries, screen.batch):
+        draws = [_candidate(model, policy, generator, conditions, seed, k, j, guidance, temperature, compile)
+                 for j in range(start, min(start + screen.batch, screen.tries))]
+        cols = predict_inputs(inputs_of_trees([d.tree for d in draws]), models)
+        for i, d in enumerate(draws):
+            predicted = {c: float(cols[SCREEN_COLUMNS[c]][i]) for c in CONDITIONS}
+            gap = miss(with_tol, predicted)
+            if best is None or gap < best[0]:
+                best = (gap, Sample(d, start + i + 1, gap == 0.0, predicted))
+            if gap == 0.0:
+                return best[1]
+    best[1].tries = screen.tries
+    return best[1]
 
 
 # ----------------------------------------------------------------------------------------------- checkpoints
