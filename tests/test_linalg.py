@@ -54,3 +54,15 @@ def test_least_squares_is_lstsqs():
     np.testing.assert_allclose(exact, [1.0, 2.0], rtol=1e-14)
     with pytest.raises(ValueError, match="rank deficient"):
         la.solve_least_squares(np.ones((4, 2)), np.ones(4))
+
+
+def test_vecmat_is_matmul_bit_for_bit():
+    rng = np.random.default_rng(4)
+    for n, m in [(1, 1), (7, 3), (128, 384), (160, 128), (1000, 2), (1000, 1), (3, 1000)]:
+        b = rng.normal(size=(n, m)) * rng.choice([1e-8, 1.0, 1e8], size=(n, m))
+        x = rng.normal(size=n)
+        assert np.array_equal(la.vecmat(x, b), la.matmul(x, b))
+        assert np.array_equal(la.vecmat(x, np.asfortranarray(b)), la.matmul(x, b))
+    assert la.vecmat(np.zeros(0), np.zeros((0, 2))).tolist() == [0.0, 0.0]
+    with pytest.raises(ValueError, match="vecmat"):
+        la.vecmat(np.zeros(2), np.zeros((3, 2)))

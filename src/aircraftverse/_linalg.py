@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ["matmul", "dot", "norm", "unit", "inv3", "det3", "solve_least_squares"]
+__all__ = ["matmul", "vecmat", "dot", "norm", "unit", "inv3", "det3", "solve_least_squares"]
 
 
 def matmul(a, b) -> np.ndarray:
@@ -44,6 +44,19 @@ def matmul(a, b) -> np.ndarray:
     if vec_b:
         out = out[..., 0]
     return out
+
+
+def vecmat(x, b) -> np.ndarray:
+    """``x @ b`` of an (n,) vector and an (n, m) matrix, bit for bit :func:`matmul`'s (the products summed in
+    index order), in two numpy calls instead of n: a reduction over the rows of a C-contiguous matrix adds them
+    one after the other (numpy sums pairwise only along the contiguous axis; one column goes the long way)."""
+    x = np.asarray(x, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    if b.ndim != 2 or x.shape != (b.shape[0],):
+        raise ValueError(f"vecmat: shapes {x.shape} and {b.shape} do not align; expected (n,) and (n, m)")
+    if b.shape[0] == 0 or b.shape[1] < 2:
+        return matmul(x, b)
+    return np.add.reduce(x[:, None] * b, axis=0)
 
 
 def dot(a, b) -> float:

@@ -122,6 +122,25 @@ def test_a_model_that_does_not_beat_the_generator_stays_the_generator():
     model = fit(ts, GenerativeConfig(hidden=16, embed=8, epochs=3, batch_size=16, lr=0.05, patience=2))
     assert min(model.val_loss) > UNIFORM_LOSS + 0.01 and model.best_epoch == -1
     assert not np.any(model.weights["head.2.weight"]) and not np.any(model.weights["head.2.bias"])
+    # such a policy skips its network: the same designs as running it
+    from aircraftverse.design.tree_io import dumps_tree
+    from aircraftverse.learn.generative import _Policy, sample
+
+    fast = _Policy(model)
+    slow = _Policy(model)
+    slow.uniform = False
+    assert fast.uniform
+    trees = {}
+    for name, policy in (("fast", fast), ("slow", slow)):
+        import aircraftverse.learn.generative as gm
+
+        original = gm._Policy
+        gm._Policy = lambda _m, p=policy: p
+        try:
+            trees[name] = [dumps_tree(s.draw.tree) for s in sample(model, 12, seed=9, guidance=1.5)]
+        finally:
+            gm._Policy = original
+    assert trees["fast"] == trees["slow"]
 
 
 def test_training_resumes_to_the_uninterrupted_model(tmp_path):

@@ -456,32 +456,41 @@ class _Policy:
 
     def __init__(self, model: GenerativeModel):
         w = model.weights
+        t = {k: np.ascontiguousarray(w[k].T) for k in ("cond.weight", "cell.weight_ih_l0", "cell.weight_hh_l0",
+                                                          "head.0.weight", "head.2.weight")}
         self.site, self.prev = w["site.weight"], w["prev.weight"]
-        self.cond_w, self.cond_b = w["cond.weight"], w["cond.bias"]
-        self.w_ih, self.w_hh = w["cell.weight_ih_l0"], w["cell.weight_hh_l0"]
+        self.cond_w, self.cond_b = t["cond.weight"], w["cond.bias"]  # *_w: transposed, for x @ W.T
+        self.w_ih, self.w_hh = t["cell.weight_ih_l0"], t["cell.weight_hh_l0"]
         self.b_ih, self.b_hh = w["cell.bias_ih_l0"], w["cell.bias_hh_l0"]
-        self.h1_w, self.h1_b = w["head.0.weight"], w["head.0.bias"]
-        self.h2_w, self.h2_b = w["head.2.weight"], w["head.2.bias"]
-        self.hidden = self.w_hh.shape[1]
+        self.h1_w, self.h1_b = t["head.0.weight"], w["head.0.bias"]
+        self.h2_w, self.h2_b = t["head.2.weight"], w["head.2.bias"]
+        self.hidden = self.w_hh.shape[0]
+        #: the last layer is zero (training kept the start): every draw is the generator's uniform one, and the
+        #: network need not run (the same doubles: the bins' running sum is 1, 2, …, BINS either way)
+        self.uniform = not np.any(self.h2_w) and not np.any(self.h2_b)
 
     def condition(self, cond: np.ndarray) -> np.ndarray:
         """The conditions' embedding (added to every step's input)."""
-        return la.matmul(self.cond_w, cond) + self.cond_b
+        return la.vecmat(cond, self.cond_w) + self.cond_b
 
     def step(self, site: int, prev: int, c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(logits over the bins, next state) of one draw."""
         s = self.site[site]
         x = s + self.prev[prev] + c
-        gi = la.matmul(self.w_ih, x) + self.b_ih
-        gh = la.matmul(self.w_hh, h) + self.b_hh
+        gi = la.vecmat(x, self.w_ih) + self.b_ih
+        gh = la.vecmat(h, self.w_hh) + self.b_hh
         n = self.hidden
         r = _sigmoid(gi[:n] + gh[:n])
         z = _sigmoid(gi[n:2 * n] + gh[n:2 * n])
         cand = libm.tanh(gi[2 * n:] + r * gh[2 * n:])
         h = (1.0 - z) * cand + z * h
-        a = la.matmul(self.h1_w, np.concatenate([h, s])) + self.h1_b
+        a = la.vecmat(np.concatenate([h, s]), self.h1_w) + self.h1_b
         a = 0.5 * a * (1.0 + _erf(a / math.sqrt(2.0)))  # GELU (torch's exact form)
-        return la.matmul(self.h2_w, a) + self.h2_b, h
+        return la.vecmat(a, self.h2_w) + self.h2_b, h
+
+
+#: the bins' running sum of a zero-logit (uniform) draw
+_UNIFORM_CDF = np.arange(1.0, BINS + 1.0)
 
 
 def _erf(x: np.ndarray) -> np.ndarray:
@@ -520,12 +529,15 @@ class PolicyStream(RandomStream):
         if site == 0:  # a decision the model never saw: the generator's own uniform draw
             u = float(rng.random())
         else:
-            logits, self._h = self.policy.step(site, self._prev, self.cond, self._h)
-            if self.guidance != 1.0:
-                free, self._hf = self.policy.step(site, self._prev, self.free, self._hf)
-                logits = free + self.guidance * (logits - free)
-            z = logits / self.temperature
-            cdf = np.cumsum(libm.exp(z - z.max()))  # a running sum: the same order everywhere
+            if self.policy.uniform:
+                cdf = _UNIFORM_CDF
+            else:
+                logits, self._h = self.policy.step(site, self._prev, self.cond, self._h)
+                if self.guidance != 1.0:
+                    free, self._hf = self.policy.step(site, self._prev, self.free, self._hf)
+                    logits = free + self.guidance * (logits - free)
+                z = logits / self.temperature
+                cdf = np.cumsum(libm.exp(z - z.max()))  # a running sum: the same order everywhere
             b = min(int(np.searchsorted(cdf, float(rng.random()) * cdf[-1], side="right")), BINS - 1)
             u = (b + float(rng.random())) / BINS
         self._prev = min(int(u * BINS), BINS - 1)
@@ -728,12 +740,12 @@ def save(model: GenerativeModel, folder) -> None:
 
 
 def load_default() -> GenerativeModel:
-    """The generative model shipped with the package (none yet: the first models learnt nothing the generator's
-    own draws lack, docs/generative.md; a user error that says so)."""
+    """The generative model shipped with the package (``tools/train_generative.py`` trains it); missing (a
+    damaged install) is a user error that says how to get one."""
     if not (DEFAULT_MODEL / "model.json").is_file():
-        raise AircraftVerseError("no generative model is shipped with this version yet (docs/generative.md): train "
-                                 "one with `aircraftverse train --model generative --data DIR --out CKPT` and pass "
-                                 "--model CKPT")
+        raise AircraftVerseError("the generative model shipped with the package is missing (damaged install?): "
+                                 "train one with `aircraftverse train --model generative --data DIR --out CKPT` and "
+                                 "pass --model CKPT", file=str(DEFAULT_MODEL))
     return load(DEFAULT_MODEL)
 
 
