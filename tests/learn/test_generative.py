@@ -190,6 +190,8 @@ def test_sample_command(small_model, tmp_path, capsys):
     assert main(["sample", "--model", str(tmp_path / "gm"), "-n", "4", "--condition", "hover_time=200",
                  "--tries", "20", "--seed", "2", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["design_1", "design_2", "design_3", "design_4", "sample.json"]
+    assert main(["sample", "-n", "2", "--seed", "1", "--out", str(tmp_path / "shipped")]) == 0  # the shipped model
+    assert sorted(p.name for p in (tmp_path / "shipped").iterdir()) == ["design_1", "design_2", "sample.json"]
     manifest = json.loads((out / "sample.json").read_text())
     assert manifest["screen"]["tries"] == 20 and len(manifest["samples"]) == 4
     assert all(1 <= s["tries"] <= 20 and set(s["predicted"]) == {"hover_time", "max_distance", "mass"}

@@ -608,7 +608,8 @@ SCREEN_COLUMNS = {"hover_time": "hover_time_s", "max_distance": "max_distance_m"
 class Screen:
     """The surrogates as a critic of the policy's proposals: a sample is the first of its candidates whose
     predictions meet every condition (an ``=`` within ``tolerance`` of its value), at most ``tries`` candidates
-    (then the one that misses least), predicted ``batch`` at a time.
+    (then the one that misses least), predicted ``batch`` at a time at first, twice as many each time after (at
+    most 64).
 
     ``models`` are predictors as :func:`aircraftverse.learn.predict.load_predictors` gives them (default: the
     shipped ones).
@@ -617,7 +618,7 @@ class Screen:
     models: dict | None = None
     tolerance: float = 0.1
     tries: int = 500
-    batch: int = 16
+    batch: int = 4
 
     def __post_init__(self):
         if not 0 < self.tolerance < 1:
@@ -696,10 +697,10 @@ def _screened(model, policy, generator, conditions, seed, k, guidance, temperatu
     from .predict import predict_inputs
 
     with_tol = [(c, screen.tolerance if c.op == "=" else 0.0) for c in conditions]
-    best = None
-    for start in range(0, screen.tries, screen.batch):
+    best, start, size = None, 0, screen.batch
+    while start < screen.tries:
         draws = [_candidate(model, policy, generator, conditions, seed, k, j, guidance, temperature, compile)
-                 for j in range(start, min(start + screen.batch, screen.tries))]
+                 for j in range(start, min(start + size, screen.tries))]
         cols = predict_inputs(inputs_of_trees([d.tree for d in draws]), models)
         for i, d in enumerate(draws):
             predicted = {c: float(cols[SCREEN_COLUMNS[c]][i]) for c in CONDITIONS}
@@ -708,6 +709,8 @@ def _screened(model, policy, generator, conditions, seed, k, guidance, temperatu
                 best = (gap, Sample(d, start + i + 1, gap == 0.0, predicted))
             if gap == 0.0:
                 return best[1]
+        start, size = start + len(draws), min(2 * size, 64)  # an easy condition wastes few predictions, a hard
+        # one pays few calls
     best[1].tries = screen.tries
     return best[1]
 
