@@ -9,6 +9,8 @@ Steps (each kept in ``OUT/results.json`` when it ends; the real evaluations of a
 * ``semantic``: the real chain (geometry + flight dynamics, as ``build``) on ``--n-real`` unconditioned samples
   and on as many conditioned on hovering (``hover_time>=1`` with the surrogate screen): shares that trim at some
   speed, hover, have no interference — against the generator's designs of the dataset (the same count).
+* ``clean``: ``--n-clean`` samples conditioned on hovering with no interference (``interferences=0``, a
+  screen-only condition), real chain, against the dataset's share of such designs.
 * ``conditioning``: ``--n-cond`` screened samples per target (hover time 100 / 200 / 400 s, range 5 / 10 km),
   real chain: median |achieved − target| / target and share within ±25 %; also the model alone (no screen).
 * ``search``: best real hover time among the first N = 200, 400 (… ``--search-n``) samples conditioned on
@@ -168,6 +170,16 @@ def step_semantic(model, index, n: int, evals, tries: int) -> dict:
     return out
 
 
+def step_clean(model, index, n: int, evals, tries: int) -> dict:
+    """Samples conditioned on hovering with no interference (a screen-only condition), real chain."""
+    rows, seconds = _screened(model, n, ["hover_time>=1", "interferences=0"], 0, evals, "hover+clean", tries)
+    both = (index["Hover_Time"] > 0) & (index["Interferences"] == 0)
+    out = {"samples": _rates(rows), "tries": statistics.mean(r["tries"] for r in rows),
+           "seconds_per_sample": seconds / n, "generator_all": float(both.mean()), "generator_n": len(index)}
+    out["ratio"] = out["samples"]["hover_and_no_interference"] / out["generator_all"]
+    return out
+
+
 def _errors(rows, name, target) -> dict:
     err = [abs(r[name] - target) / target for r in rows]
     return {"n": len(rows), "median_rel_error": statistics.median(err),
@@ -215,10 +227,11 @@ def main(argv=None) -> int:
     ap.add_argument("--data", type=Path, help="the dataset the model was trained on (av20k)")
     ap.add_argument("--model", type=Path, help="generative checkpoint folder (default: the shipped model)")
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--steps", nargs="+", default=["validity", "semantic", "conditioning", "search"])
+    ap.add_argument("--steps", nargs="+", default=["validity", "semantic", "clean", "conditioning", "search"])
     ap.add_argument("--n-valid", type=int, default=10000)
     ap.add_argument("--n-real", type=int, default=1000)
     ap.add_argument("--n-cond", type=int, default=100)
+    ap.add_argument("--n-clean", type=int, default=200)
     ap.add_argument("--search-n", type=int, default=400)
     ap.add_argument("--search-floor", type=float, default=300.0)
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
@@ -246,6 +259,8 @@ def main(argv=None) -> int:
             res = step_validity(model, index, seed, args.n_valid)
         elif step == "semantic":
             res = step_semantic(model, index, args.n_real, evals, args.tries)
+        elif step == "clean":
+            res = step_clean(model, index, args.n_clean, evals, args.tries)
         elif step == "conditioning":
             res = step_conditioning(model, args.n_cond, evals, args.tries)
         elif step == "search":

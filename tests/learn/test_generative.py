@@ -106,6 +106,9 @@ def test_the_screen_keeps_candidates_the_surrogates_say_meet_the_conditions(smal
     again = sample(small_model, 4, seed=5, conditions=["hover_time>=60", "mass<=8"], screen=Screen(models, batch=3))
     assert [dumps_tree(s.draw.tree) for s in kept] == [dumps_tree(s.draw.tree) for s in again]
     assert [s.tries for s in kept] == [s.tries for s in again]
+    # interferences=0: a screen-only condition (the interference classifier's probability below one half)
+    clean = sample(small_model, 2, seed=5, conditions=["hover_time>=1", "interferences=0"], screen=Screen(models))
+    assert all(s.met and s.predicted["interferences"] < 0.5 and s.predicted["hover_time"] >= 1 for s in clean)
     # out of tries: the candidate that misses least, marked as not met
     hard = sample(small_model, 1, seed=5, conditions=["hover_time=5000"], screen=Screen(models, tries=6, batch=4))
     assert hard[0].met is False and hard[0].tries == 6
@@ -172,8 +175,9 @@ def test_checkpoint_round_trip_and_bad_conditions(small_model, tmp_path):
     assert back.vocab.sites == small_model.vocab.sites
     assert [s.draw.tree.name for s in sample(back, 3, seed=1)] == ["design_1", "design_2", "design_3"]
     assert parse_condition("mass<=8").op == "<="
+    assert parse_condition("interferences=0").name == "interferences"
     for text, words in [("speed=3", "unknown metric 'speed'"), ("mass<=0", "impossible"), ("mass", "expected NAME"),
-                        ("hover_time=-5", "impossible")]:
+                        ("hover_time=-5", "impossible"), ("interferences=2", "expected interferences=0")]:
         with pytest.raises(AircraftVerseError, match=words):
             parse_condition(text)
     (tmp_path / "other").mkdir()
@@ -194,7 +198,8 @@ def test_sample_command(small_model, tmp_path, capsys):
     assert sorted(p.name for p in (tmp_path / "shipped").iterdir()) == ["design_1", "design_2", "sample.json"]
     manifest = json.loads((out / "sample.json").read_text())
     assert manifest["screen"]["tries"] == 20 and len(manifest["samples"]) == 4
-    assert all(1 <= s["tries"] <= 20 and set(s["predicted"]) == {"hover_time", "max_distance", "mass"}
+    assert all(1 <= s["tries"] <= 20
+               and set(s["predicted"]) == {"hover_time", "max_distance", "mass", "interferences"}
                for s in manifest["samples"])
     assert {p.name for p in (out / "design_1").iterdir()} >= {"design_tree.json", "design_low_level.json"}
     capsys.readouterr()

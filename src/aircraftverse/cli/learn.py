@@ -313,14 +313,15 @@ def register(sub) -> None:
     p = sub.add_parser("sample", help="draw designs from a generative model, optionally conditioned on metrics",
                        description="Draw designs with a generative model (default: the one shipped in the package): "
                                    "every design is one the generator could draw, so it parses, validates and "
-                                   "compiles. Conditions: hover_time, max_distance (m), mass (kg) with =, <= or >=; "
+                                   "compiles. Conditions: hover_time, max_distance (m), mass (kg) with =, <= or >=, "
+                                   "and interferences=0 (screen only); "
                                    "with conditions each design is the first of the model's candidates whose "
                                    "predictions by the surrogates meet them (--no-screen: the model's own draw).")
     p.add_argument("--model", metavar="CKPT_DIR", default=None,
                    help="a checkpoint of `train --model generative` (default: the shipped model)")
     p.add_argument("-n", type=positive_int(10**6), default=10, help="number of designs (default 10)")
     p.add_argument("--condition", action="append", metavar="COND",
-                   help="e.g. hover_time=300, mass<=8 (repeatable)")
+                   help="e.g. hover_time=300, mass<=8, interferences=0 (repeatable)")
     p.add_argument("--guidance", type=float, default=1.0,
                    help="classifier-free guidance factor (1: none; default 1)")
     p.add_argument("--no-screen", action="store_true",

@@ -41,6 +41,9 @@ PROGRESS_FILE = "progress.pt"
 DEFAULT_MODEL = Path(__file__).resolve().parent / "generative_model"
 #: the metrics a sample can be conditioned on: name → (output.json key, unit)
 CONDITIONS = {"hover_time": (HOVER_TIME, "s"), "max_distance": (MAX_DISTANCE, "m"), "mass": (MASS, "kg")}
+#: conditions only the screen checks (the policy does not read them): ``interferences=0``, no part overlapping
+#: another by the interference classifier (its probability below one half)
+SCREEN_ONLY = ("interferences",)
 #: probability of hiding each condition from a training sequence (and of hiding all of them)
 CONDITION_DROPOUT = 0.5
 ALL_DROPOUT = 0.2
@@ -566,9 +569,14 @@ def parse_condition(text: str) -> Condition:
         raise AircraftVerseError(f"condition {text!r}: expected NAME=VALUE, NAME<=VALUE or NAME>=VALUE "
                                  f"(NAME one of: {', '.join(CONDITIONS)})")
     name, op, raw = m.groups()
+    if name in SCREEN_ONLY:
+        if op != "=" or raw.strip() not in ("0", "0.0"):
+            raise AircraftVerseError(f"condition {text!r}: expected interferences=0 (designs whose parts do not "
+                                     "overlap)")
+        return Condition(name, "=", 0.0)
     if name not in CONDITIONS:
         raise AircraftVerseError(f"condition {text!r}: unknown metric {name!r}; expected one of: "
-                                 f"{', '.join(CONDITIONS)}")
+                                 f"{', '.join((*CONDITIONS, *SCREEN_ONLY))}")
     try:
         value = float(raw)
     except ValueError:
@@ -585,6 +593,8 @@ def _targets(model: GenerativeModel, conditions: list[Condition], rng: np.random
     cond = np.zeros(2 * len(CONDITIONS))
     names = list(CONDITIONS)
     for c in conditions:
+        if c.name in SCREEN_ONLY:
+            continue
         i = names.index(c.name)
         if c.op == "=":
             value = c.value
@@ -601,7 +611,8 @@ def _targets(model: GenerativeModel, conditions: list[Condition], rng: np.random
 
 
 #: the prediction column (:data:`aircraftverse.learn.predict.PREDICTIONS`) the screen reads for each condition
-SCREEN_COLUMNS = {"hover_time": "hover_time_s", "max_distance": "max_distance_m", "mass": "mass_kg"}
+SCREEN_COLUMNS = {"hover_time": "hover_time_s", "max_distance": "max_distance_m", "mass": "mass_kg",
+                  "interferences": "interference_probability"}
 
 
 @dataclass(frozen=True)
@@ -644,6 +655,9 @@ def miss(conditions, predicted: dict) -> float:
     worst = 0.0
     for c, tol in conditions:
         p, v = predicted[c.name], c.value
+        if c.name == "interferences":  # p: the probability of an interference
+            worst = max(worst, max(p - 0.5, 0.0))
+            continue
         if c.op == "=":
             gap = max(abs(p - v) - tol * v, 0.0)
         elif c.op == "<=":
@@ -703,7 +717,7 @@ def _screened(model, policy, generator, conditions, seed, k, guidance, temperatu
                  for j in range(start, min(start + size, screen.tries))]
         cols = predict_inputs(inputs_of_trees([d.tree for d in draws]), models)
         for i, d in enumerate(draws):
-            predicted = {c: float(cols[SCREEN_COLUMNS[c]][i]) for c in CONDITIONS}
+            predicted = {c: float(cols[SCREEN_COLUMNS[c]][i]) for c in (*CONDITIONS, *SCREEN_ONLY)}
             gap = miss(with_tol, predicted)
             if best is None or gap < best[0]:
                 best = (gap, Sample(d, start + i + 1, gap == 0.0, predicted))
