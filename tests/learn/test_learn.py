@@ -405,7 +405,7 @@ def test_the_paper_profile_trains_the_baselines_with_the_papers_settings(learnin
                                   lstm=dict(emsize=8, hidden=8), point_points=64,
                                   dgcnn=dict(k=40, emb_dims=16, widths=(8, 8, 8, 8)))
     lstm = train(learning_set, TASKS["hover"], "lstm", profile)
-    assert "batch 512, sgd lr 0.01" in lstm.log.note
+    assert "batch 512, sgd lr 0.01" in lstm.log.note and "bfloat16 mixed precision" in lstm.log.note
     progress = tmp_path / "progress.pt"
     dist = train(learning_set, TASKS["max_distance"], "transformer", profile, progress_file=progress)
     assert "batch 512, sgd lr 0.1" in dist.log.note and progress.is_file()

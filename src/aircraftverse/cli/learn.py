@@ -187,6 +187,8 @@ def _command(args) -> str:
             words.append("--models " + " ".join(args.models))
     if args.cv:
         words.append(f"--cv {args.cv}")
+    if getattr(args, "threads", None):
+        words.append(f"--threads {args.threads}")
     return " ".join(words + [f"--out {args.out} --profile {args.profile}"])
 
 

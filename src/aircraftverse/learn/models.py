@@ -480,7 +480,7 @@ class TorchModel(Surrogate):
                if result.stop_reason == "patience" else result.stop_reason)
         return TrainLog(result.train_loss, result.val_loss, result.best_epoch, step_name="epoch",
                         note=f"stopped: {why}, {len(result.train_loss)} epochs, {result.seconds:,.0f} s, "
-                             f"batch {batch}, {config.optimizer} lr {config.lr:g}"
+                             f"batch {batch}, {config.optimizer} lr {config.lr:g}, {config.threads} thread(s)"
                         + (", bfloat16 mixed precision" if config.precision == "bfloat16" else ""))
 
     def predict(self, inputs):
