@@ -86,12 +86,11 @@ def _dataset(root: Path):
     """(index of evaluated designs, seed) of a built dataset."""
     import pandas as pd
 
+    from aircraftverse.learn.generative import dataset_seed
     from aircraftverse.pipeline.record import failed_mask
 
     index = pd.read_parquet(root / "index.parquet")
-    index = index[~failed_mask(index["status"])].sort_values("k")
-    seed = int(json.loads((root / "build.json").read_text()).get("spec", {}).get("seed", 0))
-    return index, seed
+    return index[~failed_mask(index["status"])].sort_values("k"), dataset_seed(root)
 
 
 def _counts(draw) -> tuple[str, int, int]:

@@ -104,7 +104,6 @@ def _cmd_sample(args) -> int:
     from .._io import write_atomic, write_folder
     from ..design.load import design_files
     from ..learn import generative as gm
-
     from ..learn.predict import load_predictors
 
     conditions = [gm.parse_condition(c) for c in args.condition or []]

@@ -42,7 +42,7 @@ DEFAULT_MODEL = Path(__file__).resolve().parent / "generative_model"
 #: the metrics a sample can be conditioned on: name → (output.json key, unit)
 CONDITIONS = {"hover_time": (HOVER_TIME, "s"), "max_distance": (MAX_DISTANCE, "m"), "mass": (MASS, "kg")}
 #: conditions only the screen checks (the policy does not read them): ``interferences=0``, no part overlapping
-#: another by the interference classifier (its probability below one half)
+#: another by the interference classifier (read as ``interferences<=0.5`` on its probability)
 SCREEN_ONLY = ("interferences",)
 #: probability of hiding each condition from a training sequence (and of hiding all of them)
 CONDITION_DROPOUT = 0.5
@@ -151,7 +151,6 @@ class TrainingSet:
 def training_set(root, limit: int | None = None) -> TrainingSet:
     """The decision records of a built dataset's evaluated designs (replayed from the generator with the dataset's
     seed) and their labels; a dataset the generator does not reproduce is a user error."""
-    import json
     from pathlib import Path
 
     from ..design.generator import Generator
@@ -161,10 +160,9 @@ def training_set(root, limit: int | None = None) -> TrainingSet:
     from ..pipeline.record import failed_mask
 
     root = Path(root)
-    build = root / "build.json"
-    if not build.is_file():
+    if not (root / "build.json").is_file():
         raise AircraftVerseError("not a dataset folder built by `aircraftverse build` (no build.json)", file=str(root))
-    seed = int(json.loads(build.read_text(encoding="utf-8")).get("spec", {}).get("seed", 0))
+    seed = dataset_seed(root)
     index = Dataset(root).index
     if "status" in index:
         index = index[~failed_mask(index["status"])]
@@ -193,13 +191,17 @@ CORPUS_CHUNK = 2000
 CORPUS_SEED_OFFSET = 7919
 
 
-def corpus_seed(root) -> int:
-    """The generator seed of a dataset's surrogate-labelled corpus: its own seed + :data:`CORPUS_SEED_OFFSET`."""
+def dataset_seed(root) -> int:
+    """The generator seed a dataset was built with (its ``build.json``; 0 without one)."""
     import json
 
     build = Path(root) / "build.json"
-    seed = int(json.loads(build.read_text(encoding="utf-8")).get("spec", {}).get("seed", 0)) if build.is_file() else 0
-    return seed + CORPUS_SEED_OFFSET
+    return int(json.loads(build.read_text(encoding="utf-8")).get("spec", {}).get("seed", 0)) if build.is_file() else 0
+
+
+def corpus_seed(root) -> int:
+    """The generator seed of a dataset's surrogate-labelled corpus: its own seed + :data:`CORPUS_SEED_OFFSET`."""
+    return dataset_seed(root) + CORPUS_SEED_OFFSET
 
 
 def surrogate_corpus(folder, n: int, seed: int, models=None, progress=None) -> TrainingSet:
@@ -573,7 +575,9 @@ def parse_condition(text: str) -> Condition:
         if op != "=" or raw.strip() not in ("0", "0.0"):
             raise AircraftVerseError(f"condition {text!r}: expected interferences=0 (designs whose parts do not "
                                      "overlap)")
-        return Condition(name, "=", 0.0)
+        from .metrics import THRESHOLD
+
+        return Condition(name, "<=", THRESHOLD)  # screened on the interference classifier's probability
     if name not in CONDITIONS:
         raise AircraftVerseError(f"condition {text!r}: unknown metric {name!r}; expected one of: "
                                  f"{', '.join((*CONDITIONS, *SCREEN_ONLY))}")
@@ -655,9 +659,6 @@ def miss(conditions, predicted: dict) -> float:
     worst = 0.0
     for c, tol in conditions:
         p, v = predicted[c.name], c.value
-        if c.name == "interferences":  # p: the probability of an interference
-            worst = max(worst, max(p - 0.5, 0.0))
-            continue
         if c.op == "=":
             gap = max(abs(p - v) - tol * v, 0.0)
         elif c.op == "<=":
@@ -677,8 +678,8 @@ def _candidate(model, policy, generator, conditions, seed: int, k: int, j: int, 
 
 
 def sample(model: GenerativeModel, n: int, *, conditions=(), seed: int = 0, guidance: float = 1.0,
-           temperature: float = 1.0, compile: bool = True, generator=None, screen: Screen | None = None,
-           progress=None) -> list[Sample]:
+           temperature: float = 1.0, compile: bool = True, generator=None, screen: Screen | None = None
+           ) -> list[Sample]:
     """``n`` designs drawn by the model (named ``design_<k>``), each the first candidate the ``screen`` keeps when
     one is given and there are conditions: sample ``k`` depends on the model, the conditions, ``seed``, ``k`` and
     the screen only (not on ``n`` or the screen's batch)."""
@@ -700,8 +701,6 @@ def sample(model: GenerativeModel, n: int, *, conditions=(), seed: int = 0, guid
         else:
             out.append(_screened(model, policy, generator, conditions, seed, k, guidance, temperature, compile,
                                  screen, models))
-        if progress is not None:
-            progress(k)
     return out
 
 
