@@ -401,8 +401,9 @@ def markdown(report: dict, curves: dict, curve_model: str) -> str:
     if prof is not None:
         lines += ["", f"Budget (profile `{prof.name}`, this machine): boosting up to {prof.gbm_rounds:,} trees with "
                   f"early stopping on the validation split; each torch model {prof.torch_seconds:.0f} s per task at "
-                  f"{prof.threads} threads (transformer {prof.transformer}, LSTM {prof.lstm}, point models on "
-                  f"{prof.point_points} points), keeping the epoch with the best validation loss"
+                  f"{prof.threads} threads unless `--threads` set others (transformer {prof.transformer}, "
+                  f"LSTM {prof.lstm}, point models on {prof.point_points} points), keeping the epoch with the best "
+                  "validation loss"
                   + (f", stopping after {prof.patience} epochs without a better one" if prof.patience else "")
                   + (" (the paper's optimisers, batch sizes and target scalings; length-bucketed batches; centred "
                      "point clouds)" if prof.paper else "")
